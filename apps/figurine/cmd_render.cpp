@@ -1,0 +1,13 @@
+// Placeholder until issue 3 lands: the command exists in the dispatcher but is not available.
+#include <cstdio>
+
+#include "commands.hpp"
+
+namespace figurine::app {
+
+int cmdRender(int, const char* const* argv) {
+  std::fprintf(stderr, "figurine %s: not available in this build yet\n", argv[1]);
+  return 2;
+}
+
+}  // namespace figurine::app

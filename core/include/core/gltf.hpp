@@ -1,0 +1,128 @@
+// A small glTF 2.0 document model (what Figurine reads and writes) and its .glb/.gltf I/O.
+// The model is plain data: meshes with one triangle primitive each, morph targets, materials with
+// an optional base-colour texture, a node hierarchy, skins and animations. Extension data lives in
+// `extras_json` strings (JSON text) so that this header pulls in no JSON library.
+// Anything in a file that the model cannot represent is reported by load(), never dropped silently.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/mat4x4.hpp>
+
+#include "core/mesh.hpp"
+#include "core/status.hpp"
+
+namespace figurine::core::gltf {
+
+/// One morph target of a mesh: per-vertex deltas (normals optional).
+struct MorphTarget {
+  std::string name;
+  std::vector<glm::vec3> position_deltas;  ///< metres, one per vertex
+  std::vector<glm::vec3> normal_deltas;    ///< empty or one per vertex
+};
+
+/// A named triangle mesh (a single glTF primitive) with optional morph targets.
+struct MeshData {
+  std::string name;
+  Mesh mesh;
+  int material = -1;                    ///< index into Document::materials, -1 = default
+  std::vector<MorphTarget> targets;
+  std::vector<float> default_weights;   ///< empty or one per target
+  std::string extras_json;              ///< mesh-level extras (JSON text) or empty
+};
+
+/// Image stored inside the document (PNG or JPEG bytes, as in the file).
+struct Image {
+  std::string name;
+  std::string mime_type;                ///< "image/png" or "image/jpeg"
+  std::vector<std::uint8_t> encoded;
+};
+
+/// Shading model hint carried in material extras ("figurine_shading").
+enum class Shading { kDefault, kSkin, kFabric };
+
+/// A metallic-roughness material with an optional base-colour texture.
+struct Material {
+  std::string name;
+  glm::vec4 base_color{1.0f};           ///< linear RGBA factor
+  int base_color_image = -1;            ///< index into Document::images, -1 = none
+  float metallic = 0.0f;
+  float roughness = 0.8f;
+  bool double_sided = false;
+  Shading shading = Shading::kDefault;
+};
+
+/// A node of the scene hierarchy with its local TRS transform.
+struct Node {
+  std::string name;
+  int parent = -1;                      ///< -1 for a root
+  std::vector<int> children;
+  glm::vec3 translation{0.0f};
+  glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};  ///< w, x, y, z
+  glm::vec3 scale{1.0f};
+  int mesh = -1;                        ///< index into Document::meshes or -1
+  int skin = -1;                        ///< index into Document::skins or -1
+};
+
+/// A skin: joint nodes and their inverse bind matrices.
+struct Skin {
+  std::string name;
+  std::vector<int> joints;              ///< node indices
+  std::vector<glm::mat4> inverse_bind;  ///< one per joint
+  int skeleton = -1;                    ///< root joint node or -1
+};
+
+/// Which node property an animation channel drives.
+enum class AnimPath { kTranslation, kRotation, kScale, kWeights };
+/// How samples are interpolated between keys.
+enum class AnimInterpolation { kLinear, kStep, kCubicSpline };
+
+/// One animated property of one node.
+struct AnimChannel {
+  int node = -1;
+  AnimPath path = AnimPath::kRotation;
+  AnimInterpolation interpolation = AnimInterpolation::kLinear;
+  std::vector<float> times_s;           ///< strictly increasing
+  /// Flattened values: 3 (T/S), 4 (R, x y z w) or #targets (weights) floats per key, times 3 for
+  /// cubic spline (in-tangent, value, out-tangent).
+  std::vector<float> values;
+};
+
+/// A named animation clip.
+struct Animation {
+  std::string name;
+  std::vector<AnimChannel> channels;
+};
+
+/// The whole file.
+struct Document {
+  std::vector<Node> nodes;
+  std::vector<int> scene_roots;         ///< root nodes of the default scene
+  std::vector<MeshData> meshes;
+  std::vector<Material> materials;
+  std::vector<Image> images;
+  std::vector<Skin> skins;
+  std::vector<Animation> animations;
+  std::string extras_json;              ///< document-level extras (glTF `asset.extras`... see docs)
+  std::string generator = "figurine";
+};
+
+/// Loads a .glb or .gltf file. Fails with a message naming the file and the problem for a missing
+/// file, a file that is not glTF, corrupt buffers, out-of-range accessors or unsupported content.
+Result<Document> load(const std::filesystem::path& path);
+
+/// Parses glTF from memory (`base_dir` resolves external buffers of .gltf text; may be empty).
+Result<Document> loadFromMemory(const std::vector<std::uint8_t>& bytes,
+                                const std::filesystem::path& base_dir = {});
+
+/// Writes `doc` as .glb (binary) or .gltf (embedded buffers) by the path's extension, atomically.
+Status save(const Document& doc, const std::filesystem::path& path);
+
+/// World matrix of a node (parent chain applied).
+glm::mat4 worldMatrix(const Document& doc, int node);
+
+}  // namespace figurine::core::gltf

@@ -1,0 +1,3 @@
+# One GoogleTest executable per module, registered with CTest.
+include(GoogleTest)
+add_subdirectory(core)

@@ -1,0 +1,1 @@
+# Offline generators and converters (deterministic; their outputs are committed).
