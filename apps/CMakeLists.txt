@@ -1,23 +1,13 @@
-set(FIGURINE_APP_SOURCES
-  figurine/main.cpp
-  figurine/args.cpp
-  figurine/cmd_fill.cpp
-  figurine/cmd_pool_info.cpp
-  figurine/cmd_import_makehuman.cpp
-  figurine/cmd_build.cpp
-  figurine/cmd_measure.cpp
-  figurine/cmd_drape.cpp
-)
+# The figurine command: apps/figurine/*.cpp always, apps/figurine/gpu/*.cpp only with the engine.
+file(GLOB FIGURINE_APP_SOURCES CONFIGURE_DEPENDS figurine/*.cpp)
 if(FIGURINE_BUILD_ENGINE)
-  list(APPEND FIGURINE_APP_SOURCES
-    figurine/cmd_render.cpp
-    figurine/cmd_view.cpp
-    figurine/cmd_tryon.cpp
-    figurine/cmd_animate.cpp
-  )
+  file(GLOB FIGURINE_APP_GPU_SOURCES CONFIGURE_DEPENDS figurine/gpu/*.cpp)
+  list(APPEND FIGURINE_APP_SOURCES ${FIGURINE_APP_GPU_SOURCES})
 endif()
 add_executable(figurine ${FIGURINE_APP_SOURCES})
-target_link_libraries(figurine PRIVATE figurine::core figurine::avatar figurine::cloth)
+target_include_directories(figurine PRIVATE figurine)
+target_link_libraries(figurine PRIVATE figurine::core figurine::avatar figurine::cloth nlohmann_json::nlohmann_json)
+target_compile_definitions(figurine PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 if(FIGURINE_BUILD_ENGINE)
   target_compile_definitions(figurine PRIVATE FIGURINE_HAVE_ENGINE=1)
   target_link_libraries(figurine PRIVATE figurine::engine)

@@ -1,5 +1,6 @@
-# Fabric -> instance -> solver. Depends on core and GLM only; knows nothing of avatars.
-add_library(figurine_cloth INTERFACE)
+# Fabric -> instance -> solver; knows nothing of avatars. Depends on core and GLM only.
+file(GLOB FIGURINE_CLOTH_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+add_library(figurine_cloth STATIC ${FIGURINE_CLOTH_SOURCES})
 add_library(figurine::cloth ALIAS figurine_cloth)
-target_include_directories(figurine_cloth INTERFACE include)
-target_link_libraries(figurine_cloth INTERFACE figurine::core)
+target_include_directories(figurine_cloth PUBLIC include PRIVATE src)
+target_link_libraries(figurine_cloth PUBLIC figurine::core)

@@ -1,7 +1,7 @@
 // Placeholder until issue 3 lands: the command exists in the dispatcher but is not available.
 #include <cstdio>
 
-#include "commands.hpp"
+#include "../commands.hpp"
 
 namespace figurine::app {
 
