@@ -107,8 +107,13 @@ struct Document {
   std::vector<Image> images;
   std::vector<Skin> skins;
   std::vector<Animation> animations;
-  std::string extras_json;              ///< document-level extras (glTF `asset.extras`... see docs)
+  /// Document-level extras (JSON text). save() writes them to glTF `asset.extras`; load() reads
+  /// `asset.extras`, or the default scene's `extras` when the asset has none.
+  std::string extras_json;
   std::string generator = "figurine";
+  /// Filled by load(): one line per thing in the file this model does not represent and that was
+  /// therefore ignored (e.g. a normal texture, TEXCOORD_1, a second scene). Not written by save().
+  std::vector<std::string> warnings;
 };
 
 /// Loads a .glb or .gltf file. Fails with a message naming the file and the problem for a missing
@@ -120,9 +125,19 @@ Result<Document> loadFromMemory(const std::vector<std::uint8_t>& bytes,
                                 const std::filesystem::path& base_dir = {});
 
 /// Writes `doc` as .glb (binary) or .gltf (embedded buffers) by the path's extension, atomically.
+/// Layout: one buffer; JOINTS_0 as unsigned short VEC4, WEIGHTS_0 float VEC4, indices uint32;
+/// every skin gets inverseBindMatrices (identity when `inverse_bind` is empty); morph targets carry
+/// POSITION (with min/max) and NORMAL deltas and their names go into mesh `extras.targetNames`
+/// (merged with MeshData::extras_json, which must then be an object); Material::shading goes into
+/// material `extras.figurine_shading` ("skin" / "fabric"); images into buffer views. Node children
+/// are the union of `children` and the nodes whose `parent` names the node. Rejects (kInvalidArgument)
+/// a document with out-of-range indices or inconsistent sizes before writing anything.
 Status save(const Document& doc, const std::filesystem::path& path);
 
-/// World matrix of a node (parent chain applied).
+/// Local matrix T * R * S of a node (glTF 2.0 §3.5.3).
+glm::mat4 localMatrix(const Node& node);
+
+/// World matrix of a node (parent chain applied). An out-of-range node gives the identity.
 glm::mat4 worldMatrix(const Document& doc, int node);
 
 }  // namespace figurine::core::gltf
