@@ -117,7 +117,8 @@ inline constexpr std::array<MeasurementId, 5> kMandatoryMeasurements = {
 /// True when `id` belongs to the mandatory set M_m.
 bool isMandatory(MeasurementId id);
 
-/// Sex of the person; the survey and every fitted table are split by it.
+/// Sex of the person; the survey and every fitted table are split by it. Defined here once for
+/// the whole avatar module (pool, skeleton, ... include this header rather than redefine it).
 enum class Sex : std::uint8_t { kFemale, kMale };
 
 /// "female" / "male".
