@@ -7,6 +7,8 @@
 #include <filesystem>
 
 #include "avatar/measurement_fit.hpp"
+#include "avatar/size_chart.hpp"
+#include "avatar/size_chart_fit.hpp"
 #include "core/file_io.hpp"
 
 namespace figurine::avatar {
@@ -31,6 +33,17 @@ TEST(MeasurementTables, RegeneratingFromTheSurveyGivesTheCommittedTable) {
   ASSERT_TRUE(committed) << committed.status().message();
   EXPECT_TRUE(*committed == formatMeasurementTables(*tables))
       << "avatar/src/measurement_tables.inc is stale: rerun tools/fit_measurements";
+  // The default chart and its embedded copy are regenerated from the same fit.
+  const std::string chart = generateDefaultSizeChartJson(*tables);
+  auto chart_file = core::readFileText(std::filesystem::path(FIGURINE_SOURCE_DIR) /
+                                       "assets/size_charts/default.json");
+  ASSERT_TRUE(chart_file) << chart_file.status().message();
+  EXPECT_TRUE(*chart_file == chart)
+      << "assets/size_charts/default.json is stale: rerun tools/fit_measurements";
+  auto embedded = core::readFileText(std::filesystem::path(FIGURINE_SOURCE_DIR) /
+                                     "avatar/src/size_chart_default.inc");
+  ASSERT_TRUE(embedded);
+  EXPECT_TRUE(*embedded == embedSizeChartJson(chart));
   // The compiled-in copy matches the fresh fit (to the printed precision).
   const MeasurementTables& d = defaultMeasurementTables();
   for (size_t sx = 0; sx < 2; ++sx) {
