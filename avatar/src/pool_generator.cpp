@@ -1,0 +1,1245 @@
+// The procedural default pool (see pool_generator.hpp). A quad control cage of the whole body is
+// built ring by ring at ANSUR II landmark heights (box modelling by code): a torso tube of 24
+// vertices per ring with an arm opening on each side and a crotch split into two leg tubes of
+// 14, a neck and head continuing the torso and closed by a grid cap, arm tubes of 12 ending in a
+// flat hand with a thumb branch, and legs that sweep forward into a foot with heel and toes.
+// Two Catmull-Clark steps make it smooth, watertight and 2-manifold; skin weights ride along in
+// the same stencils. Each member (thin / average / thick) is then calibrated: the hull girth at
+// every cutting plane (Grabbe 2003, eqs. 12-13) is measured and the cage ring at that plane is
+// scaled by target / measured until they agree (fixed-point iteration).
+#include "avatar/pool_generator.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <queue>
+#include <string_view>
+
+#include <glm/geometric.hpp>
+
+#include "avatar/subdivision.hpp"
+
+namespace figurine::avatar {
+namespace {
+
+// ANSUR II training split (Gordon et al. 2014; files ANSUR_II_{FEMALE,MALE}_train.csv):
+// 2nd, 50th and 98th percentiles in millimetres (linear interpolation between order statistics).
+// Generated once from the CSV files; the figures are facts from the public-domain survey.
+struct AnsurRow { const char* column; double female[3]; double male[3]; };
+constexpr AnsurRow kAnsur[] = {
+    {"stature", {1498.3, 1625.0, 1765.5}, {1621.0, 1755.0, 1903.5}},
+    {"crotchheight", {693.0, 779.0, 876.7}, {758.0, 844.0, 949.0}},
+    {"kneeheightmidpatella", {396.0, 447.0, 505.0}, {434.0, 487.0, 550.5}},
+    {"lateralmalleolusheight", {53.0, 63.0, 73.0}, {62.0, 73.0, 85.0}},
+    {"iliocristaleheight", {899.0, 992.0, 1101.5}, {960.0, 1061.0, 1174.0}},
+    {"waistheightomphalion", {880.0, 977.0, 1083.0}, {954.0, 1054.0, 1170.5}},
+    {"chestheight", {1059.0, 1169.0, 1290.5}, {1179.0, 1289.0, 1413.5}},
+    {"axillaheight", {1126.3, 1235.0, 1361.0}, {1209.0, 1328.0, 1457.0}},
+    {"acromialheight", {1217.3, 1330.0, 1458.0}, {1313.0, 1438.0, 1577.5}},
+    {"cervicaleheight", {1274.3, 1392.0, 1520.7}, {1388.5, 1517.0, 1654.0}},
+    {"suprasternaleheight", {1213.3, 1325.0, 1453.0}, {1318.0, 1436.0, 1573.0}},
+    {"trochanterionheight", {756.0, 843.0, 939.7}, {804.5, 898.0, 1011.5}},
+    {"wristheight", {719.0, 793.0, 876.0}, {761.5, 847.0, 935.0}},
+    {"neckcircumference", {296.0, 327.0, 371.7}, {351.5, 395.0, 458.0}},
+    {"neckcircumferencebase", {334.0, 370.0, 413.0}, {387.0, 433.0, 492.0}},
+    {"shouldercircumference", {929.0, 1025.0, 1143.0}, {1056.0, 1175.0, 1318.0}},
+    {"chestcircumference", {798.3, 936.0, 1138.5}, {895.0, 1056.0, 1249.5}},
+    {"waistcircumference", {679.0, 848.0, 1089.5}, {740.0, 938.0, 1178.5}},
+    {"buttockcircumference", {874.3, 1015.0, 1181.7}, {875.0, 1016.0, 1188.5}},
+    {"bicepscircumferenceflexed", {250.0, 303.0, 377.5}, {291.0, 357.0, 435.0}},
+    {"forearmcircumferenceflexed", {228.3, 263.0, 306.0}, {267.0, 309.0, 358.0}},
+    {"wristcircumference", {140.0, 154.0, 172.0}, {158.0, 176.0, 195.0}},
+    {"thighcircumference", {508.0, 612.0, 728.0}, {507.0, 624.0, 755.0}},
+    {"lowerthighcircumference", {335.3, 397.0, 483.5}, {347.0, 407.0, 479.0}},
+    {"calfcircumference", {320.0, 371.0, 441.5}, {335.0, 392.0, 456.0}},
+    {"anklecircumference", {188.0, 215.0, 248.0}, {202.0, 228.0, 261.0}},
+    {"headcircumference", {525.0, 559.0, 606.0}, {543.0, 574.0, 608.0}},
+    {"biacromialbreadth", {329.3, 365.0, 402.7}, {377.0, 415.0, 455.0}},
+    {"bideltoidbreadth", {394.0, 449.0, 511.0}, {447.0, 509.0, 582.5}},
+    {"chestbreadth", {234.3, 268.0, 309.0}, {254.0, 289.0, 329.5}},
+    {"chestdepth", {197.3, 245.0, 306.0}, {202.5, 253.0, 308.0}},
+    {"waistbreadth", {239.0, 296.0, 375.7}, {262.0, 325.0, 401.5}},
+    {"waistdepth", {163.0, 208.0, 290.0}, {179.5, 234.0, 317.5}},
+    {"hipbreadth", {300.0, 352.5, 412.0}, {300.0, 344.0, 401.0}},
+    {"buttockdepth", {189.0, 230.0, 286.7}, {196.0, 246.0, 306.5}},
+    {"headbreadth", {137.0, 147.0, 159.0}, {143.5, 154.0, 166.0}},
+    {"headlength", {175.0, 190.0, 206.0}, {184.0, 200.0, 213.0}},
+    {"footlength", {222.0, 246.0, 273.7}, {244.5, 271.0, 299.0}},
+    {"footbreadthhorizontal", {84.0, 93.0, 103.0}, {92.0, 102.0, 113.5}},
+    {"handlength", {162.0, 180.0, 204.0}, {174.0, 193.0, 215.0}},
+    {"handbreadth", {71.0, 78.0, 87.0}, {80.0, 88.0, 98.0}},
+    {"acromionradialelength", {276.0, 310.5, 347.0}, {300.0, 335.0, 373.0}},
+    {"radialestylionlength", {212.0, 240.0, 275.0}, {239.0, 267.0, 302.0}},
+    {"handcircumference", {169.0, 187.0, 205.0}, {192.0, 212.0, 234.0}},
+    {"shoulderelbowlength", {298.0, 333.0, 369.0}, {327.0, 363.0, 402.0}},
+    {"sleeveoutseam", {485.0, 542.0, 605.0}, {532.0, 592.0, 660.0}},
+};
+
+constexpr double kPi = std::numbers::pi;
+constexpr int kBones = 24;
+enum BoneId {
+  kPelvis, kSpine1, kSpine2, kSpine3, kNeck, kHead,
+  kClavicleL, kUpperArmL, kLowerArmL, kHandL, kThumbL,
+  kClavicleR, kUpperArmR, kLowerArmR, kHandR, kThumbR,
+  kThighL, kCalfL, kFootL, kBallL, kThighR, kCalfR, kFootR, kBallR,
+};
+constexpr int side(int bone_l, bool right) { return right ? bone_l + (bone_l >= kThighL ? 4 : 5) : bone_l; }
+
+/// Which ANSUR percentile a member's girths, breadths and depths follow.
+enum class Build { kThin, kAverage, kThick };
+
+/// An ANSUR figure in metres for `sex` and `build`. Thin and thick reach 10 % beyond the 2nd and
+/// 98th percentiles so that the pool covers them without extrapolating.
+double ansur(Sex sex, std::string_view column, Build build = Build::kAverage) {
+  for (const AnsurRow& r : kAnsur) {
+    if (column != r.column) continue;
+    const double* p = sex == Sex::kFemale ? r.female : r.male;
+    switch (build) {
+      case Build::kThin: return 1e-3 * (p[0] - 0.1 * (p[1] - p[0]));
+      case Build::kAverage: return 1e-3 * p[1];
+      case Build::kThick: return 1e-3 * (p[2] + 0.1 * (p[2] - p[1]));
+    }
+  }
+  return 0.0;  // unreachable for the columns used below (covered by the generator test)
+}
+
+using Weights = std::array<float, kBones>;
+Weights one(int b) { Weights w{}; w[b] = 1.0f; return w; }
+Weights mix(int a, int b, float t) { Weights w{}; w[a] += 1.0f - t; w[b] += t; return w; }
+Weights blend(const Weights& a, const Weights& b, float t) {
+  Weights w{};
+  for (int i = 0; i < kBones; ++i) w[i] = a[i] * (1.0f - t) + b[i] * t;
+  return w;
+}
+
+/// Cross-section of a ring: a superellipse with separate half-axes per quadrant plus radial
+/// Gaussian bumps (bust, buttocks, nose...). Angle phi runs from axis a towards axis b.
+struct Section {
+  double a_pos = 0.05, a_neg = 0.05;  ///< half-extent along +a / -a (m)
+  double b_pos = 0.05, b_neg = 0.05;  ///< along +b / -b
+  double exponent = 2.0;              ///< 2 = ellipse, larger = boxier
+  struct Bump { double phi_deg, width_deg, amount_m; };
+  std::vector<Bump> bumps;
+
+  glm::dvec2 at(double phi) const {
+    const double c = std::cos(phi), s = std::sin(phi), e = 2.0 / exponent;
+    double x = std::copysign(std::pow(std::abs(c), e), c) * (c >= 0 ? a_pos : a_neg);
+    double y = std::copysign(std::pow(std::abs(s), e), s) * (s >= 0 ? b_pos : b_neg);
+    double extra = 0.0;
+    for (const Bump& bump : bumps) {
+      double d = std::remainder(phi - bump.phi_deg * kPi / 180.0, 2.0 * kPi);
+      double w = bump.width_deg * kPi / 180.0;
+      extra += bump.amount_m * std::exp(-0.5 * d * d / (w * w));
+    }
+    return {x + extra * c, y + extra * s};
+  }
+};
+
+/// A ring frame: centre, the two in-plane axes, and the scale applied by calibration.
+struct Frame {
+  glm::dvec3 center{0.0};
+  glm::dvec3 a{0, 0, 1};
+  glm::dvec3 b{1, 0, 0};
+};
+
+/// The control cage under construction.
+struct Cage {
+  std::vector<glm::dvec3> pos;
+  std::vector<Weights> w;
+  std::vector<std::array<std::uint32_t, 4>> quads;
+  std::vector<char> used;
+
+  std::uint32_t add(glm::dvec3 p, const Weights& weights) {
+    pos.push_back(p);
+    w.push_back(weights);
+    return static_cast<std::uint32_t>(pos.size() - 1);
+  }
+  void quad(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) {
+    quads.push_back({a, b, c, d});
+  }
+  void bridge(const std::vector<std::uint32_t>& r0, const std::vector<std::uint32_t>& r1) {
+    const std::size_t n = r0.size();
+    for (std::size_t j = 0; j < n; ++j) quad(r0[j], r0[(j + 1) % n], r1[(j + 1) % n], r1[j]);
+  }
+  /// Closes `ring` (2(a+b) vertices, starting at a grid corner) with an a x b grid of quads whose
+  /// interior is a Coons patch of the boundary raised by `dome` at the centre.
+  void cap(const std::vector<std::uint32_t>& ring, int na, int nb, glm::dvec3 dome,
+           const Weights& weights) {
+    std::vector<std::vector<std::uint32_t>> g(na + 1, std::vector<std::uint32_t>(nb + 1));
+    std::size_t k = 0;
+    for (int j = 0; j <= nb; ++j) g[0][j] = ring[k++];
+    for (int i = 1; i <= na; ++i) g[i][nb] = ring[k++];
+    for (int j = nb - 1; j >= 0; --j) g[na][j] = ring[k++];
+    for (int i = na - 1; i >= 1; --i) g[i][0] = ring[k++];
+    for (int i = 1; i < na; ++i)
+      for (int j = 1; j < nb; ++j) {
+        const double s = double(i) / na, t = double(j) / nb;
+        auto P = [&](int ii, int jj) { return pos[g[ii][jj]]; };
+        glm::dvec3 coons = (1 - s) * P(0, j) + s * P(na, j) + (1 - t) * P(i, 0) + t * P(i, nb) -
+                           ((1 - s) * (1 - t) * P(0, 0) + (1 - s) * t * P(0, nb) +
+                            s * (1 - t) * P(na, 0) + s * t * P(na, nb));
+        g[i][j] = add(coons + dome * (std::sin(kPi * s) * std::sin(kPi * t)), weights);
+      }
+    for (int i = 0; i < na; ++i)
+      for (int j = 0; j < nb; ++j) quad(g[i][j], g[i][j + 1], g[i + 1][j + 1], g[i + 1][j]);
+  }
+};
+
+/// Angles of `loop` around `frame` (unwrapped, so consecutive steps stay below pi).
+std::vector<double> loopAngles(const Cage& cage, const std::vector<std::uint32_t>& loop,
+                               const Frame& f) {
+  std::vector<double> phi(loop.size());
+  for (std::size_t j = 0; j < loop.size(); ++j) {
+    glm::dvec3 d = cage.pos[loop[j]] - f.center;
+    double x = std::atan2(glm::dot(d, f.b), glm::dot(d, f.a));
+    if (j > 0) x = phi[j - 1] + std::remainder(x - phi[j - 1], 2.0 * kPi);
+    phi[j] = x;
+  }
+  return phi;
+}
+
+/// A tube growing out of an existing loop of vertices: ring i takes its angles from the loop
+/// at first and from an even spacing after `settle` rings, so the branch does not twist.
+struct Tube {
+  std::vector<std::uint32_t> last;
+  std::vector<double> loop_phi;
+  double phi0 = 0.0, dir = 1.0;
+  int rings = 0;
+
+  Tube(const Cage& cage, std::vector<std::uint32_t> loop, const Frame& f, double snap_deg,
+       double snap_offset_deg) : last(std::move(loop)) {
+    loop_phi = loopAngles(cage, last, f);
+    const double n = double(last.size()), step = 2.0 * kPi / n;
+    dir = loop_phi.back() > loop_phi.front() ? 1.0 : -1.0;
+    double mean = 0.0;
+    for (std::size_t j = 0; j < last.size(); ++j) mean += loop_phi[j] - dir * step * double(j);
+    mean /= n;
+    if (snap_deg > 0) {
+      const double s = snap_deg * kPi / 180.0, o = snap_offset_deg * kPi / 180.0;
+      mean = std::round((mean - o) / s) * s + o;
+    }
+    phi0 = mean;
+  }
+  double angle(std::size_t j, int ring, int settle) const {
+    const double step = 2.0 * kPi / double(last.size());
+    const double uniform = phi0 + dir * step * double(j);
+    const double t = std::min(1.0, double(ring) / settle);
+    // Bring the loop angle into the same turn as the uniform one before blending.
+    const double lp = uniform + std::remainder(loop_phi[j] - uniform, 2.0 * kPi);
+    return lp * (1.0 - t) + uniform * t;
+  }
+  std::vector<std::uint32_t> grow(Cage& cage, const Frame& f, const Section& sec, double scale,
+                                  const Weights& w, int settle = 2) {
+    ++rings;
+    std::vector<std::uint32_t> ring(last.size());
+    for (std::size_t j = 0; j < last.size(); ++j) {
+      glm::dvec2 o = sec.at(angle(j, rings, settle)) * scale;
+      ring[j] = cage.add(f.center + o.x * f.a + o.y * f.b, w);
+    }
+    cage.bridge(last, ring);
+    last = ring;
+    return ring;
+  }
+  /// Index of the ring vertex whose angle is closest to `deg`.
+  std::size_t nearest(double deg) const {
+    std::size_t best = 0;
+    double bd = 1e9;
+    for (std::size_t j = 0; j < last.size(); ++j) {
+      double d = std::abs(std::remainder(angle(j, 1000, 1) - deg * kPi / 180.0, 2.0 * kPi));
+      if (d < bd) { bd = d; best = j; }
+    }
+    return best;
+  }
+};
+
+std::vector<std::uint32_t> rotated(const std::vector<std::uint32_t>& ring, std::size_t start) {
+  std::vector<std::uint32_t> r(ring.size());
+  for (std::size_t j = 0; j < ring.size(); ++j) r[j] = ring[(start + j) % ring.size()];
+  return r;
+}
+
+/// Body dimensions of one member, metres.
+struct Dims {
+  Sex sex;
+  Build build;
+  double stature, crotch_y, knee_y, ankle_y, hip_joint_y, waist_y, chest_y, axilla_y, acromion_y,
+      cervicale_y, suprasternale_y;
+  double hip_w, hip_d, waist_w, waist_d, chest_w, chest_d, shoulder_w;
+  double upper_arm_len, forearm_len, hand_len, hand_w, foot_len, foot_w;
+  double head_w, head_l;
+  double thigh_r, calf_r, ankle_r, knee_r, upper_arm_r, forearm_r, wrist_r, neck_r;
+};
+
+Dims makeDims(Sex sex, Build build) {
+  Dims d{};
+  d.sex = sex;
+  d.build = build;
+  auto h = [&](const char* c) { return ansur(sex, c); };
+  auto g = [&](const char* c) { return ansur(sex, c, build); };
+  d.stature = h("stature");
+  d.crotch_y = h("crotchheight");
+  d.knee_y = h("kneeheightmidpatella");
+  d.ankle_y = h("lateralmalleolusheight") + 0.012;
+  d.hip_joint_y = h("trochanterionheight");
+  d.waist_y = h("waistheightomphalion");
+  d.chest_y = h("chestheight");
+  d.axilla_y = h("axillaheight");
+  d.acromion_y = h("acromialheight");
+  d.cervicale_y = h("cervicaleheight");
+  d.suprasternale_y = h("suprasternaleheight");
+  d.hip_w = g("hipbreadth");
+  d.hip_d = g("buttockdepth");
+  d.waist_w = g("waistbreadth");
+  d.waist_d = g("waistdepth");
+  d.chest_w = g("chestbreadth");
+  d.chest_d = g("chestdepth");
+  d.shoulder_w = h("biacromialbreadth");
+  d.upper_arm_len = h("acromionradialelength") - 0.02;
+  d.forearm_len = h("radialestylionlength");
+  d.hand_len = h("handlength");
+  d.hand_w = h("handbreadth");
+  d.foot_len = h("footlength");
+  d.foot_w = h("footbreadthhorizontal");
+  d.head_w = h("headbreadth");
+  d.head_l = h("headlength");
+  const double tau = 2.0 * kPi;
+  d.thigh_r = g("thighcircumference") / tau;
+  d.knee_r = 0.5 * (g("lowerthighcircumference") + g("calfcircumference")) / tau;
+  d.calf_r = g("calfcircumference") / tau;
+  d.ankle_r = g("anklecircumference") / tau;
+  d.upper_arm_r = g("bicepscircumferenceflexed") / tau;
+  d.forearm_r = g("forearmcircumferenceflexed") / tau;
+  d.wrist_r = g("wristcircumference") / tau;
+  d.neck_r = g("neckcircumferencebase") / tau;
+  return d;
+}
+
+/// The A-pose arm direction: 50 degrees below the horizontal, in the frontal plane.
+constexpr double kArmDownDeg = 50.0;
+
+Skeleton makeSkeleton(const Dims& d) {
+  Skeleton s;
+  s.bones.resize(kBones);
+  const auto& names = humanoidBoneNames();
+  for (int i = 0; i < kBones; ++i) s.bones[i].name = names[i];
+  auto set = [&](int b, int parent, glm::dvec3 head, glm::dvec3 tail) {
+    s.bones[b].parent = parent;
+    s.bones[b].head_m = glm::vec3(head);
+    s.bones[b].tail_m = glm::vec3(tail);
+  };
+  const glm::dvec3 p0(0, d.hip_joint_y, -0.01), p1(0, d.waist_y - 0.03, -0.02),
+      p2(0, d.chest_y - 0.07, -0.02), p3(0, d.axilla_y - 0.01, -0.02),
+      p4(0, d.cervicale_y - 0.015, -0.03), p5(0, d.stature - 0.16, -0.01), p6(0, d.stature, 0.0);
+  set(kPelvis, -1, p0, p1);
+  set(kSpine1, kPelvis, p1, p2);
+  set(kSpine2, kSpine1, p2, p3);
+  set(kSpine3, kSpine2, p3, p4);
+  set(kNeck, kSpine3, p4, p5);
+  set(kHead, kNeck, p5, p6);
+  const double a = kArmDownDeg * kPi / 180.0;
+  for (int r = 0; r < 2; ++r) {
+    const double sx = r ? -1.0 : 1.0;
+    const bool right = r == 1;
+    const glm::dvec3 dir(sx * std::cos(a), -std::sin(a), 0.0);
+    const glm::dvec3 shoulder(sx * (0.5 * d.shoulder_w - 0.035), d.acromion_y - 0.045, -0.01);
+    const glm::dvec3 elbow = shoulder + dir * d.upper_arm_len;
+    const glm::dvec3 wrist = elbow + dir * d.forearm_len;
+    const glm::dvec3 hand_tip = wrist + dir * (0.55 * d.hand_len);
+    const glm::dvec3 thumb0 = wrist + dir * 0.03 + glm::dvec3(0, 0, 0.02);
+    const glm::dvec3 thumb_dir = glm::normalize(dir * 0.6 + glm::dvec3(0, 0, 0.8));
+    set(side(kClavicleL, right), kSpine3, glm::dvec3(sx * 0.02, d.suprasternale_y + 0.01, 0.03),
+        shoulder);
+    set(side(kUpperArmL, right), side(kClavicleL, right), shoulder, elbow);
+    set(side(kLowerArmL, right), side(kUpperArmL, right), elbow, wrist);
+    set(side(kHandL, right), side(kLowerArmL, right), wrist, hand_tip);
+    set(side(kThumbL, right), side(kHandL, right), thumb0, thumb0 + thumb_dir * 0.06);
+    const glm::dvec3 hip(sx * 0.25 * d.hip_w, d.hip_joint_y, 0.0);
+    const glm::dvec3 knee(sx * (0.25 * d.hip_w + 0.018), d.knee_y - 0.01, 0.005);
+    const glm::dvec3 ankle(sx * (0.25 * d.hip_w + 0.035), d.ankle_y, -0.005);
+    const glm::dvec3 ball = ankle + glm::dvec3(sx * 0.005, -ankle.y + 0.03, 0.72 * d.foot_len - 0.05);
+    const glm::dvec3 toe = ankle + glm::dvec3(sx * 0.01, -ankle.y + 0.02, d.foot_len - 0.055);
+    set(side(kThighL, right), kPelvis, hip, knee);
+    set(side(kCalfL, right), side(kThighL, right), knee, ankle);
+    set(side(kFootL, right), side(kCalfL, right), ankle, ball);
+    set(side(kBallL, right), side(kFootL, right), ball, toe);
+  }
+  return s;
+}
+
+/// Cage rings that calibration scales, by name (the plane they carry).
+struct RingScales {
+  std::map<std::string, double> scale;
+  double get(const std::string& k) const {
+    auto it = scale.find(k);
+    return it == scale.end() ? 1.0 : it->second;
+  }
+};
+
+/// Landmark cage vertices recorded while building.
+struct CageMarks {
+  std::uint32_t crotch = 0, top = 0, waist_front = 0, chest_front = 0, cervicale = 0;
+  std::uint32_t iliac_l = 0, hip_l = 0;
+  std::array<std::uint32_t, 2> knee{}, ankle{}, acromion{}, elbow{}, wrist{}, hand_tip{}, heel{},
+      toe{};
+};
+
+/// Piecewise-linear interpolation of calibration scales between anchor positions.
+double interpAnchors(double x, const std::vector<std::pair<double, double>>& anchors) {
+  if (anchors.empty()) return 1.0;
+  if (x <= anchors.front().first) return anchors.front().second;
+  if (x >= anchors.back().first) return anchors.back().second;
+  for (std::size_t i = 0; i + 1 < anchors.size(); ++i) {
+    const auto& [x0, s0] = anchors[i];
+    const auto& [x1, s1] = anchors[i + 1];
+    if (x >= x0 && x <= x1) return s0 + (s1 - s0) * (x - x0) / std::max(1e-9, x1 - x0);
+  }
+  return anchors.back().second;
+}
+
+double smooth01(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+/// Torso skin weights by height: each spine bone owns the span from its head to its tail, with
+/// a linear blend of +-3 cm across every joint.
+Weights torsoWeights(const Skeleton& s, double y) {
+  const int chain[] = {kPelvis, kSpine1, kSpine2, kSpine3, kNeck, kHead};
+  Weights w{};
+  int owner = 0;
+  for (int i = 0; i < 6; ++i)
+    if (y >= s.bones[chain[i]].head_m.y) owner = i;
+  w[chain[owner]] = 1.0f;
+  constexpr double kBlend = 0.03;
+  if (owner < 5) {
+    const double top = s.bones[chain[owner]].tail_m.y;
+    if (y > top - kBlend) return mix(chain[owner], chain[owner + 1], float(0.5 * smooth01((y - top + kBlend) / kBlend)));
+  }
+  if (owner > 0) {
+    const double bottom = s.bones[chain[owner]].head_m.y;
+    if (y < bottom + kBlend)
+      return mix(chain[owner - 1], chain[owner], float(0.5 + 0.5 * smooth01((y - bottom) / kBlend)));
+  }
+  return w;
+}
+
+glm::dvec3 d3(glm::vec3 v) { return glm::dvec3(v); }
+
+/// Point on a bone line at height y (legs).
+glm::dvec3 onBoneAtY(const Bone& b, double y) {
+  glm::dvec3 h = d3(b.head_m), t = d3(b.tail_m);
+  double u = (y - h.y) / (t.y - h.y);
+  return h + u * (t - h);
+}
+
+constexpr int kTorsoN = 24;
+constexpr int kHoleFirst = 7, kHoleLast = 11;  // torso rings that frame the arm openings
+
+Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMarks& marks) {
+  Cage cage;
+  const bool female = d.sex == Sex::kFemale;
+  const double S = d.stature;
+  // ---- torso rings (bottom to top), angle 0 = front, 90 deg = the figurine's left (+X) ----
+  struct TorsoRing {
+    double y, hw, df, db, zc, exponent;
+    std::vector<Section::Bump> bumps;
+  };
+  auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
+  std::vector<TorsoRing> tr;
+  const double y_hip = d.hip_joint_y, y_waist = d.waist_y, y_chest = d.chest_y;
+  const double y_arm = d.axilla_y - 0.015, y_acr = d.acromion_y;
+  const double glute = female ? 0.016 : 0.010;
+  tr.push_back({d.crotch_y + 0.025, 0.47 * d.hip_w, 0.40 * d.hip_d, 0.52 * d.hip_d, 0.0, 2.2,
+                {{145, 22, glute}, {215, 22, glute}}});
+  tr.push_back({y_hip, 0.5 * d.hip_w, 0.42 * d.hip_d, 0.58 * d.hip_d, 0.0, 2.3,
+                {{140, 25, glute}, {220, 25, glute}}});
+  tr.push_back({lerp(y_hip, y_waist, 0.5), 0.5 * lerp(d.hip_w, d.waist_w, 0.55),
+                lerp(0.42 * d.hip_d, 0.55 * d.waist_d, 0.5), lerp(0.55 * d.hip_d, 0.45 * d.waist_d, 0.6),
+                0.0, 2.2, {{145, 30, 0.4 * glute}, {215, 30, 0.4 * glute}}});
+  tr.push_back({y_waist, 0.5 * d.waist_w, 0.55 * d.waist_d, 0.45 * d.waist_d, 0.0, 2.1, {{180, 10, -0.004}}});
+  const double nat_w = female ? 0.44 : 0.48;
+  tr.push_back({lerp(y_waist, y_chest, 0.4), nat_w * d.waist_w, 0.50 * d.waist_d,
+                0.45 * d.waist_d, 0.0, 2.1, {{180, 10, -0.005}}});
+  tr.push_back({y_chest - 0.06, 0.47 * d.chest_w, female ? 0.40 * d.chest_d : 0.46 * d.chest_d,
+                0.46 * d.chest_d, 0.0, 2.2, {{180, 10, -0.004}}});
+  std::vector<Section::Bump> chest_bumps;
+  if (female) chest_bumps = {{32, 20, 0.034}, {-32, 20, 0.034}};
+  else chest_bumps = {{35, 28, 0.010}, {-35, 28, 0.010}};
+  tr.push_back({y_chest, 0.5 * d.chest_w, female ? 0.42 * d.chest_d : 0.52 * d.chest_d,
+                0.44 * d.chest_d, 0.0, 2.3, chest_bumps});
+  // Arm openings between rings 7 (armpit) and 11 (acromion).
+  std::vector<Section::Bump> upper_chest = female ? std::vector<Section::Bump>{{30, 22, 0.012}, {-30, 22, 0.012}}
+                                                  : std::vector<Section::Bump>{{35, 28, 0.006}, {-35, 28, 0.006}};
+  upper_chest.push_back({140, 20, 0.006});
+  upper_chest.push_back({220, 20, 0.006});
+  tr.push_back({y_arm, 0.5 * d.chest_w + 0.004, 0.46 * d.chest_d, 0.46 * d.chest_d, 0.0, 2.4, upper_chest});
+  const double sw = 0.5 * d.shoulder_w;
+  for (int i = 1; i <= 3; ++i) {
+    const double t = i / 4.0;
+    tr.push_back({lerp(y_arm, y_acr - 0.005, t), lerp(0.5 * d.chest_w + 0.006, sw, std::sqrt(t)),
+                  lerp(0.44 * d.chest_d, 0.30 * d.chest_d, t), lerp(0.46 * d.chest_d, 0.34 * d.chest_d, t),
+                  -0.005 * t, 2.5, {{140, 22, 0.006 * (1 - t)}, {220, 22, 0.006 * (1 - t)}}});
+  }
+  tr.push_back({y_acr + 0.008, sw - 0.012, 0.24 * d.chest_d, 0.30 * d.chest_d, -0.012, 2.6, {}});
+  tr.push_back({lerp(y_acr, d.cervicale_y, 0.35), 0.5 * (0.5 * sw + 1.6 * d.neck_r),
+                0.26 * d.chest_d, 0.30 * d.chest_d, -0.018, 2.4, {}});
+  tr.push_back({d.cervicale_y - 0.012, 1.02 * d.neck_r, 0.98 * d.neck_r, 1.02 * d.neck_r, -0.022, 2.0, {}});
+  const int kNeckRing = static_cast<int>(tr.size()) - 1;
+  // Neck and head continue the torso tube (same 24 columns); the face points to +Z.
+  const double hw = d.head_w, hl = d.head_l;
+  tr.push_back({S - 0.212, 0.90 * d.neck_r, 0.90 * d.neck_r, 0.92 * d.neck_r, -0.018, 2.0, {}});
+  tr.push_back({S - 0.192, 0.95 * d.neck_r, 0.95 * d.neck_r + 0.022, 0.92 * d.neck_r, -0.016, 2.0, {}});
+  const int kFirstHead = static_cast<int>(tr.size());
+  tr.push_back({S - 0.176, 0.40 * hw, 0.53 * hl, 0.34 * hl, -0.012, 2.0, {{0, 14, 0.006}}});
+  tr.push_back({S - 0.150, 0.44 * hw, 0.50 * hl, 0.42 * hl, -0.006, 2.0, {{0, 10, 0.004}}});
+  tr.push_back({S - 0.126, 0.48 * hw, 0.49 * hl, 0.47 * hl, 0.0, 2.1, {{0, 7, 0.016}}});
+  tr.push_back({S - 0.106, 0.50 * hw, 0.48 * hl, 0.50 * hl, 0.0, 2.1, {{0, 7, 0.017}, {36, 10, 0.004}, {-36, 10, 0.004}}});
+  tr.push_back({S - 0.086, 0.50 * hw, 0.47 * hl, 0.52 * hl, 0.0, 2.1,
+                {{0, 6, 0.008}, {26, 8, -0.007}, {-26, 8, -0.007}}});
+  tr.push_back({S - 0.066, 0.50 * hw, 0.50 * hl, 0.50 * hl, 0.0, 2.1, {}});
+  const int kHeadGirthRing = static_cast<int>(tr.size()) - 1;
+  tr.push_back({S - 0.040, 0.48 * hw, 0.46 * hl, 0.48 * hl, -0.004, 2.1, {}});
+  tr.push_back({S - 0.017, 0.38 * hw, 0.34 * hl, 0.38 * hl, -0.006, 2.0, {}});
+
+  // Calibration scales along the torso (by height) and for the head.
+  const std::vector<std::pair<double, double>> torso_anchors = {
+      {tr[1].y, sc.get("hip")}, {tr[3].y, sc.get("waist")}, {tr[6].y, sc.get("chest")},
+      {tr[9].y, sc.get("shoulder")}, {tr[kNeckRing].y, sc.get("neck")}};
+
+  std::vector<std::vector<std::uint32_t>> rings(tr.size());
+  for (std::size_t r = 0; r < tr.size(); ++r) {
+    const TorsoRing& t = tr[r];
+    Section sec{t.df, t.db, t.hw, t.hw, t.exponent, t.bumps};
+    const double s = static_cast<int>(r) >= kFirstHead ? sc.get("head")
+                     : static_cast<int>(r) > kNeckRing ? sc.get("neck")
+                                                       : interpAnchors(t.y, torso_anchors);
+    Weights tw = torsoWeights(skel, t.y);
+    for (int k = 0; k < kTorsoN; ++k) {
+      const double phi = 2.0 * kPi * k / kTorsoN;
+      glm::dvec2 o = sec.at(phi) * s;
+      Weights w = tw;
+      const int col = k <= 12 ? k : 24 - k;  // mirrored column: 6 = side
+      const bool right = k > 12;
+      if (static_cast<int>(r) >= kHoleFirst && static_cast<int>(r) <= kHoleLast + 1 && col >= 4 && col <= 8) {
+        const int arm = side(kUpperArmL, right), cla = side(kClavicleL, right);
+        const bool loop = (col == 5 || col == 7 || (col == 6 && (r == kHoleFirst || r == kHoleLast))) &&
+                          static_cast<int>(r) <= kHoleLast;
+        if (loop) w = blend(tw, mix(cla, arm, 0.6f), 0.6f);
+        else if (static_cast<int>(r) == kHoleLast + 1) w = blend(tw, one(cla), 0.5f);
+        else w = blend(tw, one(cla), 0.3f);
+      } else if (r == 0 && col >= 1 && col <= 11) {
+        w = blend(tw, one(side(kThighL, right)), 0.35f);
+      }
+      rings[r].push_back(cage.add(glm::dvec3(o.y, t.y, t.zc + o.x), w));
+    }
+  }
+  // Torso quads, leaving 2 x 4 quads open on each side for the arms.
+  for (std::size_t r = 0; r + 1 < tr.size(); ++r) {
+    for (int k = 0; k < kTorsoN; ++k) {
+      const int col = k <= 12 ? k : 24 - k;
+      const bool in_hole = static_cast<int>(r) >= kHoleFirst && static_cast<int>(r) < kHoleLast &&
+                           ((k == 5 || k == 6) || (k == 17 || k == 18));
+      (void)col;
+      if (in_hole) continue;
+      cage.quad(rings[r][k], rings[r][(k + 1) % kTorsoN], rings[r + 1][(k + 1) % kTorsoN], rings[r + 1][k]);
+    }
+  }
+  // Head cap: a 6 x 6 grid with corners on the diagonals, domed up to the vertex (top of head).
+  cage.cap(rotated(rings.back(), 3), 6, 6, glm::dvec3(0, 0.020, 0), one(kHead));
+  marks.top = static_cast<std::uint32_t>(cage.pos.size() - 13);  // centre of the 5x5 interior
+  marks.waist_front = rings[3][0];
+  marks.chest_front = rings[6][0];
+  marks.cervicale = rings[kNeckRing][12];
+  marks.hip_l = rings[1][6];
+  marks.iliac_l = rings[3][6];
+  (void)kHeadGirthRing;
+
+  // ---- crotch: one vertex between the legs splits the bottom ring into two leg loops ----
+  const std::uint32_t crotch = cage.add(glm::dvec3(0, d.crotch_y - 0.004, -0.01),
+                                        blend(one(kPelvis), mix(kThighL, kThighR, 0.5f), 0.5f));
+  marks.crotch = crotch;
+
+  const double arm_down = kArmDownDeg * kPi / 180.0;
+  for (int r = 0; r < 2; ++r) {
+    const bool right = r == 1;
+    const double sx = right ? -1.0 : 1.0;
+    const int ri = r;
+    // ---------------- leg ----------------
+    std::vector<std::uint32_t> loop;
+    for (int j = 0; j <= 12; ++j) loop.push_back(rings[0][right ? (24 - j) % 24 : j]);
+    loop.push_back(crotch);
+    const Bone& thigh = skel.bones[side(kThighL, right)];
+    const Bone& calf = skel.bones[side(kCalfL, right)];
+    Frame lf;
+    lf.a = {0, 0, 1};
+    lf.b = {sx, 0, 0};
+    lf.center = onBoneAtY(thigh, d.crotch_y);
+    const double step14 = 360.0 / 14.0;
+    Tube leg(cage, loop, lf, step14, 90.0);
+    struct LegRing { double y, r, front, back, lat, med, exponent; std::vector<Section::Bump> bumps; Weights w; const char* key; };
+    const int th = side(kThighL, right), ca = side(kCalfL, right), fo = side(kFootL, right), ba = side(kBallL, right);
+    const double lt_r = (d.knee_r * 2 + 0.0) * 0.5;  // knee radius
+    (void)lt_r;
+    const double y_thigh = d.crotch_y - 0.025, y_lthigh = d.knee_y + 0.075, y_calf = d.knee_y - 0.13,
+                 y_ankle = d.ankle_y + 0.045;
+    std::vector<LegRing> lr = {
+        {y_thigh, 1.0, 1.0, 1.06, 1.0, 0.94, 2.1, {}, mix(kPelvis, th, 0.8f), "thigh"},
+        {lerp(y_thigh, y_lthigh, 0.45), 1.0, 1.02, 1.0, 1.0, 0.95, 2.0, {}, one(th), nullptr},
+        {y_lthigh, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, {}, one(th), "lower_thigh"},
+        {d.knee_y, 1.0, 1.0, 0.95, 1.0, 1.0, 2.1, {{0, 25, 0.006}}, mix(th, ca, 0.5f), nullptr},
+        {d.knee_y - 0.065, 1.0, 0.95, 1.05, 1.0, 1.0, 2.0, {}, one(ca), nullptr},
+        {y_calf, 1.0, 0.88, 1.16, 1.0, 1.0, 2.0, {{200, 30, 0.004}}, one(ca), "calf"},
+        {lerp(y_calf, y_ankle, 0.55), 1.0, 0.9, 1.1, 1.0, 1.0, 2.0, {}, one(ca), nullptr},
+        {y_ankle, 1.0, 0.95, 1.05, 1.0, 1.0, 2.0, {}, one(ca), "ankle"},
+        {d.ankle_y, 1.0, 1.0, 1.05, 1.08, 1.05, 2.2, {{90, 20, 0.004}, {270, 20, 0.003}}, mix(ca, fo, 0.4f), nullptr},
+    };
+    const double r_lthigh = ansur(d.sex, "lowerthighcircumference", d.build) / (2 * kPi);
+    const double radius[] = {d.thigh_r, lerp(d.thigh_r, r_lthigh, 0.5), r_lthigh,
+                             0.97 * d.knee_r, 0.93 * d.calf_r, d.calf_r,
+                             lerp(d.calf_r, d.ankle_r, 0.6), d.ankle_r, 1.12 * d.ankle_r};
+    const std::vector<std::pair<double, double>> leg_anchors = {
+        {y_ankle, sc.get("ankle")}, {y_calf, sc.get("calf")}, {y_lthigh, sc.get("lower_thigh")}, {y_thigh, sc.get("thigh")}};
+    std::vector<std::uint32_t> ring;
+    for (std::size_t i = 0; i < lr.size(); ++i) {
+      const LegRing& L = lr[i];
+      Frame f = lf;
+      f.center = L.y > calf.head_m.y ? onBoneAtY(thigh, L.y) : onBoneAtY(calf, L.y);
+      f.center.y = L.y;
+      const double rr = radius[i];
+      Section sec{rr * L.front, rr * L.back, rr * L.lat, rr * L.med, L.exponent, L.bumps};
+      ring = leg.grow(cage, f, sec, interpAnchors(L.y, leg_anchors), L.w);
+      if (i == 3) marks.knee[ri] = ring[leg.nearest(0.0 + step14 * 0.5)];
+      if (i == 8) marks.ankle[ri] = ring[leg.nearest(90.0)];
+    }
+    // Foot: rings sweep from the ankle (axis down) to the toes (axis forward); the first swept
+    // ring reaches back and down to make the heel.
+    const glm::dvec3 ank = d3(calf.tail_m);
+    const double fl = d.foot_len / 0.246, fw = d.foot_w / 0.093;
+    const double s_ankle = sc.get("ankle");
+    struct FootRing { double beta_deg, dy, dz, dx, top, bottom, lat, med, exponent; Weights w; double s; };
+    const double fs = std::sqrt(s_ankle);
+    std::vector<FootRing> fr = {
+        {35, -0.024, -0.002, 0.0, 0.036, 0.068, 0.035, 0.035, 2.2, mix(ca, fo, 0.75f), fs},
+        {68, -0.036, 0.040, 0.002, 0.030, 0.040, 0.039, 0.041, 2.4, one(fo), 1.0},
+        {90, -0.042, 0.090, 0.004, 0.027, 0.034, 0.042, 0.044, 2.6, one(fo), 1.0},
+        {90, -0.050, 0.150, 0.006, 0.019, 0.026, 0.047, 0.046, 2.8, mix(fo, ba, 0.5f), 1.0},
+        {90, -0.056, 0.192, 0.008, 0.012, 0.018, 0.042, 0.043, 2.6, one(ba), 1.0},
+    };
+    for (std::size_t i = 0; i < fr.size(); ++i) {
+      const FootRing& F = fr[i];
+      const double beta = F.beta_deg * kPi / 180.0;
+      Frame f;
+      f.center = ank + glm::dvec3(sx * F.dx * fw, F.dy, F.dz * fl);
+      f.a = {0, std::sin(beta), std::cos(beta)};
+      f.b = {sx, 0, 0};
+      Section sec{F.top, F.bottom, F.lat * fw, F.med * fw, F.exponent, {}};
+      ring = leg.grow(cage, f, sec, F.s, F.w, 1);
+      if (i == 0) marks.heel[ri] = ring[leg.nearest(180.0)];
+    }
+    const std::size_t lat = leg.nearest(90.0);
+    cage.cap(rotated(ring, (lat + 14 - 6) % 14), 2, 5, glm::dvec3(0, 0, 0.012), one(ba));
+    marks.toe[ri] = ring[leg.nearest(0.0 + step14 * 0.5)];
+
+    // ---------------- arm ----------------
+    std::vector<std::uint32_t> aloop;
+    auto T = [&](int rr, int col) { return rings[rr][right ? (24 - col) % 24 : col]; };
+    aloop = {T(7, 5), T(7, 6), T(7, 7), T(8, 7), T(9, 7), T(10, 7), T(11, 7), T(11, 6), T(11, 5),
+             T(10, 5), T(9, 5), T(8, 5)};
+    marks.acromion[ri] = T(11, 6);
+    const Bone& ua = skel.bones[side(kUpperArmL, right)];
+    const Bone& fa = skel.bones[side(kLowerArmL, right)];
+    const Bone& hb = skel.bones[side(kHandL, right)];
+    // Narrower or broader shoulders move the whole arm sideways (the shared skeleton stays).
+    const glm::dvec3 shift(sx * (sc.get("shoulder") - 1.0) * 0.5 * d.shoulder_w, 0, 0);
+    const glm::dvec3 J = d3(ua.head_m) + shift, dir = glm::normalize(d3(ua.direction()));
+    Frame af;
+    af.center = J;
+    af.a = {0, 0, 1};
+    af.b = {sx * std::sin(arm_down), std::cos(arm_down), 0};  // the top of the arm
+    Tube arm(cage, aloop, af, 30.0, 15.0);
+    const int uab = side(kUpperArmL, right), fab = side(kLowerArmL, right), hab = side(kHandL, right),
+              thb = side(kThumbL, right), clb = side(kClavicleL, right);
+    const double L1 = d.upper_arm_len, L2 = d.forearm_len;
+    struct ArmRing { double t, r, front, back, top, under, exponent; std::vector<Section::Bump> bumps; Weights w; };
+    const double ur = d.upper_arm_r, fr_ = d.forearm_r, wr = d.wrist_r;
+    std::vector<ArmRing> ar = {
+        {0.06, 1.08 * ur, 1.0, 1.0, 1.12, 0.92, 2.0, {}, mix(clb, uab, 0.85f)},
+        {0.50 * L1, ur, 1.05, 1.0, 1.0, 0.95, 2.0, {}, one(uab)},
+        {L1 - 0.045, 0.86 * ur, 1.0, 1.0, 1.0, 0.95, 2.0, {}, one(uab)},
+        {L1, lerp(0.86 * ur, fr_, 0.5), 1.0, 1.05, 1.0, 1.0, 2.0, {{180, 25, 0.005}}, mix(uab, fab, 0.5f)},
+        {L1 + 0.055, fr_, 1.0, 1.0, 1.05, 0.98, 2.0, {}, one(fab)},
+        {L1 + 0.55 * L2, lerp(fr_, wr, 0.55), 1.1, 1.1, 0.88, 0.88, 2.0, {}, one(fab)},
+        {L1 + L2, wr, 1.18, 1.18, 0.78, 0.78, 2.0, {}, mix(fab, hab, 0.5f)},
+    };
+    const std::vector<std::pair<double, double>> arm_anchors = {
+        {0.5 * L1, sc.get("upper_arm")}, {L1 + 0.055, sc.get("forearm")}, {L1 + L2, sc.get("wrist")}};
+    for (std::size_t i = 0; i < ar.size(); ++i) {
+      const ArmRing& A = ar[i];
+      Frame f = af;
+      f.center = J + dir * A.t;
+      Section sec{A.r * A.front, A.r * A.back, A.r * A.top, A.r * A.under, A.exponent, A.bumps};
+      ring = arm.grow(cage, f, sec, interpAnchors(A.t, arm_anchors), A.w);
+      if (i == 3) marks.elbow[ri] = ring[arm.nearest(180.0 + 15.0)];
+      if (i == 6) marks.wrist[ri] = ring[arm.nearest(180.0 + 15.0)];
+    }
+    // Hand: a flat mitten (fingers joined), palm facing the thigh, thumb forward.
+    const glm::dvec3 W = d3(fa.tail_m) + shift;
+    const double hwid = 0.5 * d.hand_w, hs = sc.get("hand"), hand_len = d.hand_len;
+    struct HandRing { double t, width, thick, exponent; Weights w; double s; };
+    std::vector<HandRing> hr = {
+        {0.028, 0.92 * hwid, 0.0145, 2.6, one(hab), hs},
+        {0.085, 1.0 * hwid, 0.0135, 2.8, one(hab), hs},
+        {0.135, 0.90 * hwid, 0.0110, 2.6, one(hab), hs},
+        {hand_len - 0.022, 0.80 * hwid, 0.0090, 2.4, one(hab), 1.0},
+    };
+    for (std::size_t i = 0; i < hr.size(); ++i) {
+      const HandRing& H = hr[i];
+      Frame f = af;
+      f.center = W + dir * H.t;
+      Section sec{H.width, H.width, H.thick, H.thick, H.exponent, {}};
+      if (i == 1) {
+        // The quad facing forward between the palm rings stays open for the thumb.
+        std::vector<std::uint32_t> prev = arm.last;
+        std::vector<std::uint32_t> next(prev.size());
+        ++arm.rings;
+        for (std::size_t j = 0; j < prev.size(); ++j) {
+          glm::dvec2 o = sec.at(arm.angle(j, arm.rings, 2)) * H.s;
+          next[j] = cage.add(f.center + o.x * f.a + o.y * f.b, H.w);
+        }
+        const std::size_t a0 = arm.nearest(-15.0 * arm.dir);  // the thumb quad spans a0..a0+1
+        const std::size_t a1 = (a0 + 1) % prev.size();
+        for (std::size_t j = 0; j < prev.size(); ++j) {
+          if (j == a0) continue;
+          const std::size_t k = (j + 1) % prev.size();
+          cage.quad(prev[j], prev[k], next[k], next[j]);
+        }
+        // Thumb tube of 4 from the opening, along the thumb bone.
+        const Bone& tb = skel.bones[thb];
+        std::vector<std::uint32_t> tloop = {prev[a0], prev[a1], next[a1], next[a0]};
+        glm::dvec3 tc(0.0);
+        for (std::uint32_t v : tloop) tc += cage.pos[v] / 4.0;
+        const glm::dvec3 tdir = glm::normalize(d3(tb.direction()));
+        Frame tf;
+        tf.center = tc;
+        tf.a = glm::normalize(glm::cross(tdir, af.b));
+        tf.b = glm::normalize(glm::cross(tdir, tf.a));
+        Tube thumb(cage, tloop, tf, 0.0, 0.0);
+        const double tlen = glm::length(d3(tb.direction()));
+        const double tr_[] = {0.0115, 0.0105, 0.0085};
+        std::vector<std::uint32_t> tring;
+        for (int k = 0; k < 3; ++k) {
+          Frame g = tf;
+          g.center = tc + tdir * (tlen * (0.30 + 0.30 * k));
+          Section ts{tr_[k], tr_[k], tr_[k] * 0.9, tr_[k] * 0.9, 2.0, {}};
+          tring = thumb.grow(cage, g, ts, 1.0, k == 0 ? mix(hab, thb, 0.6f) : one(thb), 1);
+        }
+        cage.cap(tring, 1, 1, glm::dvec3(0.0), one(thb));
+        arm.last = next;
+        continue;
+      }
+      ring = arm.grow(cage, f, sec, H.s, H.w);
+    }
+    marks.hand_tip[ri] = ring[arm.nearest(90.0)];
+    const std::size_t g15 = arm.nearest(15.0 * arm.dir);
+    cage.cap(rotated(ring, (g15 + 12 - 6) % 12), 1, 5, dir * 0.014, one(hab));
+    (void)hb;
+  }
+  return cage;
+}
+
+/// Drops unused cage vertices and makes every quad face outward (consistent orientation by a
+/// breadth-first walk over shared edges, then the sign of the enclosed volume).
+void finishCage(Cage& cage, std::vector<std::uint32_t>& remap) {
+  const std::size_t n = cage.pos.size();
+  std::vector<char> used(n, 0);
+  for (const auto& q : cage.quads)
+    for (std::uint32_t v : q) used[v] = 1;
+  remap.assign(n, UINT32_MAX);
+  std::vector<glm::dvec3> pos;
+  std::vector<Weights> w;
+  for (std::size_t i = 0; i < n; ++i)
+    if (used[i]) {
+      remap[i] = static_cast<std::uint32_t>(pos.size());
+      pos.push_back(cage.pos[i]);
+      w.push_back(cage.w[i]);
+    }
+  for (auto& q : cage.quads)
+    for (auto& v : q) v = remap[v];
+  cage.pos = std::move(pos);
+  cage.w = std::move(w);
+
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edge_faces;
+  for (std::size_t f = 0; f < cage.quads.size(); ++f)
+    for (int k = 0; k < 4; ++k) {
+      std::uint32_t a = cage.quads[f][k], b = cage.quads[f][(k + 1) % 4];
+      edge_faces[{std::min(a, b), std::max(a, b)}].push_back(f);
+    }
+  auto hasDirected = [&](std::size_t f, std::uint32_t a, std::uint32_t b) {
+    for (int k = 0; k < 4; ++k)
+      if (cage.quads[f][k] == a && cage.quads[f][(k + 1) % 4] == b) return true;
+    return false;
+  };
+  std::vector<char> done(cage.quads.size(), 0);
+  for (std::size_t seed = 0; seed < cage.quads.size(); ++seed) {
+    if (done[seed]) continue;
+    done[seed] = 1;
+    std::queue<std::size_t> todo;
+    todo.push(seed);
+    while (!todo.empty()) {
+      const std::size_t f = todo.front();
+      todo.pop();
+      for (int k = 0; k < 4; ++k) {
+        std::uint32_t a = cage.quads[f][k], b = cage.quads[f][(k + 1) % 4];
+        for (std::size_t g : edge_faces[{std::min(a, b), std::max(a, b)}]) {
+          if (g == f || done[g]) continue;
+          if (hasDirected(g, a, b)) std::swap(cage.quads[g][1], cage.quads[g][3]);
+          done[g] = 1;
+          todo.push(g);
+        }
+      }
+    }
+  }
+  double volume = 0.0;
+  for (const auto& q : cage.quads) {
+    volume += glm::dot(cage.pos[q[0]], glm::cross(cage.pos[q[1]], cage.pos[q[2]]));
+    volume += glm::dot(cage.pos[q[0]], glm::cross(cage.pos[q[2]], cage.pos[q[3]]));
+  }
+  if (volume < 0)
+    for (auto& q : cage.quads) std::swap(q[1], q[3]);
+}
+
+constexpr int kStride = 3 + kBones;
+
+core::Result<QuadMesh> subdivide(const Cage& cage, int levels) {
+  QuadMesh m;
+  m.stride = kStride;
+  m.quads = cage.quads;
+  m.attributes.reserve(cage.pos.size() * kStride);
+  for (std::size_t i = 0; i < cage.pos.size(); ++i) {
+    for (int c = 0; c < 3; ++c) m.attributes.push_back(float(cage.pos[i][c]));
+    for (int b = 0; b < kBones; ++b) m.attributes.push_back(cage.w[i][b]);
+  }
+  for (int l = 0; l < levels; ++l) {
+    FIG_ASSIGN_OR_RETURN(m, catmullClark(m));
+  }
+  return m;
+}
+
+std::vector<glm::vec3> positionsOf(const QuadMesh& m) {
+  std::vector<glm::vec3> p(m.vertexCount());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    p[i] = {m.attributes[i * kStride], m.attributes[i * kStride + 1], m.attributes[i * kStride + 2]};
+  return p;
+}
+
+/// Dominant bone of every vertex.
+std::vector<int> dominantBones(const QuadMesh& m) {
+  std::vector<int> d(m.vertexCount());
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    const float* w = &m.attributes[i * kStride + 3];
+    d[i] = static_cast<int>(std::max_element(w, w + kBones) - w);
+  }
+  return d;
+}
+
+/// A plane of the default pool before near sets are known.
+struct PlaneSpec {
+  std::string name;
+  int bone;
+  glm::dvec3 point;          ///< a point the plane passes through (rest pose)
+  glm::vec3 tag;
+  std::vector<PlaneMeasurement> measurements;
+  std::vector<int> allowed;  ///< bones whose vertices may be near
+  double radius;             ///< near vertices lie within this distance of the origin (m)
+  const char* key;           ///< calibration key (= girth target)
+  const char* column;        ///< ANSUR girth column
+};
+
+std::vector<PlaneSpec> planeSpecs(const Dims& d, const Skeleton& s) {
+  auto onBone = [&](int b, double y) {
+    const Bone& bone = s.bones[b];
+    return onBoneAtY(bone, y);
+  };
+  auto M = [](MeasurementId id, PlaneQuantity q) { return PlaneMeasurement{measurementName(id), q}; };
+  using MI = MeasurementId;
+  using Q = PlaneQuantity;
+  const glm::vec3 X(1, 0, 0), Z(0, 0, 1);
+  std::vector<PlaneSpec> p;
+  const double y_shoulder = d.axilla_y - 0.015 + 0.5 * (d.acromion_y - 0.005 - d.axilla_y + 0.015);
+  p.push_back({"hip", kPelvis, {0, d.hip_joint_y, 0}, X, {M(MI::kHipGirth, Q::kGirth), M(MI::kHipWidth, Q::kWidth)},
+               {kPelvis, kSpine1, kThighL, kThighR}, 0.30, "hip", "buttockcircumference"});
+  p.push_back({"waist", kSpine1, {0, d.waist_y, 0}, X, {M(MI::kWaistGirth, Q::kGirth), M(MI::kWaistDepth, Q::kDepth)},
+               {kPelvis, kSpine1, kSpine2}, 0.30, "waist", "waistcircumference"});
+  p.push_back({"chest", kSpine2, {0, d.chest_y, 0}, X, {M(MI::kChestGirth, Q::kGirth), M(MI::kChestWidth, Q::kWidth)},
+               {kSpine1, kSpine2, kSpine3, kClavicleL, kClavicleR}, 0.30, "chest", "chestcircumference"});
+  p.push_back({"shoulder", kSpine3, {0, y_shoulder, 0}, X, {M(MI::kShoulderGirth, Q::kGirth)},
+               {kSpine2, kSpine3, kClavicleL, kClavicleR, kUpperArmL, kUpperArmR}, 0.32, "shoulder",
+               "shouldercircumference"});
+  p.push_back({"neck", kNeck, {0, d.cervicale_y - 0.012, 0}, X, {M(MI::kNeckGirth, Q::kGirth)},
+               {kSpine3, kNeck, kHead}, 0.15, "neck", "neckcircumferencebase"});
+  p.push_back({"head", kHead, {0, d.stature - 0.066, 0}, X, {M(MI::kHeadGirth, Q::kGirth)}, {kHead, kNeck}, 0.2,
+               "head", "headcircumference"});
+  for (int r = 0; r < 2; ++r) {
+    const bool right = r == 1;
+    const std::string sfx = right ? "_r" : "_l";
+    const int ua = side(kUpperArmL, right), fa = side(kLowerArmL, right), ha = side(kHandL, right),
+              th = side(kThighL, right), ca = side(kCalfL, right), fo = side(kFootL, right),
+              cl = side(kClavicleL, right), tb = side(kThumbL, right);
+    const Bone& U = s.bones[ua];
+    const glm::dvec3 J = d3(U.head_m), dir = glm::normalize(d3(U.direction()));
+    const double L1 = d.upper_arm_len, L2 = d.forearm_len;
+    p.push_back({"upper_arm" + sfx, ua, J + dir * (0.5 * L1), Z, {M(MI::kUpperArmGirth, Q::kGirth)},
+                 {ua, cl}, 0.12, "upper_arm", "bicepscircumferenceflexed"});
+    p.push_back({"forearm" + sfx, fa, J + dir * (L1 + 0.055), Z, {M(MI::kForearmGirth, Q::kGirth)},
+                 {ua, fa}, 0.12, "forearm", "forearmcircumferenceflexed"});
+    p.push_back({"wrist" + sfx, fa, J + dir * (L1 + L2 - 0.004), Z, {M(MI::kWristGirth, Q::kGirth)},
+                 {fa, ha}, 0.10, "wrist", "wristcircumference"});
+    p.push_back({"hand" + sfx, ha, J + dir * (L1 + L2 + 0.085), Z, {M(MI::kHandGirth, Q::kGirth)},
+                 {ha}, 0.10, "hand", "handcircumference"});
+    const double y_thigh = d.crotch_y - 0.025, y_lthigh = d.knee_y + 0.075, y_calf = d.knee_y - 0.13,
+                 y_ankle = d.ankle_y + 0.045;
+    p.push_back({"thigh" + sfx, th, onBone(th, y_thigh), Z, {M(MI::kThighGirth, Q::kGirth)},
+                 {th, kPelvis}, 0.15, "thigh", "thighcircumference"});
+    p.push_back({"lower_thigh" + sfx, th, onBone(th, y_lthigh), Z, {M(MI::kLowerThighGirth, Q::kGirth)},
+                 {th, ca}, 0.12, "lower_thigh", "lowerthighcircumference"});
+    p.push_back({"calf" + sfx, ca, onBone(ca, y_calf), Z, {M(MI::kCalfGirth, Q::kGirth)}, {ca, th}, 0.12, "calf",
+                 "calfcircumference"});
+    p.push_back({"ankle" + sfx, ca, onBone(ca, y_ankle), Z, {M(MI::kAnkleGirth, Q::kGirth)}, {ca, fo}, 0.10,
+                 "ankle", "anklecircumference"});
+  }
+  return p;
+}
+
+/// Near set (Grabbe 2003, eq. 12): vertices of the allowed bones within a slab around the plane,
+/// the slab widened until the projected points surround the origin in all 16 sectors.
+std::vector<std::uint32_t> nearSet(const std::vector<glm::vec3>& pos, const std::vector<int>& dom,
+                                   const PlaneSpec& spec, const PlaneFrame& frame) {
+  std::vector<std::uint32_t> near;
+  for (double slab = 0.003; slab < 0.05; slab *= 1.4) {
+    near.clear();
+    glm::dvec2 centroid(0.0);
+    for (std::size_t i = 0; i < pos.size(); ++i) {
+      if (std::find(spec.allowed.begin(), spec.allowed.end(), dom[i]) == spec.allowed.end()) continue;
+      const float dist = frame.signedDistance(pos[i]);
+      if (std::abs(dist) > slab) continue;
+      const glm::vec2 q = frame.project(pos[i]);
+      if (glm::length(q) > spec.radius) continue;
+      near.push_back(static_cast<std::uint32_t>(i));
+      centroid += glm::dvec2(q);
+    }
+    if (near.empty()) continue;
+    centroid /= double(near.size());
+    std::array<int, 16> sectors{};
+    for (std::uint32_t i : near) {
+      const glm::dvec2 q = glm::dvec2(frame.project(pos[i])) - centroid;
+      const double a = std::atan2(q.y, q.x) + kPi;
+      ++sectors[std::min(15, static_cast<int>(a / (2 * kPi) * 16))];
+    }
+    if (std::all_of(sectors.begin(), sectors.end(), [](int c) { return c > 0; })) break;
+  }
+  return near;
+}
+
+PlaneFrame frameFor(const Skeleton& s, const PlaneSpec& p, float* cut_out) {
+  const Bone& b = s.bones[p.bone];
+  const glm::dvec3 h = d3(b.head_m), dir = d3(b.direction());
+  double cut = glm::dot(p.point - h, dir) / glm::dot(dir, dir);
+  cut = std::clamp(cut, 0.0, 1.0);
+  if (cut_out) *cut_out = float(cut);
+  return PlaneFrame::make(glm::vec3(h + cut * dir), glm::vec3(dir), p.tag);
+}
+
+/// One calibrated member: the subdivided mesh and the residual girth errors.
+struct MemberBuild {
+  QuadMesh mesh;
+  CageMarks marks;
+  std::vector<std::uint32_t> remap;
+};
+
+/// Calibrates one member. With `fixed_near` (one set per plane spec, from the average member)
+/// the girths are measured exactly as the finished pool measures them.
+core::Result<MemberBuild> buildMember(const Dims& d, const Skeleton& s, int levels, int iterations,
+                                      const std::vector<std::vector<std::uint32_t>>* fixed_near) {
+  const std::vector<PlaneSpec> specs = planeSpecs(d, s);
+  RingScales sc;
+  MemberBuild out;
+  for (int it = 0; it <= iterations; ++it) {
+    CageMarks marks;
+    Cage cage = buildCage(d, s, sc, marks);
+    finishCage(cage, out.remap);
+    FIG_ASSIGN_OR_RETURN(QuadMesh m, subdivide(cage, levels));
+    out.mesh = std::move(m);
+    out.marks = marks;
+    if (it == iterations) break;
+    const std::vector<glm::vec3> pos = positionsOf(out.mesh);
+    const std::vector<int> dom = dominantBones(out.mesh);
+    for (std::size_t pi = 0; pi < specs.size(); ++pi) {
+      const PlaneSpec& p = specs[pi];
+      if (p.name.size() > 2 && p.name.compare(p.name.size() - 2, 2, "_r") == 0) continue;
+      const PlaneFrame f = frameFor(s, p, nullptr);
+      const std::vector<std::uint32_t> near = fixed_near ? (*fixed_near)[pi] : nearSet(pos, dom, p, f);
+      const double girth = measureHull(pos, near, f).girth_m;
+      const double target = ansur(d.sex, p.column, d.build);
+      if (girth > 1e-4) sc.scale[p.key] = sc.get(p.key) * std::clamp(target / girth, 0.7, 1.4);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<GirthTarget> girthTargets(Sex sex) {
+  std::vector<GirthTarget> t;
+  const Dims d = makeDims(sex, Build::kAverage);
+  const Skeleton s = makeSkeleton(d);
+  for (const PlaneSpec& p : planeSpecs(d, s))
+    t.push_back({p.name, p.measurements[0].name, 100 * ansur(sex, p.column, Build::kThin),
+                 100 * ansur(sex, p.column, Build::kAverage), 100 * ansur(sex, p.column, Build::kThick)});
+  return t;
+}
+
+core::Result<Pool> generateDefaultPool(const PoolGeneratorOptions& options) {
+  if (options.subdivision_levels < 1 || options.subdivision_levels > 3)
+    return core::Status::invalidArgument("subdivision_levels = " +
+                                         std::to_string(options.subdivision_levels) +
+                                         " must be in 1..3");
+  if (options.calibration_iterations < 0 || options.calibration_iterations > 50)
+    return core::Status::invalidArgument("calibration_iterations = " +
+                                         std::to_string(options.calibration_iterations) +
+                                         " must be in 0..50");
+  Pool pool;
+  pool.sex = options.sex;
+  const Dims avg = makeDims(options.sex, Build::kAverage);
+  pool.skeleton = makeSkeleton(avg);
+  const Skeleton& s = pool.skeleton;
+  const Build builds[] = {Build::kThin, Build::kAverage, Build::kThick};
+  const char* names[] = {"thin", "average", "thick"};
+  std::vector<MemberBuild> mb(3);
+  FIG_ASSIGN_OR_RETURN(mb[1], buildMember(avg, s, options.subdivision_levels,
+                                          options.calibration_iterations, nullptr));
+  std::vector<std::vector<std::uint32_t>> near_sets;
+  {
+    const std::vector<glm::vec3> pos = positionsOf(mb[1].mesh);
+    const std::vector<int> dom = dominantBones(mb[1].mesh);
+    for (const PlaneSpec& sp : planeSpecs(avg, s))
+      near_sets.push_back(nearSet(pos, dom, sp, frameFor(s, sp, nullptr)));
+  }
+  for (int m : {0, 2}) {
+    FIG_ASSIGN_OR_RETURN(mb[m], buildMember(makeDims(options.sex, builds[m]), s, options.subdivision_levels,
+                                            options.calibration_iterations, &near_sets));
+  }
+  pool.base_member = 1;
+  const QuadMesh& base = mb[1].mesh;
+  const std::size_t nv = base.vertexCount();
+  for (const MemberBuild& m : mb)
+    if (m.mesh.vertexCount() != nv || m.mesh.quads != base.quads)
+      return core::Status::internal("pool members do not share their topology");
+
+  // Shared topology, UVs (planar front projection; the mannequin is untextured) and weights.
+  core::Mesh& mesh = pool.mesh;
+  mesh.indices.reserve(base.quads.size() * 6);
+  for (const auto& q : base.quads)
+    for (std::uint32_t v : {q[0], q[1], q[2], q[0], q[2], q[3]}) mesh.indices.push_back(v);
+  mesh.joints.resize(nv);
+  mesh.weights.resize(nv);
+  for (std::size_t i = 0; i < nv; ++i) {
+    const float* w = &base.attributes[i * kStride + 3];
+    std::array<int, kBones> order;
+    for (int b = 0; b < kBones; ++b) order[b] = b;
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return w[a] > w[b]; });
+    float sum = 0.0f;
+    for (int k = 0; k < 4; ++k) sum += std::max(0.0f, w[order[k]]);
+    for (int k = 0; k < 4; ++k) {
+      const float wk = std::max(0.0f, w[order[k]]) / sum;
+      mesh.joints[i][k] = wk > 0.0f ? static_cast<std::uint16_t>(order[k]) : 0;
+      mesh.weights[i][k] = wk;
+    }
+  }
+  for (std::size_t m = 0; m < mb.size(); ++m) {
+    PoolMember member;
+    member.name = names[m];
+    member.positions = positionsOf(mb[m].mesh);
+    core::Mesh tmp;
+    tmp.positions = member.positions;
+    tmp.indices = mesh.indices;
+    core::computeVertexNormals(tmp);
+    member.normals = std::move(tmp.normals);
+    pool.members.push_back(std::move(member));
+  }
+  // Stand every member on the floor (y = 0) with the same offset so they stay aligned.
+  float floor_y = pool.members[1].positions[0].y;
+  for (const glm::vec3& p : pool.members[1].positions) floor_y = std::min(floor_y, p.y);
+  for (PoolMember& m : pool.members)
+    for (glm::vec3& p : m.positions) p.y -= floor_y;
+  for (Bone& b : pool.skeleton.bones) {
+    b.head_m.y -= floor_y;
+    b.tail_m.y -= floor_y;
+  }
+  mesh.positions = pool.members[1].positions;
+  mesh.normals = pool.members[1].normals;
+  mesh.uvs.resize(nv);
+  for (std::size_t i = 0; i < nv; ++i)
+    mesh.uvs[i] = {0.5f + mesh.positions[i].x / 1.6f, 1.0f - mesh.positions[i].y / 2.0f};
+
+  // Planes with near sets from the average member.
+  const std::vector<glm::vec3>& P = mesh.positions;
+  const std::vector<int> dom = dominantBones(base);
+  std::vector<PlaneSpec> specs = planeSpecs(avg, s);
+  for (PlaneSpec& sp : specs) sp.point.y -= floor_y;
+  for (std::size_t pi = 0; pi < specs.size(); ++pi) {
+    const PlaneSpec& sp = specs[pi];
+    CuttingPlane cp;
+    cp.name = sp.name;
+    cp.bone = sp.bone;
+    cp.tag = sp.tag;
+    frameFor(pool.skeleton, sp, &cp.cut);
+    cp.near = near_sets[pi];
+    cp.measurements = sp.measurements;
+    pool.planes.push_back(std::move(cp));
+  }
+
+  // Body areas (eq. 10): along each chain, the span between two consecutive planes.
+  struct Chain { std::vector<std::string> planes; std::vector<int> bones; };
+  auto planeIdx = [&](const std::string& n) { return pool.findPlane(n); };
+  auto addArea = [&](const std::string& name, std::vector<int> bones, std::vector<std::string> pl) {
+    BodyArea a;
+    a.name = name;
+    a.bones = std::move(bones);
+    for (const std::string& p : pl) a.planes.push_back(planeIdx(p));
+    pool.areas.push_back(std::move(a));
+    return static_cast<int>(pool.areas.size() - 1);
+  };
+  std::map<std::string, int> area_id;
+  area_id["torso_low"] = addArea("torso_low", {kPelvis}, {"hip"});
+  area_id["hip_waist"] = addArea("hip_waist", {kPelvis, kSpine1}, {"hip", "waist"});
+  area_id["waist_chest"] = addArea("waist_chest", {kSpine1, kSpine2}, {"waist", "chest"});
+  area_id["chest_shoulder"] = addArea("chest_shoulder", {kSpine2, kSpine3}, {"chest", "shoulder"});
+  area_id["shoulder_neck"] = addArea("shoulder_neck", {kSpine3, kClavicleL, kClavicleR}, {"shoulder", "neck"});
+  area_id["neck_head"] = addArea("neck_head", {kNeck, kHead}, {"neck", "head"});
+  area_id["head_top"] = addArea("head_top", {kHead}, {"head"});
+  for (int r = 0; r < 2; ++r) {
+    const bool right = r == 1;
+    const std::string x = right ? "_r" : "_l";
+    const int ua = side(kUpperArmL, right), fa = side(kLowerArmL, right), ha = side(kHandL, right),
+              th = side(kThighL, right), ca = side(kCalfL, right), fo = side(kFootL, right),
+              cl = side(kClavicleL, right), tb = side(kThumbL, right), ba = side(kBallL, right);
+    area_id["shoulder_arm" + x] = addArea("shoulder_arm" + x, {cl, ua}, {"shoulder", "upper_arm" + x});
+    area_id["upper_arm" + x] = addArea("upper_arm" + x, {ua, fa}, {"upper_arm" + x, "forearm" + x});
+    area_id["forearm" + x] = addArea("forearm" + x, {fa}, {"forearm" + x, "wrist" + x});
+    area_id["wrist_hand" + x] = addArea("wrist_hand" + x, {fa, ha}, {"wrist" + x, "hand" + x});
+    area_id["hand" + x] = addArea("hand" + x, {ha, tb}, {"hand" + x});
+    area_id["hip_thigh" + x] = addArea("hip_thigh" + x, {kPelvis, th}, {"hip", "thigh" + x});
+    area_id["thigh" + x] = addArea("thigh" + x, {th}, {"thigh" + x, "lower_thigh" + x});
+    area_id["knee" + x] = addArea("knee" + x, {th, ca}, {"lower_thigh" + x, "calf" + x});
+    area_id["calf" + x] = addArea("calf" + x, {ca}, {"calf" + x, "ankle" + x});
+    area_id["foot" + x] = addArea("foot" + x, {ca, fo, ba}, {"ankle" + x});
+  }
+  auto dist = [&](const std::string& plane, glm::vec3 p) {
+    const CuttingPlane& cp = pool.planes[planeIdx(plane)];
+    return pool.planeFrame(cp).signedDistance(p);
+  };
+  pool.vertex_area.resize(nv);
+  for (std::size_t i = 0; i < nv; ++i) {
+    const glm::vec3 p = P[i];
+    const int b = dom[i];
+    const bool right = p.x < 0;
+    const std::string x = right ? "_r" : "_l";
+    std::string area;
+    const bool arm = b == kUpperArmL || b == kLowerArmL || b == kHandL || b == kThumbL ||
+                     b == kUpperArmR || b == kLowerArmR || b == kHandR || b == kThumbR;
+    const bool leg = b == kThighL || b == kCalfL || b == kFootL || b == kBallL || b == kThighR ||
+                     b == kCalfR || b == kFootR || b == kBallR;
+    if (arm) {
+      if (dist("upper_arm" + x, p) < 0) area = "shoulder_arm" + x;
+      else if (dist("forearm" + x, p) < 0) area = "upper_arm" + x;
+      else if (dist("wrist" + x, p) < 0) area = "forearm" + x;
+      else if (dist("hand" + x, p) < 0) area = "wrist_hand" + x;
+      else area = "hand" + x;
+    } else if (leg || (b == kPelvis && dist("hip", p) < 0)) {
+      // Leg planes' normals point down the leg (bone direction).
+      if (dist("thigh" + x, p) < 0) area = "hip_thigh" + x;
+      else if (dist("lower_thigh" + x, p) < 0) area = "thigh" + x;
+      else if (dist("calf" + x, p) < 0) area = "knee" + x;
+      else if (dist("ankle" + x, p) < 0) area = "calf" + x;
+      else area = "foot" + x;
+    } else {
+      if (dist("hip", p) < 0) area = "torso_low";
+      else if (dist("waist", p) < 0) area = "hip_waist";
+      else if (dist("chest", p) < 0) area = "waist_chest";
+      else if (dist("shoulder", p) < 0) area = "chest_shoulder";
+      else if (dist("neck", p) < 0) area = "shoulder_neck";
+      else if (dist("head", p) < 0) area = "neck_head";
+      else area = "head_top";
+    }
+    pool.vertex_area[i] = static_cast<std::uint16_t>(area_id.at(area));
+  }
+
+  // Landmarks: cage vertices keep their index through subdivision (vertex points come first).
+  const CageMarks& mk = mb[1].marks;
+  const std::vector<std::uint32_t>& rm = mb[1].remap;
+  auto lm = [&](const std::string& name, std::uint32_t cage_vertex) {
+    pool.landmarks.push_back({name, rm[cage_vertex]});
+    return static_cast<int>(pool.landmarks.size() - 1);
+  };
+  auto lmv = [&](const std::string& name, std::uint32_t v) {
+    pool.landmarks.push_back({name, v});
+    return static_cast<int>(pool.landmarks.size() - 1);
+  };
+  auto extreme = [&](auto&& filter, glm::vec3 dir) {
+    std::uint32_t best = 0;
+    float bd = -1e9f;
+    for (std::size_t i = 0; i < nv; ++i)
+      if (filter(i) && glm::dot(P[i], dir) > bd) {
+        bd = glm::dot(P[i], dir);
+        best = static_cast<std::uint32_t>(i);
+      }
+    return best;
+  };
+  const int top = lmv("top_of_head", extreme([](std::size_t) { return true; }, {0, 1, 0}));
+  const int cerv = lm("cervicale", mk.cervicale);
+  const int acr_l = lm("acromion_l", mk.acromion[0]);
+  lm("acromion_r", mk.acromion[1]);
+  const int chest = lm("chest_front", mk.chest_front);
+  const int waist = lm("omphalion", mk.waist_front);
+  const int iliac = lm("iliac_crest_l", mk.iliac_l);
+  const int hip = lm("trochanter_l", mk.hip_l);
+  const int crotch = lm("crotch", mk.crotch);
+  const int knee = lm("knee_l", mk.knee[0]);
+  lm("knee_r", mk.knee[1]);
+  const int ankle = lm("ankle_l", mk.ankle[0]);
+  lm("ankle_r", mk.ankle[1]);
+  const int elbow = lm("elbow_l", mk.elbow[0]);
+  lm("elbow_r", mk.elbow[1]);
+  const int wrist = lm("wrist_l", mk.wrist[0]);
+  lm("wrist_r", mk.wrist[1]);
+  const glm::vec3 hand_dir = glm::normalize(s.bones[kHandL].direction());
+  const int tip = lmv("hand_tip_l", extreme([&](std::size_t i) { return dom[i] == kHandL; }, hand_dir));
+  const int heel = lmv("heel_l", extreme([&](std::size_t i) { return dom[i] == kFootL; }, {0, -0.3f, -1}));
+  const int toe = lmv("toe_tip_l", extreme([&](std::size_t i) { return dom[i] == kBallL; }, {0, 0, 1}));
+  using MI = MeasurementId;
+  auto vm = [&](MI id, int from, int to) { pool.vertical.push_back({measurementName(id), from, to}); };
+  vm(MI::kBodyHeight, top, -1);
+  vm(MI::kCervicaleHeight, cerv, -1);
+  vm(MI::kShoulderHeight, acr_l, -1);
+  vm(MI::kChestHeight, chest, -1);
+  vm(MI::kWaistHeight, waist, -1);
+  vm(MI::kIliacCrestHeight, iliac, -1);
+  vm(MI::kHipHeight, hip, -1);
+  vm(MI::kCrotchHeight, crotch, -1);
+  vm(MI::kKneeHeight, knee, -1);
+  vm(MI::kAnkleHeight, ankle, -1);
+  vm(MI::kArmLength, acr_l, wrist);
+  vm(MI::kUpperArmLength, acr_l, elbow);
+  vm(MI::kForearmLength, elbow, wrist);
+  vm(MI::kHandLength, wrist, tip);
+  vm(MI::kFootLength, heel, toe);
+  pool.description = std::string("Figurine default ") + sexName(options.sex) +
+                     " pool: procedural Catmull-Clark body, proportions from ANSUR II training "
+                     "split percentiles (2nd/50th/98th, thin/thick 10 % beyond)";
+  FIG_RETURN_IF_ERROR(pool.validate());
+  return pool;
+}
+
+}  // namespace figurine::avatar
