@@ -1,0 +1,181 @@
+// Instance: one simulated piece of cloth — particles (positions, velocities, pins), the colliders
+// it meets (a moving body triangle mesh, spheres, capsules), extra constraints (seams,
+// attachments) and the simulation parameters. A Solver steps it.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "cloth/fabric.hpp"
+#include "core/status.hpp"
+
+namespace figurine::cloth {
+
+/// A sphere collider (metres).
+struct Sphere {
+  glm::vec3 center{0.0f};
+  float radius_m = 0.0f;
+};
+
+/// A capsule collider: the segment [a, b] swept by radius_m (metres).
+struct Capsule {
+  glm::vec3 a{0.0f};
+  glm::vec3 b{0.0f};
+  float radius_m = 0.0f;
+};
+
+/// Simulation parameters. The defaults are the shipped, tested values: stable at 1/60 s frames
+/// for fabrics of 100-400 g/m² at 1-5 cm particle spacing.
+struct SimParams {
+  glm::vec3 gravity_m_s2{0.0f, -9.81f, 0.0f};
+  /// Substeps per step() call, 1..256 ([Small]: many substeps with one iteration each).
+  int substeps = 10;
+  /// XPBD compliance per phase (m/N, ≥ 0; 0 = rigid): stretch, shear, bend.
+  float stretch_compliance = 0.0f;
+  float shear_compliance = 1e-5f;
+  float bend_compliance = 2e-2f;
+  /// Long-range attachments to pinned particles ([LRA]); slack allowed over the rest distance
+  /// (fraction, 0..1).
+  bool tethers = true;
+  float tether_slack = 0.02f;
+  /// Linear velocity damping (1/s, ≥ 0): v ← v · max(0, 1 − damping·Δt) each substep.
+  float damping_per_s = 0.2f;
+  /// Air drag coefficient (≥ 0, dimensionless C_d) along the cloth normal:
+  /// a = −(½ ρ_air C_d / areal density) (v·n)|v·n| n, ρ_air = 1.2 kg/m³.
+  float drag_coefficient = 0.8f;
+  /// Skin offset: how far above colliders the cloth stays (metres, 0..0.05).
+  float skin_offset_m = 0.003f;
+  /// Friction coefficients against colliders ([UPP] eq. 24), 0..2, dynamic ≤ static.
+  float static_friction = 0.5f;
+  float dynamic_friction = 0.4f;
+  /// Deepest a particle may be found behind a body triangle and still be pushed out (metres, > 0).
+  float max_body_depth_m = 0.05f;
+  /// Particle-particle self-collision: particles closer than self_thickness_m are pushed apart,
+  /// except pairs closer than that at rest. 0 = automatic: half the mean stretch rest length.
+  bool self_collision = true;
+  float self_thickness_m = 0.0f;
+  /// Explosion detection: a particle faster than this (m/s) fails the step, > 0.
+  float max_speed_m_s = 100.0f;
+
+  /// Checks every field; the message names the field, its value and the rule.
+  core::Status validate() const;
+};
+
+/// What the last step() did (for diagnostics and rest detection).
+struct StepStats {
+  float max_speed_m_s = 0.0f;     ///< fastest particle after the step
+  int body_contacts = 0;          ///< particles touching a collider in the last substep
+  int self_pairs = 0;             ///< self-collision candidate pairs of the step
+};
+
+/// One simulated cloth.
+class Instance {
+ public:
+  /// Creates an instance at `initial_positions` (one per fabric particle; empty = rest shape).
+  static core::Result<Instance> create(std::shared_ptr<const Fabric> fabric,
+                                       std::span<const glm::vec3> initial_positions = {});
+
+  Instance(Instance&&) noexcept;
+  Instance& operator=(Instance&&) noexcept;
+  ~Instance();
+
+  const Fabric& fabric() const { return *m_fabric; }
+  std::size_t particleCount() const { return m_x.size(); }
+  std::span<const glm::vec3> positions() const { return m_x; }
+  std::span<const glm::vec3> velocities() const { return m_v; }
+  /// Inverse masses (1/kg); 0 for pinned particles.
+  std::span<const float> inverseMasses() const { return m_w; }
+
+  /// Replaces all positions (finite, one per particle); velocities are kept.
+  core::Status setPositions(std::span<const glm::vec3> positions);
+  /// Replaces all velocities (finite, m/s).
+  core::Status setVelocities(std::span<const glm::vec3> velocities_m_s);
+
+  /// Pins (inverse mass 0) exactly the listed particles; rebuilds tethers.
+  core::Status setPinned(std::span<const std::uint32_t> particles);
+  /// Moves a pinned particle kinematically (it reaches `position` at the end of the next step).
+  core::Status movePinned(std::uint32_t particle, const glm::vec3& position);
+
+  /// Sets the parameters after validating them (on failure the old ones stay).
+  core::Status setParams(const SimParams& params);
+  const SimParams& params() const { return m_params; }
+
+  /// Sets the body triangle mesh (topology and positions). Triangles are one-sided: the body is
+  /// on the back of each counter-clockwise triangle. Pass empty spans to remove the body.
+  core::Status setBodyMesh(std::span<const glm::vec3> positions_m,
+                           std::span<const std::uint32_t> indices);
+  /// Moves the body for the next step: the current positions become the previous ones, so the
+  /// solver sweeps each body triangle from where it was to where it is (continuous collision).
+  core::Status updateBodyPositions(std::span<const glm::vec3> positions_m);
+  /// Sets the sphere / capsule colliders (they are static over a step).
+  core::Status setSpheres(std::span<const Sphere> spheres);
+  core::Status setCapsules(std::span<const Capsule> capsules);
+
+  /// Adds a seam: particles i and j are pulled to `target_length_m` (XPBD, compliance in m/N).
+  /// Seam pairs are exempt from self-collision. Returns the seam's index.
+  core::Result<std::uint32_t> addSeam(std::uint32_t i, std::uint32_t j, float target_length_m,
+                                      float compliance = 0.0f);
+  /// Changes a seam's target length (seams are shrunk over time, then welded by the caller).
+  core::Status setSeamLength(std::uint32_t seam, float target_length_m);
+  /// Adds an attachment of particle i to a world point (XPBD, compliance m/N). Returns its index.
+  core::Result<std::uint32_t> addAttachment(std::uint32_t i, const glm::vec3& target_m,
+                                            float compliance = 0.0f);
+  /// Moves an attachment's target point.
+  core::Status setAttachmentTarget(std::uint32_t attachment, const glm::vec3& target_m);
+
+  /// Back to the initial positions, zero velocities (after a numerical failure, for example).
+  void reset();
+
+  /// Stats of the last successful step.
+  const StepStats& lastStats() const { return m_stats; }
+
+  /// The solver's working memory for this instance (opaque; defined in cloth/src).
+  struct Scratch;
+
+ private:
+  friend class Solver;
+  Instance() = default;
+  void rebuildTethers();
+
+  std::shared_ptr<const Fabric> m_fabric;
+  SimParams m_params;
+  std::vector<glm::vec3> m_x, m_v, m_x_initial;
+  std::vector<float> m_w;         // inverse masses, 0 = pinned
+  std::vector<float> m_w_free;    // inverse masses when not pinned
+  std::vector<glm::vec3> m_pin_target;
+  std::vector<std::uint8_t> m_pin_moving;
+
+  struct Tether {
+    std::uint32_t particle;
+    std::uint32_t anchor;
+    float max_length_m;
+  };
+  std::vector<Tether> m_tethers;
+
+  struct Seam {
+    std::uint32_t i, j;
+    float length_m;
+    float compliance;
+  };
+  std::vector<Seam> m_seams;
+  struct Attachment {
+    std::uint32_t i;
+    glm::vec3 target;
+    float compliance;
+  };
+  std::vector<Attachment> m_attachments;
+
+  std::vector<glm::vec3> m_body_prev, m_body_now;
+  std::vector<std::uint32_t> m_body_indices;
+  std::vector<Sphere> m_spheres;
+  std::vector<Capsule> m_capsules;
+
+  StepStats m_stats;
+  std::unique_ptr<Scratch> m_scratch;
+};
+
+}  // namespace figurine::cloth

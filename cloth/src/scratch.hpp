@@ -1,0 +1,50 @@
+// Per-instance working memory of the solver (private): reused from step to step so that a step
+// allocates nothing once the sizes are known.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/ext/vector_int3.hpp>
+#include <glm/vec3.hpp>
+
+#include "cloth/instance.hpp"
+
+namespace figurine::cloth {
+
+struct Instance::Scratch {
+  std::vector<glm::vec3> x_prev;            // positions at the start of the substep
+  std::vector<glm::vec3> x_frame;           // positions at the start of the step (for rollback)
+  std::vector<glm::vec3> v_frame;           // velocities at the start of the step
+  std::vector<glm::vec3> pin_start;         // pinned positions at the start of the step
+  std::vector<glm::vec3> normals;           // cloth vertex normals at the start of the step
+  std::vector<glm::vec3> body_sub;          // body positions at the current substep
+  std::vector<glm::vec3> body_sub_prev;     // body positions at the previous substep
+  // Body-triangle candidates per particle (CSR): triangles of candidates[first[p] .. first[p+1]).
+  std::vector<std::uint32_t> cand_first;
+  std::vector<std::uint32_t> cand_tris;
+  // Spatial hash scratch (counting sort into a table of cells).
+  std::vector<std::uint32_t> cell_start;
+  std::vector<std::uint32_t> cell_items;
+  std::vector<std::uint32_t> item_cell;
+  std::vector<std::uint32_t> mark;          // per-triangle "last seen by particle" stamp
+  // Self-collision clusters (by rest position, built on the first step) and their swept bounds.
+  std::vector<std::uint32_t> cluster_first;  // CSR over cluster_members
+  std::vector<std::uint32_t> cluster_members;
+  std::vector<glm::ivec3> cluster_cell;      // rest-shape cell of each cluster
+  std::vector<glm::vec3> cluster_lo, cluster_hi;
+  std::vector<std::uint32_t> cluster_order;
+  // Self-collision candidate pairs of this step.
+  std::vector<std::uint32_t> self_pairs;    // 2 per pair
+  std::vector<std::uint64_t> seam_keys;     // sorted seam pairs (exempt from self-collision)
+  std::vector<std::uint8_t> contact;
+  // Constraints of each phase as structure of arrays, with this step's XPBD denominators.
+  struct PhaseSoa {
+    std::vector<std::uint32_t> i, j;
+    std::vector<float> rest, inv_den;
+  };
+  PhaseSoa phase[kPhaseCount];
+  std::vector<std::vector<float>> batch_tmp;  // per thread, 4 floats per constraint of a colour        // per particle: touched a collider this substep
+};
+
+}  // namespace figurine::cloth

@@ -1,0 +1,562 @@
+#include "cloth/solver.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <functional>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+#include <glm/ext/vector_int3.hpp>
+
+#include "cloth/constraints.hpp"
+#include "scratch.hpp"
+
+namespace figurine::cloth {
+
+using core::Result;
+using core::Status;
+
+// ---------------------------------------------------------------------------------------------
+// Worker pool: the calling thread plus threads−1 workers run one range split per dispatch. Workers
+// spin briefly and then yield, because dispatches are short (a colour of constraints) and many.
+struct Solver::Pool {
+  int threads = 1;
+  std::vector<std::thread> workers;
+  std::atomic<std::uint64_t> generation{0};
+  std::atomic<int> pending{0};
+  std::atomic<bool> quit{false};
+  const std::function<void(int, std::size_t, std::size_t)>* job = nullptr;
+  std::size_t job_count = 0;
+
+  explicit Pool(int n) : threads(n) {
+    for (int t = 1; t < n; ++t) workers.emplace_back([this, t] { workerLoop(t); });
+  }
+  ~Pool() {
+    quit.store(true, std::memory_order_release);
+    generation.fetch_add(1, std::memory_order_acq_rel);
+    for (auto& w : workers) w.join();
+  }
+
+  std::pair<std::size_t, std::size_t> split(int t, std::size_t count) const {
+    const std::size_t per = (count + threads - 1) / threads;
+    const std::size_t b = std::min(count, per * t), e = std::min(count, b + per);
+    return {b, e};
+  }
+
+  void workerLoop(int t) {
+    std::uint64_t seen = 0;
+    for (;;) {
+      int spins = 0;
+      std::uint64_t g;
+      while ((g = generation.load(std::memory_order_acquire)) == seen) {
+        if (++spins > 2000) std::this_thread::yield();
+      }
+      seen = g;
+      if (quit.load(std::memory_order_acquire)) return;
+      const auto [b, e] = split(t, job_count);
+      if (b < e) (*job)(t, b, e);
+      pending.fetch_sub(1, std::memory_order_acq_rel);
+    }
+  }
+
+  // Runs fn(thread, begin, end) over [0, count) on all threads and waits for them.
+  template <class Fn>
+  void run(std::size_t count, const Fn& fn) {
+    if (threads == 1 || count < 64) {
+      fn(0, std::size_t{0}, count);
+      return;
+    }
+    const std::function<void(int, std::size_t, std::size_t)> f = fn;
+    job = &f;
+    job_count = count;
+    pending.store(threads - 1, std::memory_order_release);
+    generation.fetch_add(1, std::memory_order_acq_rel);
+    const auto [b, e] = split(0, count);
+    if (b < e) fn(0, b, e);
+    int spins = 0;
+    while (pending.load(std::memory_order_acquire) != 0)
+      if (++spins > 2000) std::this_thread::yield();
+  }
+};
+
+Status SolverOptions::validate() const {
+  if (threads < 1 || threads > 16)
+    return Status::invalidArgument("threads = " + std::to_string(threads) +
+                                   ": must be within [1, 16]");
+  return Status::ok();
+}
+
+Result<Solver> Solver::create(const SolverOptions& options) {
+  FIG_RETURN_IF_ERROR(options.validate());
+  Solver s;
+  s.m_pool = std::make_unique<Pool>(options.threads);
+  return s;
+}
+
+Solver::Solver(Solver&&) noexcept = default;
+Solver& Solver::operator=(Solver&&) noexcept = default;
+Solver::~Solver() = default;
+int Solver::threads() const { return m_pool ? m_pool->threads : 1; }
+
+// ---------------------------------------------------------------------------------------------
+namespace {
+
+constexpr float kAirDensity_kg_m3 = 1.2f;
+
+inline std::uint32_t hashCell(int x, int y, int z, std::uint32_t table) {
+  // Teschner et al. 2003, "Optimized Spatial Hashing for Collision Detection of Deformable
+  // Objects", §4.1: XOR of coordinates times large primes.
+  const std::uint32_t h = (static_cast<std::uint32_t>(x) * 73856093u) ^
+                          (static_cast<std::uint32_t>(y) * 19349663u) ^
+                          (static_cast<std::uint32_t>(z) * 83492791u);
+  return h % table;
+}
+
+inline int cellOf(float v, float inv_cell) { return static_cast<int>(std::floor(v * inv_cell)); }
+
+struct Box {
+  glm::vec3 lo{std::numeric_limits<float>::max()};
+  glm::vec3 hi{-std::numeric_limits<float>::max()};
+  void add(const glm::vec3& p) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  void grow(float r) {
+    lo -= glm::vec3(r);
+    hi += glm::vec3(r);
+  }
+  bool overlaps(const Box& o) const {
+    return lo.x <= o.hi.x && o.lo.x <= hi.x && lo.y <= o.hi.y && o.lo.y <= hi.y &&
+           lo.z <= o.hi.z && o.lo.z <= hi.z;
+  }
+};
+
+void vertexNormals(std::span<const glm::vec3> x, std::span<const std::uint32_t> tris,
+                   std::vector<glm::vec3>& n) {
+  std::fill(n.begin(), n.end(), glm::vec3(0.0f));
+  for (std::size_t t = 0; t < tris.size(); t += 3) {
+    const glm::vec3 fn = glm::cross(x[tris[t + 1]] - x[tris[t]], x[tris[t + 2]] - x[tris[t]]);
+    n[tris[t]] += fn;
+    n[tris[t + 1]] += fn;
+    n[tris[t + 2]] += fn;
+  }
+  for (auto& v : n) {
+    const float l = glm::length(v);
+    v = l > 0.0f ? v / l : glm::vec3(0.0f);
+  }
+}
+
+void buildClusters(const Fabric& fabric, Instance::Scratch& s) {
+  const auto rest = fabric.restPositions();
+  const float inv_cell = 1.0f / (3.0f * fabric.meanStretchLength_m());
+  std::unordered_map<std::uint64_t, std::uint32_t> ids;
+  std::vector<std::uint32_t> of(rest.size());
+  s.cluster_cell.clear();
+  for (std::size_t k = 0; k < rest.size(); ++k) {
+    const glm::ivec3 c(cellOf(rest[k].x, inv_cell), cellOf(rest[k].y, inv_cell),
+                       cellOf(rest[k].z, inv_cell));
+    const std::uint64_t key = (static_cast<std::uint64_t>(c.x & 0x1fffff) << 42) |
+                              (static_cast<std::uint64_t>(c.y & 0x1fffff) << 21) |
+                              static_cast<std::uint64_t>(c.z & 0x1fffff);
+    auto [it, inserted] = ids.emplace(key, static_cast<std::uint32_t>(s.cluster_cell.size()));
+    if (inserted) s.cluster_cell.push_back(c);
+    of[k] = it->second;
+  }
+  const std::size_t nc = s.cluster_cell.size();
+  s.cluster_first.assign(nc + 1, 0);
+  for (std::uint32_t c : of) ++s.cluster_first[c + 1];
+  for (std::size_t c = 0; c < nc; ++c) s.cluster_first[c + 1] += s.cluster_first[c];
+  s.cluster_members.resize(rest.size());
+  std::vector<std::uint32_t> cursor(s.cluster_first.begin(), s.cluster_first.end() - 1);
+  for (std::uint32_t k = 0; k < rest.size(); ++k) s.cluster_members[cursor[of[k]]++] = k;
+}
+
+}  // namespace
+
+// The step, as in [Small] Algorithm 1 with collision detection hoisted out of the substep loop
+// (candidates are gathered once per step from swept bounds, then tested exactly every substep).
+Status Solver::step(Instance& inst, float dt_s) {
+  if (!std::isfinite(dt_s) || dt_s <= 0.0f || dt_s > 0.1f)
+    return Status::invalidArgument("dt_s = " + std::to_string(dt_s) + ": must be within (0, 0.1]");
+  Pool& pool = *m_pool;
+  const Fabric& fabric = *inst.m_fabric;
+  const SimParams& prm = inst.m_params;
+  Instance::Scratch& s = *inst.m_scratch;
+  const std::size_t n = inst.m_x.size();
+  std::vector<glm::vec3>& x = inst.m_x;
+  std::vector<glm::vec3>& v = inst.m_v;
+  const std::vector<float>& w = inst.m_w;
+
+  s.x_prev.resize(n);
+  s.normals.resize(n);
+  s.contact.assign(n, 0);
+  s.x_frame = x;
+  s.v_frame = v;
+  s.pin_start = x;
+
+  const int substeps = prm.substeps;
+  const float h = dt_s / static_cast<float>(substeps);
+  const float inv_h = 1.0f / h;
+  const float inv_h2 = inv_h * inv_h;
+  const float offset = prm.skin_offset_m;
+  const float self_h = prm.self_thickness_m > 0.0f ? prm.self_thickness_m
+                                                   : 0.5f * fabric.meanStretchLength_m();
+
+  // Normals for air drag, once per step.
+  const bool drag = prm.drag_coefficient > 0.0f;
+  if (drag) vertexNormals(x, fabric.triangles(), s.normals);
+
+  // How far any particle may travel this step, for the swept candidate bounds: the explicit
+  // motion plus a margin for what the constraints add.
+  float v_max = 0.0f;
+  for (std::size_t k = 0; k < n; ++k) v_max = std::max(v_max, glm::dot(v[k], v[k]));
+  v_max = std::sqrt(v_max);
+  const float g_len = glm::length(prm.gravity_m_s2);
+  const float travel = v_max * dt_s + g_len * dt_s * dt_s;
+
+  // --- Self-collision candidate pairs ------------------------------------------------------
+  // Particles are grouped into clusters by their rest position (cells of 3 mean edge lengths).
+  // Each step, the clusters' bounds swept over the step are pruned by sweep-and-prune on x; only
+  // clusters that are not neighbours in the rest shape are searched pair by pair. Neighbours in
+  // the rest shape are kept apart by the fabric's own stretch/shear/bend constraints (a fold
+  // tighter than ~3 edges is what the bend constraints prevent), so in-layer pairs, the bulk of
+  // all near pairs, are never enumerated.
+  s.self_pairs.clear();
+  if (prm.self_collision) {
+    if (s.cluster_first.empty()) buildClusters(fabric, s);
+    const std::size_t nc = s.cluster_first.size() - 1;
+    s.cluster_lo.resize(nc);
+    s.cluster_hi.resize(nc);
+    for (std::size_t c = 0; c < nc; ++c) {
+      Box b;
+      for (std::uint32_t q = s.cluster_first[c]; q < s.cluster_first[c + 1]; ++q) {
+        const std::uint32_t k = s.cluster_members[q];
+        b.add(x[k]);
+        b.add(x[k] + v[k] * dt_s + prm.gravity_m_s2 * (dt_s * dt_s));
+      }
+      b.grow(0.75f * self_h);
+      s.cluster_lo[c] = b.lo;
+      s.cluster_hi[c] = b.hi;
+    }
+    s.cluster_order.resize(nc);
+    for (std::uint32_t c = 0; c < nc; ++c) s.cluster_order[c] = c;
+    std::sort(s.cluster_order.begin(), s.cluster_order.end(), [&](std::uint32_t l, std::uint32_t r) {
+      return s.cluster_lo[l].x < s.cluster_lo[r].x;
+    });
+    const auto rest = fabric.restPositions();
+    const bool seams = !s.seam_keys.empty();
+    const float self_h2 = self_h * self_h;
+    for (std::size_t oa = 0; oa < nc; ++oa) {
+      const std::uint32_t ca = s.cluster_order[oa];
+      for (std::size_t ob = oa + 1; ob < nc; ++ob) {
+        const std::uint32_t cb = s.cluster_order[ob];
+        if (s.cluster_lo[cb].x > s.cluster_hi[ca].x) break;
+        if (s.cluster_lo[cb].y > s.cluster_hi[ca].y || s.cluster_lo[ca].y > s.cluster_hi[cb].y ||
+            s.cluster_lo[cb].z > s.cluster_hi[ca].z || s.cluster_lo[ca].z > s.cluster_hi[cb].z)
+          continue;
+        const glm::ivec3 dc = s.cluster_cell[ca] - s.cluster_cell[cb];
+        if (std::abs(dc.x) <= 1 && std::abs(dc.y) <= 1 && std::abs(dc.z) <= 1) continue;
+        for (std::uint32_t qa = s.cluster_first[ca]; qa < s.cluster_first[ca + 1]; ++qa) {
+          const std::uint32_t i = s.cluster_members[qa];
+          for (std::uint32_t qb = s.cluster_first[cb]; qb < s.cluster_first[cb + 1]; ++qb) {
+            const std::uint32_t j = s.cluster_members[qb];
+            if (w[i] == 0.0f && w[j] == 0.0f) continue;
+            // Pair-local bound on the approach within the step: relative motion plus thickness.
+            const float reach = 1.5f * self_h + glm::length(v[i] - v[j]) * dt_s;
+            const glm::vec3 d = x[i] - x[j];
+            if (glm::dot(d, d) > reach * reach) continue;
+            const glm::vec3 dr = rest[i] - rest[j];
+            if (glm::dot(dr, dr) < self_h2) continue;  // touching at rest: not a collision
+            const std::uint32_t lo = std::min(i, j), hi = std::max(i, j);
+            if (seams && std::binary_search(s.seam_keys.begin(), s.seam_keys.end(),
+                                            (static_cast<std::uint64_t>(lo) << 32) | hi))
+              continue;
+            s.self_pairs.push_back(i);
+            s.self_pairs.push_back(j);
+          }
+        }
+      }
+    }
+  }
+
+  // --- Body triangle candidates per particle (triangle hash grid over the swept body) --------
+  const auto& tri = inst.m_body_indices;
+  const std::size_t n_tris = tri.size() / 3;
+  const bool body = n_tris > 0;
+  s.cand_first.assign(n + 1, 0);
+  s.cand_tris.clear();
+  if (body) {
+    const auto& bp = inst.m_body_prev;
+    const auto& bn = inst.m_body_now;
+    // Cell size: the mean triangle extent (bounded below by the particle travel), so that a
+    // triangle lands in a handful of cells.
+    double ext = 0.0;
+    std::vector<Box> boxes(n_tris);
+    for (std::size_t t = 0; t < n_tris; ++t) {
+      Box b;
+      for (int k = 0; k < 3; ++k) {
+        b.add(bp[tri[3 * t + k]]);
+        b.add(bn[tri[3 * t + k]]);
+      }
+      b.grow(offset);
+      boxes[t] = b;
+      const glm::vec3 e = b.hi - b.lo;
+      ext += std::max(e.x, std::max(e.y, e.z));
+    }
+    const float cell = std::max(static_cast<float>(ext / static_cast<double>(n_tris)), 1e-3f);
+    const float inv_cell = 1.0f / cell;
+    const std::uint32_t table = static_cast<std::uint32_t>(4 * n_tris + 1);
+    s.cell_start.assign(table + 1, 0);
+    constexpr int kMaxCellsPerAxis = 16;  // huge triangles: clamp, the bbox test still filters
+    auto cellRange = [&](const Box& b, int lo[3], int hi[3]) {
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = cellOf(b.lo[a], inv_cell);
+        hi[a] = std::min(cellOf(b.hi[a], inv_cell), lo[a] + kMaxCellsPerAxis);
+      }
+    };
+    s.item_cell.clear();
+    for (std::size_t t = 0; t < n_tris; ++t) {
+      int lo[3], hi[3];
+      cellRange(boxes[t], lo, hi);
+      for (int cz = lo[2]; cz <= hi[2]; ++cz)
+        for (int cy = lo[1]; cy <= hi[1]; ++cy)
+          for (int cx = lo[0]; cx <= hi[0]; ++cx) {
+            const std::uint32_t c = hashCell(cx, cy, cz, table);
+            ++s.cell_start[c + 1];
+            s.item_cell.push_back(c);
+          }
+    }
+    for (std::uint32_t c = 0; c < table; ++c) s.cell_start[c + 1] += s.cell_start[c];
+    s.cell_items.resize(s.item_cell.size());
+    {
+      std::vector<std::uint32_t> cursor(s.cell_start.begin(), s.cell_start.end() - 1);
+      std::size_t q = 0;
+      for (std::size_t t = 0; t < n_tris; ++t) {
+        int lo[3], hi[3];
+        cellRange(boxes[t], lo, hi);
+        const std::size_t cells = static_cast<std::size_t>(hi[0] - lo[0] + 1) *
+                                  static_cast<std::size_t>(hi[1] - lo[1] + 1) *
+                                  static_cast<std::size_t>(hi[2] - lo[2] + 1);
+        for (std::size_t k = 0; k < cells; ++k)
+          s.cell_items[cursor[s.item_cell[q++]]++] = static_cast<std::uint32_t>(t);
+      }
+    }
+    s.mark.assign(n_tris, 0xffffffffu);
+    const float margin = offset + 0.25f * self_h + 0.5f * travel;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      s.cand_first[i] = static_cast<std::uint32_t>(s.cand_tris.size());
+      if (w[i] == 0.0f) continue;
+      Box pb;
+      pb.add(x[i]);
+      pb.add(x[i] + v[i] * dt_s + prm.gravity_m_s2 * (dt_s * dt_s));
+      pb.grow(margin + prm.max_body_depth_m);
+      int lo[3], hi[3];
+      cellRange(pb, lo, hi);
+      for (int cz = lo[2]; cz <= hi[2]; ++cz)
+        for (int cy = lo[1]; cy <= hi[1]; ++cy)
+          for (int cx = lo[0]; cx <= hi[0]; ++cx) {
+            const std::uint32_t c = hashCell(cx, cy, cz, table);
+            for (std::uint32_t q = s.cell_start[c]; q < s.cell_start[c + 1]; ++q) {
+              const std::uint32_t t = s.cell_items[q];
+              if (s.mark[t] == i) continue;
+              s.mark[t] = i;
+              if (boxes[t].overlaps(pb)) s.cand_tris.push_back(t);
+            }
+          }
+    }
+    s.cand_first[n] = static_cast<std::uint32_t>(s.cand_tris.size());
+    s.body_sub = bp;
+    s.body_sub_prev = bp;
+  }
+
+  // --- Substeps ---------------------------------------------------------------------------
+  // Drag per unit mass: ½ ρ C_d / ρ_areal (a particle's area over its mass is 1/ρ_areal).
+  const float drag_per_mass = drag ? 0.5f * kAirDensity_kg_m3 * prm.drag_coefficient /
+                                        fabric.arealDensity_kg_m2() : 0.0f;
+  const float damp = std::max(0.0f, 1.0f - prm.damping_per_s * h);
+  const glm::vec3 g = prm.gravity_m_s2;
+  const float alpha[kPhaseCount] = {prm.stretch_compliance * inv_h2, prm.shear_compliance * inv_h2,
+                                    prm.bend_compliance * inv_h2};
+  int contacts = 0;
+  // Per-constraint denominators 1/(w_i + w_j + α̃) of [XPBD] eq. 18 for this step's α̃ and pins.
+  std::size_t largest_colour = 0;
+  for (int p = 0; p < kPhaseCount; ++p) {
+    const auto cs = fabric.constraints(static_cast<Phase>(p));
+    auto& soa = s.phase[p];
+    if (soa.i.size() != cs.size()) {
+      soa.i.resize(cs.size());
+      soa.j.resize(cs.size());
+      soa.rest.resize(cs.size());
+      for (std::size_t k = 0; k < cs.size(); ++k) {
+        soa.i[k] = cs[k].i;
+        soa.j[k] = cs[k].j;
+        soa.rest[k] = cs[k].rest_length_m;
+      }
+    }
+    soa.inv_den.resize(cs.size());
+    for (std::size_t k = 0; k < cs.size(); ++k) {
+      const float den = w[cs[k].i] + w[cs[k].j] + alpha[p];
+      soa.inv_den[k] = den > 0.0f ? 1.0f / den : 0.0f;
+    }
+    const auto off = fabric.colourOffsets(static_cast<Phase>(p));
+    for (std::size_t c = 0; c + 1 < off.size(); ++c)
+      largest_colour = std::max<std::size_t>(largest_colour, off[c + 1] - off[c]);
+  }
+  s.batch_tmp.resize(static_cast<std::size_t>(pool.threads));
+  for (auto& t : s.batch_tmp) t.resize(4 * largest_colour);
+
+  for (int sub = 0; sub < substeps; ++sub) {
+    const float t1 = static_cast<float>(sub + 1) / static_cast<float>(substeps);
+    if (body) {
+      s.body_sub_prev.swap(s.body_sub);
+      const auto& bp = inst.m_body_prev;
+      const auto& bn = inst.m_body_now;
+      s.body_sub.resize(bn.size());
+      for (std::size_t k = 0; k < bn.size(); ++k) s.body_sub[k] = bp[k] + (bn[k] - bp[k]) * t1;
+    }
+
+    // Predict (symplectic Euler on positions, [Small] Alg. 1 lines 4-6).
+    pool.run(n, [&](int, std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) {
+        s.x_prev[k] = x[k];
+        if (w[k] == 0.0f) {
+          if (inst.m_pin_moving[k])
+            x[k] = s.pin_start[k] + (inst.m_pin_target[k] - s.pin_start[k]) * t1;
+          continue;
+        }
+        glm::vec3 vk = v[k] + g * h;
+        if (drag_per_mass > 0.0f) {
+          const float vn = glm::dot(vk, s.normals[k]);
+          // Implicit in the normal speed so the drag can never reverse it: vn' = vn/(1+k|vn|h).
+          const float vn_new = vn / (1.0f + drag_per_mass * std::abs(vn) * h);
+          vk += s.normals[k] * (vn_new - vn);
+        }
+        v[k] = vk;
+        x[k] += vk * h;
+      }
+    });
+
+    // Constraint phases, colour by colour (Gauss-Seidel across colours, parallel within one).
+    // Bend and shear go first and stretch last, so that each substep ends with the stiff stretch
+    // constraints satisfied: the cross-edge bend constraints also push along the cloth, and
+    // projecting them last would leave that in-plane push (stretch) in the result.
+    for (const Phase phase : {Phase::kBend, Phase::kShear, Phase::kStretch}) {
+      const int p = static_cast<int>(phase);
+      const auto off = fabric.colourOffsets(phase);
+      const auto& soa = s.phase[p];
+      for (std::size_t c = 0; c + 1 < off.size(); ++c) {
+        const std::size_t b0 = off[c], count = off[c + 1] - off[c];
+        pool.run(count, [&](int t, std::size_t b, std::size_t e) {
+          DistanceBatch batch;
+          batch.i = soa.i.data() + b0 + b;
+          batch.j = soa.j.data() + b0 + b;
+          batch.rest_length_m = soa.rest.data() + b0 + b;
+          batch.inv_denominator = soa.inv_den.data() + b0 + b;
+          batch.count = e - b;
+          projectDistanceBatch(batch, x.data(), w.data(), s.batch_tmp[t].data());
+        });
+      }
+    }
+
+    // Tethers, seams and attachments (few; serial).
+    if (prm.tethers) {
+      const float slack = 1.0f + prm.tether_slack;
+      for (const auto& t : inst.m_tethers)
+        projectTether(x[t.particle], x[t.anchor], t.max_length_m * slack);
+    }
+    for (const auto& sm : inst.m_seams)
+      projectDistance(x[sm.i], w[sm.i], x[sm.j], w[sm.j], sm.length_m, sm.compliance * inv_h2);
+    for (const auto& at : inst.m_attachments)
+      projectAttachment(x[at.i], w[at.i], at.target, at.compliance * inv_h2);
+
+    // Self-collision: the unilateral distance constraint |x_i − x_j| ≥ thickness ([PBD] §4.4).
+    for (std::size_t q = 0; q < s.self_pairs.size(); q += 2) {
+      const std::uint32_t i = s.self_pairs[q], j = s.self_pairs[q + 1];
+      const glm::vec3 d = x[i] - x[j];
+      const float d2 = glm::dot(d, d);
+      if (d2 >= self_h * self_h) continue;
+      projectDistance(x[i], w[i], x[j], w[j], self_h, 0.0f);
+    }
+
+    // Colliders last, so that every substep ends outside them; friction from the substep's
+    // tangential displacement relative to the collider ([UPP] eq. 24).
+    std::atomic<int> touched{0};
+    pool.run(n, [&](int, std::size_t b, std::size_t e) {
+      int local = 0;
+      for (std::size_t k = b; k < e; ++k) {
+        if (w[k] == 0.0f) continue;
+        glm::vec3& xk = x[k];
+        bool hit = false;
+        auto friction = [&](const Contact& ct, const glm::vec3& collider_motion) {
+          const glm::vec3 disp = (xk - s.x_prev[k]) - collider_motion;
+          const glm::vec3 tang = disp - ct.normal * glm::dot(disp, ct.normal);
+          xk += frictionCorrection(tang, ct.depth_m, prm.static_friction, prm.dynamic_friction);
+          hit = true;
+        };
+        for (const Sphere& sp : inst.m_spheres) {
+          const Contact ct = projectSphere(xk, sp.center, sp.radius_m, offset);
+          if (ct.depth_m > 0.0f) friction(ct, glm::vec3(0.0f));
+        }
+        for (const Capsule& cp : inst.m_capsules) {
+          const Contact ct = projectCapsule(xk, cp.a, cp.b, cp.radius_m, offset);
+          if (ct.depth_m > 0.0f) friction(ct, glm::vec3(0.0f));
+        }
+        if (body) {
+          for (std::uint32_t q = s.cand_first[k]; q < s.cand_first[k + 1]; ++q) {
+            const std::uint32_t t = s.cand_tris[q];
+            const std::uint32_t ia = tri[3 * t], ib = tri[3 * t + 1], ic = tri[3 * t + 2];
+            const Contact ct = projectTriangle(xk, s.x_prev[k], s.body_sub[ia], s.body_sub[ib],
+                                               s.body_sub[ic], offset, prm.max_body_depth_m);
+            if (ct.depth_m > 0.0f) {
+              const glm::vec3 motion = ((s.body_sub[ia] - s.body_sub_prev[ia]) +
+                                        (s.body_sub[ib] - s.body_sub_prev[ib]) +
+                                        (s.body_sub[ic] - s.body_sub_prev[ic])) *
+                                       (1.0f / 3.0f);
+              friction(ct, motion);
+            }
+          }
+        }
+        if (hit) ++local;
+        s.contact[k] = hit ? 1 : 0;
+      }
+      touched.fetch_add(local, std::memory_order_relaxed);
+    });
+    contacts = touched.load();
+
+    // Velocities from positions, with damping ([Small] Alg. 1 line 10).
+    pool.run(n, [&](int, std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) v[k] = (x[k] - s.x_prev[k]) * (inv_h * damp);
+    });
+  }
+
+  // --- Explosion / NaN detection ----------------------------------------------------------
+  float vmax2 = 0.0f;
+  for (std::size_t k = 0; k < n; ++k) {
+    const float s2 = glm::dot(v[k], v[k]);
+    const bool bad = !(std::isfinite(x[k].x) && std::isfinite(x[k].y) && std::isfinite(x[k].z)) ||
+                     !std::isfinite(s2) || s2 > prm.max_speed_m_s * prm.max_speed_m_s;
+    if (bad) {
+      const std::string what =
+          std::isfinite(s2) ? "speed " + std::to_string(std::sqrt(s2)) + " m/s exceeds " +
+                                  "max_speed_m_s = " + std::to_string(prm.max_speed_m_s)
+                            : std::string("position or velocity is not finite");
+      x = s.x_frame;
+      v = s.v_frame;
+      return Status::numerical("cloth particle " + std::to_string(k) + ": " + what +
+                               " (the solver diverged; state rolled back to before the step)");
+    }
+    vmax2 = std::max(vmax2, s2);
+  }
+  for (std::size_t k = 0; k < n; ++k) inst.m_pin_moving[k] = 0;
+  inst.m_stats.max_speed_m_s = std::sqrt(vmax2);
+  inst.m_stats.body_contacts = contacts;
+  inst.m_stats.self_pairs = static_cast<int>(s.self_pairs.size() / 2);
+  return Status::ok();
+}
+
+}  // namespace figurine::cloth
