@@ -451,9 +451,9 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
   const double y_hip = d.hip_joint_y, y_waist = d.waist_y, y_chest = d.chest_y;
   const double y_arm = d.axilla_y - 0.015, y_acr = d.acromion_y;
   const double glute = female ? 0.016 : 0.010;
-  tr.push_back({d.crotch_y + 0.025, 0.47 * d.hip_w, 0.40 * d.hip_d, 0.52 * d.hip_d, 0.0, 2.2,
+  tr.push_back({d.crotch_y + 0.025, (female ? 0.47 : 0.45) * d.hip_w, 0.40 * d.hip_d, 0.52 * d.hip_d, 0.0, 2.0,
                 {{145, 22, glute}, {215, 22, glute}}});
-  tr.push_back({y_hip, 0.5 * d.hip_w, 0.42 * d.hip_d, 0.58 * d.hip_d, 0.0, 2.3,
+  tr.push_back({y_hip, 0.5 * d.hip_w, 0.42 * d.hip_d, 0.58 * d.hip_d, 0.0, female ? 2.3 : 2.1,
                 {{140, 25, glute}, {220, 25, glute}}});
   tr.push_back({lerp(y_hip, y_waist, 0.5), 0.5 * lerp(d.hip_w, d.waist_w, 0.55),
                 lerp(0.42 * d.hip_d, 0.55 * d.waist_d, 0.5), lerp(0.55 * d.hip_d, 0.45 * d.waist_d, 0.6),
@@ -462,16 +462,16 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
   const double nat_w = female ? 0.44 : 0.48;
   tr.push_back({lerp(y_waist, y_chest, 0.4), nat_w * d.waist_w, 0.50 * d.waist_d,
                 0.45 * d.waist_d, 0.0, 2.1, {{180, 10, -0.005}}});
-  tr.push_back({y_chest - 0.06, 0.47 * d.chest_w, female ? 0.40 * d.chest_d : 0.46 * d.chest_d,
+  tr.push_back({y_chest - 0.06, 0.47 * d.chest_w, female ? 0.40 * d.chest_d : 0.49 * d.chest_d,
                 0.46 * d.chest_d, 0.0, 2.2, {{180, 10, -0.004}}});
   std::vector<Section::Bump> chest_bumps;
   if (female) chest_bumps = {{32, 20, 0.034}, {-32, 20, 0.034}};
-  else chest_bumps = {{35, 28, 0.010}, {-35, 28, 0.010}};
-  tr.push_back({y_chest, 0.5 * d.chest_w, female ? 0.42 * d.chest_d : 0.52 * d.chest_d,
+  else chest_bumps = {{35, 35, 0.004}, {-35, 35, 0.004}};
+  tr.push_back({y_chest, 0.5 * d.chest_w, female ? 0.42 * d.chest_d : 0.50 * d.chest_d,
                 0.44 * d.chest_d, 0.0, 2.3, chest_bumps});
   // Arm openings between rings 7 (armpit) and 11 (acromion).
   std::vector<Section::Bump> upper_chest = female ? std::vector<Section::Bump>{{30, 22, 0.012}, {-30, 22, 0.012}}
-                                                  : std::vector<Section::Bump>{{35, 28, 0.006}, {-35, 28, 0.006}};
+                                                  : std::vector<Section::Bump>{{35, 35, 0.003}, {-35, 35, 0.003}};
   upper_chest.push_back({140, 20, 0.006});
   upper_chest.push_back({220, 20, 0.006});
   tr.push_back({y_arm, 0.5 * d.chest_w + 0.004, 0.46 * d.chest_d, 0.46 * d.chest_d, 0.0, 2.4, upper_chest});
@@ -483,7 +483,7 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
                   -0.005 * t, 2.5, {{140, 22, 0.006 * (1 - t)}, {220, 22, 0.006 * (1 - t)}}});
   }
   tr.push_back({y_acr + 0.008, sw - 0.012, 0.24 * d.chest_d, 0.30 * d.chest_d, -0.012, 2.6, {}});
-  tr.push_back({lerp(y_acr, d.cervicale_y, 0.35), 0.5 * (0.5 * sw + 1.6 * d.neck_r),
+  tr.push_back({lerp(y_acr, d.cervicale_y, 0.5), 0.5 * (0.45 * sw + 1.7 * d.neck_r),
                 0.26 * d.chest_d, 0.30 * d.chest_d, -0.018, 2.4, {}});
   tr.push_back({d.cervicale_y - 0.012, 1.02 * d.neck_r, 0.98 * d.neck_r, 1.02 * d.neck_r, -0.022, 2.0, {}});
   const int kNeckRing = static_cast<int>(tr.size()) - 1;
@@ -516,9 +516,13 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
                      : static_cast<int>(r) > kNeckRing ? sc.get("neck")
                                                        : interpAnchors(t.y, torso_anchors);
     Weights tw = torsoWeights(skel, t.y);
+    if (!female && static_cast<int>(r) < kNeckRing) sec.exponent = std::min(sec.exponent, 2.2);
     for (int k = 0; k < kTorsoN; ++k) {
       const double phi = 2.0 * kPi * k / kTorsoN;
       glm::dvec2 o = sec.at(phi) * s;
+      // The bottom ring rises towards the front and back so that the groin and gluteal folds
+      // run diagonally into the crotch instead of a horizontal "shorts" line.
+      const double y = r == 0 ? t.y - 0.015 + 0.035 * std::abs(std::cos(phi)) : t.y;
       Weights w = tw;
       const int col = k <= 12 ? k : 24 - k;  // mirrored column: 6 = side
       const bool right = k > 12;
@@ -532,7 +536,7 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
       } else if (r == 0 && col >= 1 && col <= 11) {
         w = blend(tw, one(side(kThighL, right)), 0.35f);
       }
-      rings[r].push_back(cage.add(glm::dvec3(o.y, t.y, t.zc + o.x), w));
+      rings[r].push_back(cage.add(glm::dvec3(o.y, y, t.zc + o.x), w));
     }
   }
   // Torso quads, leaving 2 x 4 quads open on each side for the arms.
@@ -585,7 +589,7 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
     const double y_thigh = d.crotch_y - 0.025, y_lthigh = d.knee_y + 0.075, y_calf = d.knee_y - 0.13,
                  y_ankle = d.ankle_y + 0.045;
     std::vector<LegRing> lr = {
-        {y_thigh, 1.0, 1.0, 1.06, 1.0, 0.94, 2.1, {}, mix(kPelvis, th, 0.8f), "thigh"},
+        {y_thigh, 1.0, 1.0, 1.22, 1.1, 0.90, 2.1, {}, mix(kPelvis, th, 0.8f), "thigh"},
         {lerp(y_thigh, y_lthigh, 0.45), 1.0, 1.02, 1.0, 1.0, 0.95, 2.0, {}, one(th), nullptr},
         {y_lthigh, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, {}, one(th), "lower_thigh"},
         {d.knee_y, 1.0, 1.0, 0.95, 1.0, 1.0, 2.1, {{0, 25, 0.006}}, mix(th, ca, 0.5f), nullptr},
@@ -886,7 +890,7 @@ std::vector<PlaneSpec> planeSpecs(const Dims& d, const Skeleton& s) {
     const std::string sfx = right ? "_r" : "_l";
     const int ua = side(kUpperArmL, right), fa = side(kLowerArmL, right), ha = side(kHandL, right),
               th = side(kThighL, right), ca = side(kCalfL, right), fo = side(kFootL, right),
-              cl = side(kClavicleL, right), tb = side(kThumbL, right);
+              cl = side(kClavicleL, right);
     const Bone& U = s.bones[ua];
     const glm::dvec3 J = d3(U.head_m), dir = glm::normalize(d3(U.direction()));
     const double L1 = d.upper_arm_len, L2 = d.forearm_len;
