@@ -1,1 +1,4 @@
-# GLSL compiled to SPIR-V at build time (see cmake/ and engine/).
+# GLSL compiled to SPIR-V at build time (cmake/shaders.cmake); the engine embeds the results.
+include(shaders)
+figurine_compile_shaders(TARGET figurine_shaders SOURCES
+  mesh.vert mesh.frag line.vert line.frag)

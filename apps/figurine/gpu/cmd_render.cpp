@@ -1,13 +1,95 @@
-// Placeholder until issue 3 lands: the command exists in the dispatcher but is not available.
+// figurine render: a glTF file or a scene file to PNG, offscreen (no window system needed).
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 
+#include "../args.hpp"
 #include "../commands.hpp"
+#include "render_options.hpp"
+#include "scene.hpp"
 
 namespace figurine::app {
+namespace {
 
-int cmdRender(int, const char* const* argv) {
-  std::fprintf(stderr, "figurine %s: not available in this build yet\n", argv[1]);
-  return 2;
+constexpr const char* kUsage =
+    "usage: figurine render FILE.glb --out IMAGE.png [--view front|side|back|three-quarter]\n"
+    "                       [--turntable N] [--width W] [--height H] [--wireframe] [--planes]\n"
+    "                       [--morph NAME=WEIGHT]... [--device NAME] [--no-ground]\n"
+    "       figurine render --scene SCENE.json --out IMAGE.png [--width W] [--height H] [--device NAME]\n"
+    "\n"
+    "Renders offscreen (Vulkan; lavapipe when there is no GPU) and writes a PNG.\n"
+    "  --view V         named camera view (default front); the figurine is framed automatically\n"
+    "  --turntable N    one contact sheet with N views around the figurine (each W x H)\n"
+    "  --width/--height image (or cell) size in pixels, 16-8192 (default 1280 x 720;\n"
+    "                   turntable cells 400 x 600)\n"
+    "  --wireframe      overlay the triangle edges\n"
+    "  --planes         draw the rings of the cutting planes carried in the file's extras\n"
+    "  --morph N=W      set morph target N to weight W (repeatable)\n"
+    "  --device NAME    use the Vulkan device whose name contains NAME\n"
+    "  --no-ground      no ground plane and shadow\n"
+    "Environment: FIGURINE_VK_VALIDATION=1 enables the Khronos validation layer.\n";
+
+}  // namespace
+
+int cmdRender(int argc, const char* const* argv) {
+  ArgSpec spec;
+  spec.command = "render";
+  spec.value_options = {"out", "view", "turntable", "width", "height", "scene", "device"};
+  spec.multi_options = {"morph"};
+  spec.flags = {"wireframe", "planes", "no-ground", "help", "no-malloc-tuning"};
+  spec.max_positional = 1;
+  auto args = Args::parse(spec, argc, argv, 2);
+  if (!args) return failUsage("render", args.status());
+  if (args->has("help")) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if (!args->has("no-malloc-tuning")) engine::applyMallocTuning();
+
+  auto job = parseRenderJob(*args, "render");
+  if (!job) return failUsage("render", job.status());
+  auto scene = Scene::load(job->scene);
+  if (!scene) return failUsage("render", scene.status());
+  if (job->scene.planes && scene->ringCount() == 0) {
+    return failUsage("render", core::Status::invalidArgument(
+                                   "--planes: " + job->scene.figurines[0].file.string() +
+                                   " carries no cutting planes or rings (extras figurine_planes / "
+                                   "figurine_rings) and the scene gives none"));
+  }
+  for (const std::string& w : scene->warnings()) std::fprintf(stderr, "figurine render: note: %s\n", w.c_str());
+
+  engine::RendererDesc desc;
+  desc.width = job->width;
+  desc.height = job->height;
+  desc.device_name = job->device;
+  const char* val = std::getenv("FIGURINE_VK_VALIDATION");
+  desc.validation = val && *val && std::string(val) != "0";
+  auto renderer = engine::Renderer::create(desc);
+  if (!renderer) {
+    // A bad --device is bad input; a missing driver is a failure of the machine.
+    if (renderer.status().code() == core::StatusCode::kNotFound) return failUsage("render", renderer.status());
+    std::fprintf(stderr, "figurine render: %s\n", renderer.status().message().c_str());
+    return 1;
+  }
+  auto image = renderImage(**renderer, *scene, *job);
+  if (!image) {
+    std::fprintf(stderr, "figurine render: %s\n", image.status().message().c_str());
+    return 1;
+  }
+  if (desc.validation) {
+    for (const std::string& m : (*renderer)->validationMessages()) {
+      std::fprintf(stderr, "figurine render: validation: %s\n", m.c_str());
+    }
+  }
+  const core::Status written = engine::writePng(*image, job->out);
+  if (!written) {
+    std::fprintf(stderr, "figurine render: %s\n", written.message().c_str());
+    return 1;
+  }
+  std::printf("wrote %s (%d x %d, %s)\n", job->out.string().c_str(), image->width, image->height,
+              (*renderer)->device().name.c_str());
+  return 0;
 }
 
 }  // namespace figurine::app

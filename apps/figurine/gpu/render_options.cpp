@@ -1,0 +1,104 @@
+#include "render_options.hpp"
+
+#include <cmath>
+#include <system_error>
+
+namespace figurine::app {
+
+using core::Result;
+using core::Status;
+
+Result<RenderJob> parseRenderJob(const Args& args, const std::string& command) {
+  RenderJob job;
+  const bool render = command == "render";
+  const auto scene_file = args.value("scene");
+  if (scene_file && !args.positional().empty()) {
+    return Status::invalidArgument("give either FILE.glb or --scene SCENE.json, not both");
+  }
+  if (!scene_file && args.positional().empty()) {
+    return Status::invalidArgument("missing FILE.glb (or --scene SCENE.json)");
+  }
+  if (scene_file) {
+    for (const char* opt : {"view", "turntable", "morph", "wireframe", "planes", "no-ground"}) {
+      if (args.has(opt)) {
+        return Status::invalidArgument(std::string("--") + opt + " cannot be combined with --scene (set it in the scene file)");
+      }
+    }
+    FIG_ASSIGN_OR_RETURN(job.scene, parseSceneFile(*scene_file));
+  } else {
+    SceneFigurine fig;
+    fig.file = args.positional()[0];
+    for (const std::string& m : args.values("morph")) FIG_RETURN_IF_ERROR(parseMorphArg(m, fig.morph));
+    job.scene.figurines.push_back(fig);
+    if (auto v = args.value("view")) {
+      auto view = engine::parseView(*v);
+      if (!view) return Status::invalidArgument("--view " + *v + ": must be front, side, back or three-quarter");
+      job.scene.camera.view = *view;
+    }
+    job.scene.wireframe = args.has("wireframe");
+    job.scene.planes = args.has("planes");
+    job.scene.ground = !args.has("no-ground");
+  }
+  FIG_ASSIGN_OR_RETURN(auto turntable, args.integer("turntable", 1, 64));
+  job.turntable = turntable ? static_cast<int>(*turntable) : 0;
+  if (job.turntable) {
+    job.width = 400;
+    job.height = 600;
+  }
+  if (job.scene.width) job.width = *job.scene.width;
+  if (job.scene.height) job.height = *job.scene.height;
+  FIG_ASSIGN_OR_RETURN(auto w, args.integer("width", 16, 8192));
+  FIG_ASSIGN_OR_RETURN(auto h, args.integer("height", 16, 8192));
+  if (w) job.width = static_cast<int>(*w);
+  if (h) job.height = static_cast<int>(*h);
+  if (job.turntable) {
+    const int cols = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(job.turntable))));
+    const int rows = (job.turntable + cols - 1) / cols;
+    if (static_cast<long>(cols) * job.width > 16384 || static_cast<long>(rows) * job.height > 16384) {
+      return Status::outOfRange("--turntable " + std::to_string(job.turntable) + " at " + std::to_string(job.width) +
+                                " x " + std::to_string(job.height) + " per view: the sheet would exceed 16384 pixels per side");
+    }
+  }
+  if (auto d = args.value("device")) job.device = *d;
+  const auto out = args.value(render ? "out" : "screenshot");
+  if (render && !out) return Status::invalidArgument("missing --out IMAGE.png");
+  if (out) {
+    job.out = *out;
+    std::string ext = job.out.extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const std::string flag = render ? "--out " : "--screenshot ";
+    if (ext != ".png") return Status::invalidArgument(flag + *out + ": must end in .png");
+    const std::filesystem::path dir = job.out.has_parent_path() ? job.out.parent_path() : ".";
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) {
+      return Status::notFound(flag + *out + ": folder " + dir.string() + " does not exist");
+    }
+  }
+  return job;
+}
+
+Result<engine::Rgba8Image> renderImage(engine::Renderer& renderer, Scene& scene, const RenderJob& job) {
+  FIG_RETURN_IF_ERROR(renderer.resize(job.width, job.height));
+  FIG_RETURN_IF_ERROR(scene.upload(renderer));
+  const float aspect = static_cast<float>(job.width) / static_cast<float>(job.height);
+  const std::vector<engine::DrawItem> draws = scene.draws(scene.spec().wireframe);
+  if (!job.turntable) {
+    const engine::OrbitCamera cam = scene.camera(aspect);
+    FIG_RETURN_IF_ERROR(renderer.drawFrame(scene.frame(cam, aspect), draws));
+    return renderer.readback();
+  }
+  std::vector<engine::Rgba8Image> cells;
+  engine::OrbitCamera cam = scene.camera(aspect);
+  const float yaw0 = cam.yaw_deg;
+  for (int i = 0; i < job.turntable; ++i) {
+    cam.yaw_deg = yaw0 + 360.0f * static_cast<float>(i) / static_cast<float>(job.turntable);
+    cam.frame(scene.bounds(), aspect);
+    FIG_RETURN_IF_ERROR(renderer.drawFrame(scene.frame(cam, aspect), draws));
+    FIG_ASSIGN_OR_RETURN(engine::Rgba8Image img, renderer.readback());
+    cells.push_back(std::move(img));
+  }
+  const int cols = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(job.turntable))));
+  return engine::contactSheet(cells, cols, 0xC8CCD2FFu);
+}
+
+}  // namespace figurine::app

@@ -1,0 +1,566 @@
+#include "scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+#include "core/file_io.hpp"
+
+namespace figurine::app {
+namespace {
+
+using core::Result;
+using core::Status;
+using nlohmann::json;
+namespace gltf = core::gltf;
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// --- strict JSON field readers: every message names the key path --------------------------------
+
+Status checkKeys(const json& obj, const std::string& where, std::initializer_list<const char*> allowed) {
+  if (!obj.is_object()) return Status::parseError(where + " must be a JSON object");
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    bool ok = false;
+    for (const char* a : allowed) ok = ok || it.key() == a;
+    if (!ok) {
+      std::string list;
+      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      return Status::parseError(where + "." + it.key() + ": unknown key (allowed: " + list + ")");
+    }
+  }
+  return Status::ok();
+}
+
+Result<float> readNumber(const json& v, const std::string& key, double lo, double hi) {
+  if (!v.is_number()) return Status::invalidArgument(key + " = " + v.dump() + ": must be a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d) || d < lo || d > hi) {
+    return Status::outOfRange(key + " = " + v.dump() + ": must be within " + fmt(lo) + "–" + fmt(hi));
+  }
+  return static_cast<float>(d);
+}
+
+Result<glm::vec3> readVec3(const json& v, const std::string& key, double lo, double hi) {
+  if (!v.is_array() || v.size() != 3) {
+    return Status::invalidArgument(key + " = " + v.dump() + ": must be an array of 3 numbers");
+  }
+  glm::vec3 out;
+  for (int i = 0; i < 3; ++i) {
+    FIG_ASSIGN_OR_RETURN(out[i], readNumber(v[static_cast<size_t>(i)], key + "[" + std::to_string(i) + "]", lo, hi));
+  }
+  return out;
+}
+
+Result<bool> readBool(const json& v, const std::string& key) {
+  if (!v.is_boolean()) return Status::invalidArgument(key + " = " + v.dump() + ": must be true or false");
+  return v.get<bool>();
+}
+
+Result<std::vector<glm::vec3>> readPoints(const json& v, const std::string& key) {
+  if (!v.is_array() || v.size() < 2) {
+    return Status::invalidArgument(key + ": must be an array of at least 2 points [x, y, z]");
+  }
+  std::vector<glm::vec3> pts;
+  for (size_t i = 0; i < v.size(); ++i) {
+    FIG_ASSIGN_OR_RETURN(glm::vec3 p, readVec3(v[i], key + "[" + std::to_string(i) + "]", -1e4, 1e4));
+    pts.push_back(p);
+  }
+  return pts;
+}
+
+Result<ScenePlane> readPlane(const json& v, const std::string& key) {
+  FIG_RETURN_IF_ERROR(checkKeys(v, key, {"name", "origin", "normal"}));
+  ScenePlane p;
+  if (v.contains("name")) {
+    if (!v["name"].is_string()) return Status::invalidArgument(key + ".name must be a string");
+    p.name = v["name"].get<std::string>();
+  }
+  if (!v.contains("origin") || !v.contains("normal")) {
+    return Status::invalidArgument(key + ": needs origin and normal");
+  }
+  FIG_ASSIGN_OR_RETURN(p.origin, readVec3(v["origin"], key + ".origin", -1e4, 1e4));
+  FIG_ASSIGN_OR_RETURN(p.normal, readVec3(v["normal"], key + ".normal", -1e4, 1e4));
+  if (glm::length(p.normal) < 1e-6f) return Status::invalidArgument(key + ".normal must not be zero");
+  p.normal = glm::normalize(p.normal);
+  return p;
+}
+
+Result<engine::LineStrip> readRing(const json& v, const std::string& key) {
+  FIG_RETURN_IF_ERROR(checkKeys(v, key, {"name", "points", "color", "closed"}));
+  engine::LineStrip s;
+  if (!v.contains("points")) return Status::invalidArgument(key + ": needs points");
+  FIG_ASSIGN_OR_RETURN(s.points, readPoints(v["points"], key + ".points"));
+  if (v.contains("color")) {
+    FIG_ASSIGN_OR_RETURN(glm::vec3 c, readVec3(v["color"], key + ".color", 0, 1));
+    s.color = glm::vec4(c, 1.0f);
+  }
+  if (v.contains("closed")) {
+    FIG_ASSIGN_OR_RETURN(s.closed, readBool(v["closed"], key + ".closed"));
+  }
+  return s;
+}
+
+// --- posing ------------------------------------------------------------------------------------
+
+glm::mat4 figurineTransform(const SceneFigurine& f) {
+  return glm::translate(glm::mat4(1.0f), f.translation) *
+         glm::rotate(glm::mat4(1.0f), glm::radians(f.yaw_deg), glm::vec3(0, 1, 0)) *
+         glm::scale(glm::mat4(1.0f), glm::vec3(f.scale));
+}
+
+// Ring of a plane on a posed triangle mesh: the segments where triangles cross the plane
+// (signed distances of the three corners, linear interpolation along crossing edges).
+void slice(const std::vector<glm::vec3>& pos, const std::vector<std::uint32_t>& idx,
+           const ScenePlane& plane, std::vector<glm::vec3>& segments) {
+  for (size_t t = 0; t + 2 < idx.size(); t += 3) {
+    const glm::vec3 p[3] = {pos[idx[t]], pos[idx[t + 1]], pos[idx[t + 2]]};
+    float d[3];
+    for (int i = 0; i < 3; ++i) d[i] = glm::dot(p[i] - plane.origin, plane.normal);
+    glm::vec3 hits[2];
+    int n = 0;
+    for (int i = 0; i < 3 && n < 2; ++i) {
+      const int j = (i + 1) % 3;
+      if ((d[i] < 0) != (d[j] < 0)) {
+        const float s = d[i] / (d[i] - d[j]);
+        hits[n++] = p[i] + s * (p[j] - p[i]);
+      }
+    }
+    if (n == 2) {
+      segments.push_back(hits[0]);
+      segments.push_back(hits[1]);
+    }
+  }
+}
+
+Result<std::vector<ScenePlane>> planesFromExtras(const std::string& extras, const std::string& where,
+                                                 std::vector<engine::LineStrip>& rings) {
+  std::vector<ScenePlane> out;
+  if (extras.empty()) return out;
+  const json j = json::parse(extras, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return out;
+  if (j.contains("figurine_planes")) {
+    const json& a = j["figurine_planes"];
+    if (!a.is_array()) return Status::parseError(where + " extras.figurine_planes must be an array");
+    for (size_t i = 0; i < a.size(); ++i) {
+      FIG_ASSIGN_OR_RETURN(ScenePlane p, readPlane(a[i], where + " extras.figurine_planes[" + std::to_string(i) + "]"));
+      out.push_back(p);
+    }
+  }
+  if (j.contains("figurine_rings")) {
+    const json& a = j["figurine_rings"];
+    if (!a.is_array()) return Status::parseError(where + " extras.figurine_rings must be an array");
+    for (size_t i = 0; i < a.size(); ++i) {
+      FIG_ASSIGN_OR_RETURN(engine::LineStrip r, readRing(a[i], where + " extras.figurine_rings[" + std::to_string(i) + "]"));
+      rings.push_back(std::move(r));
+    }
+  }
+  return out;
+}
+
+engine::ShadingModel shadingOf(gltf::Shading s) {
+  switch (s) {
+    case gltf::Shading::kSkin: return engine::ShadingModel::kSkin;
+    case gltf::Shading::kFabric: return engine::ShadingModel::kFabric;
+    default: return engine::ShadingModel::kDefault;
+  }
+}
+
+}  // namespace
+
+Status parseMorphArg(const std::string& arg, std::map<std::string, float>& out) {
+  const size_t eq = arg.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    return Status::invalidArgument("--morph '" + arg + "': must be NAME=WEIGHT");
+  }
+  const std::string name = arg.substr(0, eq), value = arg.substr(eq + 1);
+  char* end = nullptr;
+  const double w = std::strtod(value.c_str(), &end);
+  if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(w)) {
+    return Status::invalidArgument("--morph " + name + " = '" + value + "': not a finite number");
+  }
+  if (w < -10.0 || w > 10.0) {
+    return Status::outOfRange("--morph " + name + " = " + value + ": must be within -10–10");
+  }
+  out[name] = static_cast<float>(w);
+  return Status::ok();
+}
+
+Result<SceneSpec> parseSceneText(const std::string& text, const std::filesystem::path& base_dir,
+                                 const std::string& name) {
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) return Status::parseError(name + ": not valid JSON");
+  auto run = [&]() -> Result<SceneSpec> {
+    SceneSpec spec;
+    FIG_RETURN_IF_ERROR(checkKeys(j, "scene", {"figurines", "camera", "lights", "ambient", "background",
+                                                "ground", "wireframe", "planes", "cutting_planes", "rings",
+                                                "width", "height"}));
+    if (!j.contains("figurines") || !j["figurines"].is_array() || j["figurines"].empty()) {
+      return Status::invalidArgument("scene.figurines: must be a non-empty array");
+    }
+    for (size_t i = 0; i < j["figurines"].size(); ++i) {
+      const json& f = j["figurines"][i];
+      const std::string key = "scene.figurines[" + std::to_string(i) + "]";
+      FIG_RETURN_IF_ERROR(checkKeys(f, key, {"file", "translation", "yaw_deg", "scale", "morph"}));
+      SceneFigurine fig;
+      if (!f.contains("file") || !f["file"].is_string() || f["file"].get<std::string>().empty()) {
+        return Status::invalidArgument(key + ".file: must be a file name");
+      }
+      fig.file = f["file"].get<std::string>();
+      if (fig.file.is_relative()) fig.file = base_dir / fig.file;
+      if (f.contains("translation")) {
+        FIG_ASSIGN_OR_RETURN(fig.translation, readVec3(f["translation"], key + ".translation", -1e3, 1e3));
+      }
+      if (f.contains("yaw_deg")) {
+        FIG_ASSIGN_OR_RETURN(fig.yaw_deg, readNumber(f["yaw_deg"], key + ".yaw_deg", -3600, 3600));
+      }
+      if (f.contains("scale")) {
+        FIG_ASSIGN_OR_RETURN(fig.scale, readNumber(f["scale"], key + ".scale", 1e-3, 1e3));
+      }
+      if (f.contains("morph")) {
+        if (!f["morph"].is_object()) return Status::invalidArgument(key + ".morph: must be an object {name: weight}");
+        for (auto it = f["morph"].begin(); it != f["morph"].end(); ++it) {
+          FIG_ASSIGN_OR_RETURN(fig.morph[it.key()], readNumber(it.value(), key + ".morph." + it.key(), -10, 10));
+        }
+      }
+      spec.figurines.push_back(std::move(fig));
+    }
+    if (j.contains("camera")) {
+      const json& c = j["camera"];
+      FIG_RETURN_IF_ERROR(checkKeys(c, "scene.camera", {"view", "yaw_deg", "pitch_deg", "distance_m", "fov_deg", "target"}));
+      if (c.contains("view")) {
+        const auto v = c["view"].is_string() ? engine::parseView(c["view"].get<std::string>()) : std::nullopt;
+        if (!v) return Status::invalidArgument("scene.camera.view = " + c["view"].dump() + ": must be front, side, back or three-quarter");
+        spec.camera.view = *v;
+      }
+      if (c.contains("yaw_deg")) {
+        FIG_ASSIGN_OR_RETURN(spec.camera.yaw_deg, readNumber(c["yaw_deg"], "scene.camera.yaw_deg", -3600, 3600));
+      }
+      if (c.contains("pitch_deg")) {
+        FIG_ASSIGN_OR_RETURN(spec.camera.pitch_deg, readNumber(c["pitch_deg"], "scene.camera.pitch_deg", -89, 89));
+      }
+      if (c.contains("distance_m")) {
+        FIG_ASSIGN_OR_RETURN(spec.camera.distance_m, readNumber(c["distance_m"], "scene.camera.distance_m", 0.05, 1e3));
+      }
+      if (c.contains("fov_deg")) {
+        FIG_ASSIGN_OR_RETURN(spec.camera.fov_deg, readNumber(c["fov_deg"], "scene.camera.fov_deg", 5, 120));
+      }
+      if (c.contains("target")) {
+        FIG_ASSIGN_OR_RETURN(spec.camera.target, readVec3(c["target"], "scene.camera.target", -1e3, 1e3));
+      }
+    }
+    if (j.contains("lights")) {
+      const json& l = j["lights"];
+      if (!l.is_array() || l.size() > 2) return Status::invalidArgument("scene.lights: must be an array of at most 2 lights");
+      for (size_t i = 0; i < l.size(); ++i) {
+        const std::string key = "scene.lights[" + std::to_string(i) + "]";
+        FIG_RETURN_IF_ERROR(checkKeys(l[i], key, {"direction", "color", "intensity"}));
+        engine::Light light;
+        if (l[i].contains("direction")) {
+          FIG_ASSIGN_OR_RETURN(light.direction, readVec3(l[i]["direction"], key + ".direction", -1e3, 1e3));
+          if (glm::length(light.direction) < 1e-6f) return Status::invalidArgument(key + ".direction must not be zero");
+        }
+        if (l[i].contains("color")) {
+          FIG_ASSIGN_OR_RETURN(light.color, readVec3(l[i]["color"], key + ".color", 0, 1));
+        }
+        if (l[i].contains("intensity")) {
+          FIG_ASSIGN_OR_RETURN(light.intensity, readNumber(l[i]["intensity"], key + ".intensity", 0, 100));
+        }
+        spec.lights.push_back(light);
+      }
+    }
+    if (j.contains("ambient")) {
+      FIG_ASSIGN_OR_RETURN(spec.ambient, readVec3(j["ambient"], "scene.ambient", 0, 10));
+    }
+    if (j.contains("background")) {
+      FIG_ASSIGN_OR_RETURN(spec.background, readVec3(j["background"], "scene.background", 0, 1));
+    }
+    if (j.contains("ground")) {
+      FIG_ASSIGN_OR_RETURN(spec.ground, readBool(j["ground"], "scene.ground"));
+    }
+    if (j.contains("wireframe")) {
+      FIG_ASSIGN_OR_RETURN(spec.wireframe, readBool(j["wireframe"], "scene.wireframe"));
+    }
+    if (j.contains("planes")) {
+      FIG_ASSIGN_OR_RETURN(spec.planes, readBool(j["planes"], "scene.planes"));
+    }
+    if (j.contains("cutting_planes")) {
+      if (!j["cutting_planes"].is_array()) return Status::invalidArgument("scene.cutting_planes: must be an array");
+      for (size_t i = 0; i < j["cutting_planes"].size(); ++i) {
+        FIG_ASSIGN_OR_RETURN(ScenePlane p, readPlane(j["cutting_planes"][i], "scene.cutting_planes[" + std::to_string(i) + "]"));
+        spec.extra_planes.push_back(p);
+      }
+    }
+    if (j.contains("rings")) {
+      if (!j["rings"].is_array()) return Status::invalidArgument("scene.rings: must be an array");
+      for (size_t i = 0; i < j["rings"].size(); ++i) {
+        FIG_ASSIGN_OR_RETURN(engine::LineStrip r, readRing(j["rings"][i], "scene.rings[" + std::to_string(i) + "]"));
+        spec.rings.push_back(std::move(r));
+      }
+    }
+    for (const char* k : {"width", "height"}) {
+      if (!j.contains(k)) continue;
+      const json& v = j[k];
+      if (!v.is_number_integer() || v.get<long>() < 16 || v.get<long>() > 8192) {
+        return Status::outOfRange(std::string("scene.") + k + " = " + v.dump() + ": must be an integer within 16–8192");
+      }
+      (std::string(k) == "width" ? spec.width : spec.height) = static_cast<int>(v.get<long>());
+    }
+    return spec;
+  };
+  auto spec = run();
+  if (!spec) return spec.status().withContext(name);
+  return spec;
+}
+
+Result<SceneSpec> parseSceneFile(const std::filesystem::path& path) {
+  FIG_ASSIGN_OR_RETURN(std::string text, core::readFileText(path));
+  return parseSceneText(text, path.parent_path(), path.string());
+}
+
+Result<Scene> Scene::load(const SceneSpec& spec) {
+  Scene scene;
+  scene.m_spec = spec;
+  std::vector<ScenePlane> planes;  // world space
+  for (size_t f = 0; f < spec.figurines.size(); ++f) {
+    const SceneFigurine& fig = spec.figurines[f];
+    FIG_ASSIGN_OR_RETURN(gltf::Document doc, gltf::load(fig.file));
+    for (const std::string& w : doc.warnings) scene.m_warnings.push_back(fig.file.string() + ": " + w);
+    auto shared = std::make_shared<gltf::Document>(std::move(doc));
+    const gltf::Document& d = *shared;
+    const int di = static_cast<int>(scene.m_docs.size());
+    scene.m_docs.push_back(shared);
+    scene.m_textures.emplace_back(d.images.size());
+    const glm::mat4 place = figurineTransform(fig);
+
+    // Morph names must exist somewhere in this figurine.
+    std::set<std::string> names;
+    for (const auto& m : d.meshes) {
+      for (const auto& t : m.targets) names.insert(t.name);
+    }
+    for (const auto& [name, w] : fig.morph) {
+      if (!names.count(name)) {
+        std::string avail;
+        for (const std::string& n : names) avail += (avail.empty() ? "" : ", ") + n;
+        return Status::notFound("--morph " + name + ": " + fig.file.string() + " has no morph target of that name (" +
+                                (avail.empty() ? std::string("it has none") : "available: " + avail) + ")");
+      }
+    }
+
+    std::vector<engine::LineStrip> doc_rings;
+    FIG_ASSIGN_OR_RETURN(std::vector<ScenePlane> doc_planes,
+                         planesFromExtras(d.extras_json, fig.file.string(), doc_rings));
+    for (ScenePlane& p : doc_planes) {
+      p.origin = glm::vec3(place * glm::vec4(p.origin, 1.0f));
+      p.normal = glm::normalize(glm::vec3(place * glm::vec4(p.normal, 0.0f)));
+    }
+    for (engine::LineStrip& r : doc_rings) {
+      for (glm::vec3& p : r.points) p = glm::vec3(place * glm::vec4(p, 1.0f));
+      scene.m_rings.push_back(std::move(r));
+    }
+
+    // Walk the default scene's node trees.
+    std::vector<int> stack(d.scene_roots.rbegin(), d.scene_roots.rend());
+    std::vector<bool> seen(d.nodes.size(), false);
+    while (!stack.empty()) {
+      const int n = stack.back();
+      stack.pop_back();
+      if (n < 0 || n >= static_cast<int>(d.nodes.size()) || seen[static_cast<size_t>(n)]) continue;
+      seen[static_cast<size_t>(n)] = true;
+      const gltf::Node& node = d.nodes[static_cast<size_t>(n)];
+      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) stack.push_back(*it);
+      if (node.mesh < 0) continue;
+      const gltf::MeshData& md = d.meshes[static_cast<size_t>(node.mesh)];
+      Instance inst;
+      inst.doc = di;
+      inst.node = n;
+      inst.mesh = node.mesh;
+      const bool skinned = node.skin >= 0 && !md.mesh.joints.empty();
+      // glTF 2.0 §3.7.3: a skinned mesh ignores its node's transform; joints carry it.
+      inst.model = skinned ? place : place * gltf::worldMatrix(d, n);
+      if (skinned) {
+        const gltf::Skin& skin = d.skins[static_cast<size_t>(node.skin)];
+        for (size_t j = 0; j < skin.joints.size(); ++j) {
+          inst.joints.push_back(gltf::worldMatrix(d, skin.joints[j]) * skin.inverse_bind[j]);
+        }
+        if (inst.joints.empty()) return Status::invalidArgument(fig.file.string() + ": skin '" + skin.name + "' has no joints");
+      }
+      inst.weights.assign(md.targets.size(), 0.0f);
+      for (size_t t = 0; t < md.targets.size(); ++t) {
+        if (t < md.default_weights.size()) inst.weights[t] = md.default_weights[t];
+        auto it = fig.morph.find(md.targets[t].name);
+        if (it != fig.morph.end()) inst.weights[t] = it->second;
+      }
+      // CPU pose for bounds and rings: p = skin(p0 + sum_t w_t d_t) (same as mesh.vert).
+      std::vector<glm::vec3> posed = md.mesh.positions;
+      for (size_t t = 0; t < md.targets.size(); ++t) {
+        if (inst.weights[t] == 0.0f) continue;
+        for (size_t v = 0; v < posed.size(); ++v) posed[v] += inst.weights[t] * md.targets[t].position_deltas[v];
+      }
+      for (size_t v = 0; v < posed.size(); ++v) {
+        glm::vec4 p(posed[v], 1.0f);
+        if (skinned) {
+          glm::mat4 s(0.0f);
+          for (int k = 0; k < 4; ++k) {
+            const size_t j = std::min<size_t>(md.mesh.joints[v][k], inst.joints.size() - 1);
+            s += md.mesh.weights[v][k] * inst.joints[j];
+          }
+          p = s * p;
+        }
+        posed[v] = glm::vec3(inst.model * p);
+        scene.m_bounds.add(posed[v]);
+      }
+      // Rings: planes of the mesh extras and of the document (figurine space), and the scene file's.
+      std::vector<engine::LineStrip> mesh_rings;
+      FIG_ASSIGN_OR_RETURN(std::vector<ScenePlane> all,
+                           planesFromExtras(md.extras_json, fig.file.string() + " mesh '" + md.name + "'", mesh_rings));
+      for (ScenePlane& p : all) {
+        p.origin = glm::vec3(place * glm::vec4(p.origin, 1.0f));
+        p.normal = glm::normalize(glm::vec3(place * glm::vec4(p.normal, 0.0f)));
+      }
+      for (engine::LineStrip& r : mesh_rings) {
+        for (glm::vec3& p : r.points) p = glm::vec3(place * glm::vec4(p, 1.0f));
+        scene.m_rings.push_back(std::move(r));
+      }
+      all.insert(all.end(), doc_planes.begin(), doc_planes.end());
+      std::vector<ScenePlane> world_planes = all;
+      world_planes.insert(world_planes.end(), spec.extra_planes.begin(), spec.extra_planes.end());
+      for (const ScenePlane& p : world_planes) {
+        std::vector<glm::vec3> seg;
+        slice(posed, md.mesh.indices, p, seg);
+        for (size_t s = 0; s + 1 < seg.size(); s += 2) {
+          engine::LineStrip ls;
+          ls.points = {seg[s], seg[s + 1]};
+          ls.closed = false;
+          scene.m_rings.push_back(std::move(ls));
+        }
+      }
+      scene.m_instances.push_back(std::move(inst));
+    }
+  }
+  for (const engine::LineStrip& r : spec.rings) scene.m_rings.push_back(r);
+  if (scene.m_instances.empty()) {
+    return Status::invalidArgument(spec.figurines.empty() ? std::string("no figurine to render")
+                                                          : spec.figurines[0].file.string() + ": the default scene has no mesh to draw");
+  }
+  return scene;
+}
+
+Status Scene::upload(engine::Renderer& renderer) {
+  std::map<std::pair<int, int>, engine::MeshHandle> done;
+  for (Instance& inst : m_instances) {
+    const auto key = std::make_pair(inst.doc, inst.mesh);
+    if (auto it = done.find(key); it != done.end()) {
+      inst.handle = it->second;
+      continue;
+    }
+    const gltf::Document& d = *m_docs[static_cast<size_t>(inst.doc)];
+    const gltf::MeshData& md = d.meshes[static_cast<size_t>(inst.mesh)];
+    engine::MeshDesc desc;
+    desc.positions = md.mesh.positions;
+    std::vector<glm::vec3> normals;
+    if (md.mesh.normals.empty()) {
+      core::Mesh copy = md.mesh;
+      core::computeVertexNormals(copy);
+      normals = copy.normals;
+      desc.normals = normals;
+    } else {
+      desc.normals = md.mesh.normals;
+    }
+    desc.uvs = md.mesh.uvs;
+    desc.colors = md.mesh.colors;
+    if (!inst.joints.empty()) {
+      desc.joints = md.mesh.joints;
+      desc.weights = md.mesh.weights;
+      desc.joint_count = static_cast<int>(inst.joints.size());
+    }
+    desc.indices = md.mesh.indices;
+    bool any_normals = false;
+    for (const auto& t : md.targets) any_normals = any_normals || !t.normal_deltas.empty();
+    for (const auto& t : md.targets) {
+      desc.target_positions.emplace_back(t.position_deltas);
+      if (any_normals) desc.target_normals.emplace_back(t.normal_deltas);
+    }
+    if (md.material >= 0) {
+      const gltf::Material& m = d.materials[static_cast<size_t>(md.material)];
+      desc.material.base_color = m.base_color;
+      desc.material.roughness = m.roughness;
+      desc.material.metallic = m.metallic;
+      desc.material.double_sided = m.double_sided;
+      desc.material.shading = shadingOf(m.shading);
+      if (m.base_color_image >= 0) {
+        auto& cache = m_textures[static_cast<size_t>(inst.doc)][static_cast<size_t>(m.base_color_image)];
+        if (cache.empty()) {
+          const gltf::Image& img = d.images[static_cast<size_t>(m.base_color_image)];
+          FIG_ASSIGN_OR_RETURN(cache, engine::decodeImage(img.encoded, "image '" + img.name + "'"));
+        }
+        desc.material.texture = &cache;
+      }
+    } else {
+      desc.material.base_color = glm::vec4(0.8f, 0.8f, 0.8f, 1.0f);
+    }
+    auto handle = renderer.createMesh(desc);
+    if (!handle) return handle.status().withContext("mesh '" + md.name + "'");
+    inst.handle = *handle;
+    done[key] = *handle;
+  }
+  return renderer.setLines(m_spec.planes ? std::span<const engine::LineStrip>(m_rings)
+                                         : std::span<const engine::LineStrip>());
+}
+
+std::vector<engine::DrawItem> Scene::draws(bool wireframe) const {
+  std::vector<engine::DrawItem> out;
+  for (const Instance& inst : m_instances) {
+    engine::DrawItem d;
+    d.mesh = inst.handle;
+    d.model = inst.model;
+    d.joint_matrices = inst.joints;
+    d.morph_weights = inst.weights;
+    d.wireframe = wireframe;
+    out.push_back(d);
+  }
+  return out;
+}
+
+engine::OrbitCamera Scene::camera(float aspect) const {
+  engine::OrbitCamera cam;
+  cam.setView(m_spec.camera.view);
+  if (m_spec.camera.yaw_deg) cam.yaw_deg = *m_spec.camera.yaw_deg;
+  if (m_spec.camera.pitch_deg) cam.pitch_deg = *m_spec.camera.pitch_deg;
+  if (m_spec.camera.fov_deg) cam.fov_y_deg = *m_spec.camera.fov_deg;
+  cam.frame(m_bounds, aspect);
+  if (m_spec.camera.target) cam.target = *m_spec.camera.target;
+  if (m_spec.camera.distance_m) cam.distance_m = *m_spec.camera.distance_m;
+  return cam;
+}
+
+engine::FrameDesc Scene::frame(const engine::OrbitCamera& cam, float aspect) const {
+  engine::FrameDesc f;
+  const glm::vec3 size = m_bounds.size();
+  const float radius = std::max(0.5f * glm::length(size), 0.05f);
+  f.ground_height_m = m_bounds.min.y;
+  f.ground_center = m_bounds.center();
+  f.ground_radius_m = std::max(2.5f, 3.0f * radius);
+  const float near_m = std::max(0.01f, cam.distance_m - 2.0f * radius) * 0.5f;
+  const float far_m = cam.distance_m + 2.0f * f.ground_radius_m + 2.0f * radius;
+  f.view = cam.view();
+  f.projection = cam.projection(aspect, near_m, far_m);
+  f.eye = cam.eye();
+  f.lights = m_spec.lights;
+  if (m_spec.ambient) f.ambient = *m_spec.ambient;
+  f.background = m_spec.background;
+  f.ground = m_spec.ground;
+  f.shadow_center = m_bounds.center();
+  f.shadow_radius_m = radius * 1.6f;
+  f.lines = m_spec.planes;
+  return f;
+}
+
+}  // namespace figurine::app

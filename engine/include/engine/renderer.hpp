@@ -1,0 +1,166 @@
+// The Vulkan renderer: one code path for offscreen images (default; no window system) and a GLFW
+// window with a swapchain. It draws static and skinned meshes (joint matrices in a storage buffer,
+// four influences, skinning and morph targets on the GPU), per-vertex colours, a wireframe overlay,
+// measurement-plane lines, a ground plane with a shadow map, skin / fabric / default materials with
+// an optional base-colour texture, 4x MSAA into an sRGB target. No Vulkan type appears here.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <glm/gtc/type_precision.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include "core/status.hpp"
+#include "engine/image.hpp"
+
+namespace figurine::engine {
+
+class Window;
+
+/// Applies the glibc malloc thresholds that stop lavapipe from faulting in fresh pages on every
+/// frame (M_MMAP_THRESHOLD 32 MiB, M_TRIM_THRESHOLD 1 GiB, M_TOP_PAD 256 MiB; measured 2-3x faster
+/// frames here, see ../shared/VULKAN-NOTES.md). Call once at start-up; idempotent.
+void applyMallocTuning();
+
+/// How to create a renderer. Zero values are the documented defaults.
+struct RendererDesc {
+  int width = 0;              ///< offscreen image width in pixels (0 = 1280); ignored with a window
+  int height = 0;             ///< offscreen image height (0 = 720)
+  int msaa_samples = 4;       ///< 1 or 4
+  std::string device_name;    ///< case-insensitive substring of the device name; empty = best
+  bool validation = false;    ///< enable VK_LAYER_KHRONOS_validation (core + synchronization)
+  bool vsync = true;          ///< window only: FIFO present mode when true
+  int shadow_map_size = 2048; ///< texels per side of the shadow map
+};
+
+/// The device the renderer runs on.
+struct DeviceInfo {
+  std::string name;           ///< e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
+  std::string driver;         ///< driver name and version, e.g. "llvmpipe Mesa 22.3.6"
+  std::string api_version;    ///< e.g. "1.3.230"
+  bool is_cpu = false;        ///< a software rasteriser (lavapipe)
+};
+
+/// Lists the Vulkan devices present (for --device messages); empty when there is none.
+core::Result<std::vector<DeviceInfo>> listDevices();
+
+enum class ShadingModel { kDefault, kSkin, kFabric };
+
+/// A surface material. A texture is RGBA8, sRGB-encoded, rows top to bottom.
+struct MaterialDesc {
+  glm::vec4 base_color{1.0f};  ///< linear RGBA factor
+  float roughness = 0.8f;
+  float metallic = 0.0f;
+  bool double_sided = false;
+  ShadingModel shading = ShadingModel::kDefault;
+  const Rgba8Image* texture = nullptr;  ///< optional, borrowed during createMesh()
+};
+
+/// Geometry of one mesh, borrowed during createMesh(). Optional attributes are empty or have one
+/// entry per vertex. Morph targets: one span of position deltas per target (normal deltas
+/// optional: empty or one span per target).
+struct MeshDesc {
+  std::span<const glm::vec3> positions;
+  std::span<const glm::vec3> normals;
+  std::span<const glm::vec2> uvs;
+  std::span<const glm::vec4> colors;
+  std::span<const glm::u16vec4> joints;
+  std::span<const glm::vec4> weights;
+  std::span<const std::uint32_t> indices;
+  std::vector<std::span<const glm::vec3>> target_positions;
+  std::vector<std::span<const glm::vec3>> target_normals;
+  int joint_count = 0;         ///< number of skinning matrices a draw must provide when skinned
+  MaterialDesc material;
+};
+
+/// A mesh created on the device (0 = none).
+struct MeshHandle {
+  std::uint32_t id = 0;
+};
+
+/// One draw of a mesh this frame. For a skinned mesh `joint_matrices` holds one skinning matrix
+/// per joint (joint world matrix * inverse bind matrix); `model` is applied after skinning.
+struct DrawItem {
+  MeshHandle mesh;
+  glm::mat4 model{1.0f};
+  std::span<const glm::mat4> joint_matrices;
+  std::span<const float> morph_weights;   ///< empty or one per morph target
+  bool wireframe = false;                 ///< overlay the triangle edges
+};
+
+/// A polyline in world space (e.g. the ring where a cutting plane meets the body).
+struct LineStrip {
+  std::vector<glm::vec3> points;
+  glm::vec4 color{1.0f, 0.45f, 0.1f, 1.0f};  ///< linear RGBA
+  bool closed = true;
+};
+
+/// A directional light; `direction` points from the scene towards the light.
+struct Light {
+  glm::vec3 direction{0.4f, 0.8f, 0.6f};
+  glm::vec3 color{1.0f, 0.97f, 0.92f};
+  float intensity = 2.0f;
+};
+
+/// Everything about a frame that is not a mesh.
+struct FrameDesc {
+  glm::mat4 view{1.0f};
+  glm::mat4 projection{1.0f};        ///< Vulkan clip space
+  glm::vec3 eye{0.0f, 1.0f, 3.0f};   ///< camera position (for specular)
+  std::vector<Light> lights;         ///< up to 2; the first casts the shadow; empty = defaults
+  glm::vec3 ambient{0.22f, 0.24f, 0.28f};
+  glm::vec3 background{0.78f, 0.80f, 0.83f};  ///< linear
+  bool ground = true;
+  float ground_height_m = 0.0f;
+  float ground_radius_m = 2.5f;
+  glm::vec3 ground_center{0.0f};
+  glm::vec3 shadow_center{0.0f, 0.9f, 0.0f};  ///< centre of the shadowed region
+  float shadow_radius_m = 1.5f;               ///< radius it must cover
+  glm::vec4 wire_color{0.05f, 0.07f, 0.12f, 1.0f};
+  bool lines = true;                  ///< draw the line strips given to setLines()
+  bool readback = true;               ///< copy the image to host memory for readback()
+};
+
+/// Statistics of the last frame.
+struct FrameStats {
+  std::uint64_t triangles = 0;
+  std::uint32_t draws = 0;
+};
+
+class Renderer {
+ public:
+  /// Creates an offscreen renderer, or a windowed one when `window` is given (which must outlive
+  /// the renderer). Fails with kDeviceError naming the problem when no usable device exists.
+  static core::Result<std::unique_ptr<Renderer>> create(const RendererDesc& desc,
+                                                        Window* window = nullptr);
+  virtual ~Renderer() = default;
+
+  virtual const DeviceInfo& device() const = 0;
+  /// Current image size in pixels.
+  virtual glm::ivec2 extent() const = 0;
+
+  /// Uploads a mesh; validates sizes and index bounds first.
+  virtual core::Result<MeshHandle> createMesh(const MeshDesc& desc) = 0;
+  /// Replaces the overlay lines.
+  virtual core::Status setLines(std::span<const LineStrip> lines) = 0;
+  /// Offscreen: changes the image size.
+  virtual core::Status resize(int width, int height) = 0;
+
+  /// Renders one frame. Offscreen, it waits for the GPU; windowed, it presents (recreating the
+  /// swapchain on resize, skipping frames while minimised).
+  virtual core::Status drawFrame(const FrameDesc& frame, std::span<const DrawItem> draws) = 0;
+  /// The last frame rendered with `readback = true`.
+  virtual core::Result<Rgba8Image> readback() = 0;
+  virtual FrameStats lastFrameStats() const = 0;
+  /// Validation messages collected so far (only with `validation = true`).
+  virtual std::vector<std::string> validationMessages() const = 0;
+};
+
+}  // namespace figurine::engine

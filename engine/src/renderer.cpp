@@ -1,0 +1,1671 @@
+// The Vulkan renderer (Vulkan 1.2, classic render passes). One frame: a depth-only shadow pass
+// from the first light, then the colour pass into a 4x MSAA target resolved into an sRGB image,
+// which is copied to a host buffer (offscreen readback) and/or blitted to the swapchain (window).
+// One frame in flight: the CPU waits for the frame's fence, which keeps resource lifetimes simple
+// and costs little on lavapipe, where the "GPU" is the same CPU.
+#include "engine/renderer.hpp"
+
+#include <malloc.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <mutex>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "engine/window.hpp"
+#include "line_frag.spv.h"
+#include "line_vert.spv.h"
+#include "mesh_frag.spv.h"
+#include "mesh_vert.spv.h"
+#include "vk_util.hpp"
+
+namespace figurine::engine {
+namespace {
+
+using core::Result;
+using core::Status;
+
+/// A zeroed Vulkan struct with its sType set.
+template <class T>
+T make(VkStructureType type) {
+  T x{};
+  x.sType = type;
+  return x;
+}
+
+constexpr VkFormat kColorFormat = VK_FORMAT_R8G8B8A8_SRGB;
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+constexpr std::uint32_t kMaxJoints = 1024;
+constexpr VkDeviceSize kJointRange = kMaxJoints * sizeof(glm::mat4);
+constexpr std::uint32_t kMaxMorphTargets = 256;
+constexpr VkDeviceSize kMorphRange = kMaxMorphTargets * 8;
+constexpr VkDeviceSize kArenaSize = 32u << 20;
+constexpr std::uint32_t kMaxMeshes = 4096;
+
+// Mirrors shaders/common/frame.glsl (std140).
+struct FrameUniforms {
+  glm::mat4 view_proj;
+  glm::mat4 light_view_proj;
+  glm::vec4 eye;
+  glm::vec4 light_dir[2];
+  glm::vec4 light_color[2];
+  glm::vec4 ambient;
+  glm::vec4 ground;
+  glm::vec4 background;
+  glm::vec4 wire_color;
+};
+
+struct DrawPush {
+  glm::mat4 model;
+  glm::vec4 base_color;
+  glm::vec4 params;
+  glm::uvec4 flags;
+  glm::uvec4 counts;
+};
+static_assert(sizeof(DrawPush) == 128, "push constants must fit the 128-byte minimum");
+
+struct Vertex {
+  glm::vec3 position;
+  glm::vec3 normal;
+  glm::vec2 uv;
+  glm::vec4 color;
+  glm::u16vec4 joints;
+  glm::vec4 weights;
+};
+
+struct LineVertex {
+  glm::vec3 position;
+  glm::vec4 color;
+};
+
+constexpr std::uint32_t kShadingGround = 3, kShadingWire = 4;
+constexpr std::uint32_t kFlagSkinned = 1, kFlagTexture = 2, kFlagColors = 4, kFlagDoubleSided = 8;
+
+struct Buffer {
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  void* mapped = nullptr;
+  VkDeviceSize size = 0;
+};
+
+struct Image {
+  VkImage image = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VkImageView view = VK_NULL_HANDLE;
+};
+
+struct GpuMesh {
+  Buffer vertices;
+  Buffer indices;
+  Buffer morph;
+  Image texture;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  std::uint32_t index_count = 0;
+  std::uint32_t vertex_count = 0;
+  std::uint32_t target_count = 0;
+  std::uint32_t joint_count = 0;
+  MaterialDesc material;
+  bool has_colors = false;
+  bool has_texture = false;
+};
+
+VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT,
+                                             VkDebugUtilsMessageTypeFlagsEXT,
+                                             const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                             void* user) {
+  auto* sink = static_cast<std::pair<std::mutex, std::vector<std::string>>*>(user);
+  std::lock_guard<std::mutex> lock(sink->first);
+  sink->second.emplace_back(data && data->pMessage ? data->pMessage : "(no message)");
+  return VK_FALSE;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+std::string versionString(std::uint32_t v) {
+  return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) +
+         "." + std::to_string(VK_API_VERSION_PATCH(v));
+}
+
+DeviceInfo describe(VkPhysicalDevice pd) {
+  auto driver = make<VkPhysicalDeviceDriverProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES);
+  auto props = make<VkPhysicalDeviceProperties2>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2);
+  props.pNext = &driver;
+  vkGetPhysicalDeviceProperties2(pd, &props);
+  DeviceInfo info;
+  info.name = props.properties.deviceName;
+  info.driver = std::string(driver.driverName) + " " + driver.driverInfo;
+  info.api_version = versionString(props.properties.apiVersion);
+  info.is_cpu = props.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  return info;
+}
+
+int deviceRank(VkPhysicalDeviceType t) {
+  switch (t) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
+    default: return 0;
+  }
+}
+
+class VulkanRenderer final : public Renderer {
+ public:
+  VulkanRenderer(const RendererDesc& desc, Window* window) : m_desc(desc), m_window(window) {}
+  ~VulkanRenderer() override { destroy(); }
+
+  Status init();
+
+  const DeviceInfo& device() const override { return m_info; }
+  glm::ivec2 extent() const override {
+    return {static_cast<int>(m_extent.width), static_cast<int>(m_extent.height)};
+  }
+  Result<MeshHandle> createMesh(const MeshDesc& desc) override;
+  Status setLines(std::span<const LineStrip> lines) override;
+  Status resize(int width, int height) override;
+  Status drawFrame(const FrameDesc& frame, std::span<const DrawItem> draws) override;
+  Result<Rgba8Image> readback() override;
+  FrameStats lastFrameStats() const override { return m_stats; }
+  std::vector<std::string> validationMessages() const override {
+    std::lock_guard<std::mutex> lock(m_messages.first);
+    return m_messages.second;
+  }
+
+ private:
+  Status createInstance();
+  Status pickDevice();
+  Status createDevice();
+  Status createLayoutsAndPipelines();
+  Status createShadowResources();
+  Status createTargets(VkExtent2D extent);
+  void destroyTargets();
+  Status createSwapchain();
+  void destroySwapchain();
+  Status createBuffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host, Buffer& out);
+  Status uploadBuffer(const void* data, VkDeviceSize size, VkBufferUsageFlags usage, Buffer& out);
+  Status createImage(VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
+                     VkSampleCountFlagBits samples, VkImageAspectFlags aspect, Image& out);
+  Status uploadTexture(const Rgba8Image& img, Image& out);
+  Result<std::uint32_t> memoryType(std::uint32_t bits, VkMemoryPropertyFlags props) const;
+  Status oneShot(const std::function<void(VkCommandBuffer)>& record);
+  void destroyBuffer(Buffer& b);
+  void destroyImage(Image& i);
+  Result<VkPipeline> makePipeline(VkRenderPass pass, VkPipelineLayout layout, bool shadow, bool lines,
+                                  VkPolygonMode mode, VkCullModeFlags cull, VkCompareOp depth_op,
+                                  bool depth_write, bool blend, float depth_bias);
+  void recordFrame(VkCommandBuffer cmd, const FrameDesc& frame, std::span<const DrawItem> draws,
+                   const std::vector<std::uint32_t>& joint_offsets,
+                   const std::vector<std::uint32_t>& morph_offsets,
+                   const std::vector<std::uint32_t>& morph_counts);
+  void destroy();
+
+  RendererDesc m_desc;
+  Window* m_window = nullptr;
+  DeviceInfo m_info;
+  mutable std::pair<std::mutex, std::vector<std::string>> m_messages;
+
+  VkInstance m_instance = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT m_messenger = VK_NULL_HANDLE;
+  VkSurfaceKHR m_surface = VK_NULL_HANDLE;
+  VkPhysicalDevice m_physical = VK_NULL_HANDLE;
+  VkPhysicalDeviceProperties m_props{};
+  VkPhysicalDeviceMemoryProperties m_mem_props{};
+  VkDevice m_device = VK_NULL_HANDLE;
+  std::uint32_t m_queue_family = 0;
+  VkQueue m_queue = VK_NULL_HANDLE;
+  VkCommandPool m_pool = VK_NULL_HANDLE;
+  VkCommandBuffer m_cmd = VK_NULL_HANDLE;
+  VkFence m_fence = VK_NULL_HANDLE;
+  VkSemaphore m_acquired = VK_NULL_HANDLE;
+  VkSemaphore m_rendered = VK_NULL_HANDLE;
+  bool m_wide_lines = false;
+  bool m_fill_non_solid = false;
+  VkSampleCountFlagBits m_samples = VK_SAMPLE_COUNT_4_BIT;
+
+  VkDescriptorSetLayout m_frame_layout = VK_NULL_HANDLE;
+  VkDescriptorSetLayout m_mesh_layout = VK_NULL_HANDLE;
+  VkDescriptorSetLayout m_draw_layout = VK_NULL_HANDLE;
+  VkPipelineLayout m_pipeline_layout = VK_NULL_HANDLE;
+  VkDescriptorPool m_descriptor_pool = VK_NULL_HANDLE;
+  VkDescriptorSet m_frame_set = VK_NULL_HANDLE;
+  VkDescriptorSet m_draw_set = VK_NULL_HANDLE;
+  VkShaderModule m_mesh_vert = VK_NULL_HANDLE, m_mesh_frag = VK_NULL_HANDLE;
+  VkShaderModule m_line_vert = VK_NULL_HANDLE, m_line_frag = VK_NULL_HANDLE;
+  VkRenderPass m_main_pass = VK_NULL_HANDLE;
+  VkRenderPass m_shadow_pass = VK_NULL_HANDLE;
+  VkPipeline m_pipe_cull = VK_NULL_HANDLE, m_pipe_nocull = VK_NULL_HANDLE;
+  VkPipeline m_pipe_wire = VK_NULL_HANDLE, m_pipe_shadow = VK_NULL_HANDLE;
+  VkPipeline m_pipe_line = VK_NULL_HANDLE, m_pipe_line_hidden = VK_NULL_HANDLE;
+
+  Image m_shadow;
+  VkFramebuffer m_shadow_fb = VK_NULL_HANDLE;
+  VkSampler m_shadow_sampler = VK_NULL_HANDLE;
+  VkSampler m_texture_sampler = VK_NULL_HANDLE;
+
+  VkExtent2D m_extent{0, 0};
+  Image m_msaa_color, m_msaa_depth, m_resolved;
+  VkFramebuffer m_framebuffer = VK_NULL_HANDLE;
+  Buffer m_readback;
+  bool m_has_frame = false;
+
+  VkSwapchainKHR m_swapchain = VK_NULL_HANDLE;
+  VkFormat m_swap_format = VK_FORMAT_UNDEFINED;
+  std::vector<VkImage> m_swap_images;
+  bool m_swap_blit = true;
+
+  Buffer m_uniforms;
+  Buffer m_arena;
+  Buffer m_lines;
+  std::uint32_t m_line_vertex_count = 0;
+  Buffer m_dummy_morph;
+  Image m_white;
+  VkDescriptorSet m_ground_set = VK_NULL_HANDLE;
+  Buffer m_ground_vertices, m_ground_indices;
+  std::vector<GpuMesh> m_meshes;
+  FrameStats m_stats;
+};
+
+// ---------------------------------------------------------------------------------------------
+
+Status VulkanRenderer::createInstance() {
+  auto app = make<VkApplicationInfo>(VK_STRUCTURE_TYPE_APPLICATION_INFO);
+  app.pApplicationName = "figurine";
+  app.apiVersion = VK_API_VERSION_1_2;
+  std::vector<const char*> layers;
+  std::vector<const char*> exts;
+  std::vector<std::string> window_exts;
+  if (m_window) window_exts = m_window->requiredInstanceExtensions();
+  for (const std::string& e : window_exts) exts.push_back(e.c_str());
+  auto features = make<VkValidationFeaturesEXT>(VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT);
+  const VkValidationFeatureEnableEXT enables[] = {
+      VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+  auto dbg = make<VkDebugUtilsMessengerCreateInfoEXT>(VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT);
+  dbg.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
+                        VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  dbg.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                    VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                    VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+  dbg.pfnUserCallback = debugCallback;
+  dbg.pUserData = &m_messages;
+  auto ci = make<VkInstanceCreateInfo>(VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO);
+  ci.pApplicationInfo = &app;
+  if (m_desc.validation) {
+    std::uint32_t count = 0;
+    vkEnumerateInstanceLayerProperties(&count, nullptr);
+    std::vector<VkLayerProperties> props(count);
+    vkEnumerateInstanceLayerProperties(&count, props.data());
+    const bool found = std::any_of(props.begin(), props.end(), [](const VkLayerProperties& p) {
+      return std::strcmp(p.layerName, "VK_LAYER_KHRONOS_validation") == 0;
+    });
+    if (!found) {
+      return Status::deviceError(
+          "validation requested but VK_LAYER_KHRONOS_validation is not installed "
+          "(Debian: vulkan-validationlayers)");
+    }
+    layers.push_back("VK_LAYER_KHRONOS_validation");
+    exts.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    features.enabledValidationFeatureCount = 1;
+    features.pEnabledValidationFeatures = enables;
+    features.pNext = &dbg;
+    ci.pNext = &features;
+  }
+  ci.enabledLayerCount = static_cast<std::uint32_t>(layers.size());
+  ci.ppEnabledLayerNames = layers.data();
+  ci.enabledExtensionCount = static_cast<std::uint32_t>(exts.size());
+  ci.ppEnabledExtensionNames = exts.data();
+  const VkResult r = vkCreateInstance(&ci, nullptr, &m_instance);
+  if (r == VK_ERROR_INCOMPATIBLE_DRIVER) {
+    return Status::deviceError("no Vulkan driver found (install mesa-vulkan-drivers for lavapipe)");
+  }
+  FIG_RETURN_IF_ERROR(vk::check(r, "vkCreateInstance"));
+  if (m_desc.validation) {
+    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(m_instance, "vkCreateDebugUtilsMessengerEXT"));
+    if (create) FIG_VK(create(m_instance, &dbg, nullptr, &m_messenger));
+  }
+  if (m_window) FIG_RETURN_IF_ERROR(m_window->createSurface(m_instance, &m_surface));
+  return Status::ok();
+}
+
+Status VulkanRenderer::pickDevice() {
+  std::uint32_t count = 0;
+  FIG_VK(vkEnumeratePhysicalDevices(m_instance, &count, nullptr));
+  if (count == 0) {
+    return Status::deviceError("no Vulkan device found (install mesa-vulkan-drivers for lavapipe)");
+  }
+  std::vector<VkPhysicalDevice> devices(count);
+  FIG_VK(vkEnumeratePhysicalDevices(m_instance, &count, devices.data()));
+  int best_rank = -1;
+  std::string names;
+  for (VkPhysicalDevice pd : devices) {
+    VkPhysicalDeviceProperties p;
+    vkGetPhysicalDeviceProperties(pd, &p);
+    names += (names.empty() ? "" : ", ") + std::string("'") + p.deviceName + "'";
+    if (p.apiVersion < VK_API_VERSION_1_2) continue;
+    if (!m_desc.device_name.empty() &&
+        lower(p.deviceName).find(lower(m_desc.device_name)) == std::string::npos) {
+      continue;
+    }
+    // A graphics queue (that can present, with a window) is required.
+    std::uint32_t qn = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &qn, nullptr);
+    std::vector<VkQueueFamilyProperties> qs(qn);
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &qn, qs.data());
+    int family = -1;
+    for (std::uint32_t q = 0; q < qn; ++q) {
+      if (!(qs[q].queueFlags & VK_QUEUE_GRAPHICS_BIT)) continue;
+      if (m_surface) {
+        VkBool32 present = VK_FALSE;
+        vkGetPhysicalDeviceSurfaceSupportKHR(pd, q, m_surface, &present);
+        if (!present) continue;
+      }
+      family = static_cast<int>(q);
+      break;
+    }
+    if (family < 0) continue;
+    const int rank = deviceRank(p.deviceType);
+    if (rank > best_rank) {
+      best_rank = rank;
+      m_physical = pd;
+      m_queue_family = static_cast<std::uint32_t>(family);
+    }
+  }
+  if (!m_physical) {
+    if (!m_desc.device_name.empty()) {
+      return Status::notFound("--device " + m_desc.device_name +
+                              ": no Vulkan 1.2 device with that name (available: " + names + ")");
+    }
+    return Status::deviceError("no Vulkan 1.2 device with a graphics queue (found: " + names + ")");
+  }
+  vkGetPhysicalDeviceProperties(m_physical, &m_props);
+  vkGetPhysicalDeviceMemoryProperties(m_physical, &m_mem_props);
+  m_info = describe(m_physical);
+  return Status::ok();
+}
+
+Status VulkanRenderer::createDevice() {
+  VkPhysicalDeviceFeatures have{};
+  vkGetPhysicalDeviceFeatures(m_physical, &have);
+  VkPhysicalDeviceFeatures want{};
+  m_fill_non_solid = have.fillModeNonSolid;
+  m_wide_lines = have.wideLines;
+  want.fillModeNonSolid = have.fillModeNonSolid;
+  want.wideLines = have.wideLines;
+  const float prio = 1.0f;
+  auto q = make<VkDeviceQueueCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO);
+  q.queueFamilyIndex = m_queue_family;
+  q.queueCount = 1;
+  q.pQueuePriorities = &prio;
+  std::vector<const char*> exts;
+  if (m_window) exts.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  auto ci = make<VkDeviceCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO);
+  ci.queueCreateInfoCount = 1;
+  ci.pQueueCreateInfos = &q;
+  ci.pEnabledFeatures = &want;
+  ci.enabledExtensionCount = static_cast<std::uint32_t>(exts.size());
+  ci.ppEnabledExtensionNames = exts.data();
+  FIG_VK(vkCreateDevice(m_physical, &ci, nullptr, &m_device));
+  vkGetDeviceQueue(m_device, m_queue_family, 0, &m_queue);
+
+  const VkSampleCountFlags counts =
+      m_props.limits.framebufferColorSampleCounts & m_props.limits.framebufferDepthSampleCounts;
+  if (m_desc.msaa_samples != 1 && m_desc.msaa_samples != 4) {
+    return Status::invalidArgument("msaa_samples = " + std::to_string(m_desc.msaa_samples) +
+                                   ": must be 1 or 4");
+  }
+  m_samples = (m_desc.msaa_samples == 4 && (counts & VK_SAMPLE_COUNT_4_BIT)) ? VK_SAMPLE_COUNT_4_BIT
+                                                                             : VK_SAMPLE_COUNT_1_BIT;
+
+  auto pci = make<VkCommandPoolCreateInfo>(VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO);
+  pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pci.queueFamilyIndex = m_queue_family;
+  FIG_VK(vkCreateCommandPool(m_device, &pci, nullptr, &m_pool));
+  auto ai = make<VkCommandBufferAllocateInfo>(VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO);
+  ai.commandPool = m_pool;
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  FIG_VK(vkAllocateCommandBuffers(m_device, &ai, &m_cmd));
+  auto fci = make<VkFenceCreateInfo>(VK_STRUCTURE_TYPE_FENCE_CREATE_INFO);
+  FIG_VK(vkCreateFence(m_device, &fci, nullptr, &m_fence));
+  auto sci = make<VkSemaphoreCreateInfo>(VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO);
+  FIG_VK(vkCreateSemaphore(m_device, &sci, nullptr, &m_acquired));
+  FIG_VK(vkCreateSemaphore(m_device, &sci, nullptr, &m_rendered));
+  return Status::ok();
+}
+
+Result<std::uint32_t> VulkanRenderer::memoryType(std::uint32_t bits,
+                                                 VkMemoryPropertyFlags props) const {
+  for (std::uint32_t i = 0; i < m_mem_props.memoryTypeCount; ++i) {
+    if ((bits & (1u << i)) && (m_mem_props.memoryTypes[i].propertyFlags & props) == props) return i;
+  }
+  return Status::deviceError("no Vulkan memory type with properties " + std::to_string(props));
+}
+
+Status VulkanRenderer::createBuffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host,
+                                    Buffer& out) {
+  auto ci = make<VkBufferCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO);
+  ci.size = std::max<VkDeviceSize>(size, 16);
+  ci.usage = usage;
+  ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  FIG_VK(vkCreateBuffer(m_device, &ci, nullptr, &out.buffer));
+  out.size = ci.size;
+  VkMemoryRequirements req;
+  vkGetBufferMemoryRequirements(m_device, out.buffer, &req);
+  auto ai = make<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
+  ai.allocationSize = req.size;
+  Result<std::uint32_t> type = Status::internal("unset");
+  if (host) {
+    // Prefer cached memory for readback, then any coherent host-visible memory.
+    type = memoryType(req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                              VK_MEMORY_PROPERTY_HOST_COHERENT_BIT |
+                                              VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
+    if (!type) {
+      type = memoryType(req.memoryTypeBits,
+                        VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    }
+  } else {
+    type = memoryType(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  }
+  if (!type) return type.status();
+  ai.memoryTypeIndex = *type;
+  FIG_VK(vkAllocateMemory(m_device, &ai, nullptr, &out.memory));
+  FIG_VK(vkBindBufferMemory(m_device, out.buffer, out.memory, 0));
+  if (host) FIG_VK(vkMapMemory(m_device, out.memory, 0, VK_WHOLE_SIZE, 0, &out.mapped));
+  return Status::ok();
+}
+
+Status VulkanRenderer::oneShot(const std::function<void(VkCommandBuffer)>& record) {
+  auto bi = make<VkCommandBufferBeginInfo>(VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO);
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  FIG_VK(vkResetCommandBuffer(m_cmd, 0));
+  FIG_VK(vkBeginCommandBuffer(m_cmd, &bi));
+  record(m_cmd);
+  FIG_VK(vkEndCommandBuffer(m_cmd));
+  auto si = make<VkSubmitInfo>(VK_STRUCTURE_TYPE_SUBMIT_INFO);
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &m_cmd;
+  FIG_VK(vkResetFences(m_device, 1, &m_fence));
+  FIG_VK(vkQueueSubmit(m_queue, 1, &si, m_fence));
+  FIG_VK(vkWaitForFences(m_device, 1, &m_fence, VK_TRUE, UINT64_MAX));
+  return Status::ok();
+}
+
+Status VulkanRenderer::uploadBuffer(const void* data, VkDeviceSize size, VkBufferUsageFlags usage,
+                                    Buffer& out) {
+  FIG_RETURN_IF_ERROR(createBuffer(size, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false, out));
+  Buffer staging;
+  FIG_RETURN_IF_ERROR(createBuffer(size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true, staging));
+  std::memcpy(staging.mapped, data, size);
+  Status s = oneShot([&](VkCommandBuffer cmd) {
+    VkBufferCopy region{0, 0, size};
+    vkCmdCopyBuffer(cmd, staging.buffer, out.buffer, 1, &region);
+    auto mb = make<VkMemoryBarrier>(VK_STRUCTURE_TYPE_MEMORY_BARRIER);
+    mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    mb.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT |
+                       VK_ACCESS_SHADER_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT, 0,
+                         1, &mb, 0, nullptr, 0, nullptr);
+  });
+  destroyBuffer(staging);
+  return s;
+}
+
+Status VulkanRenderer::createImage(VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
+                                   VkSampleCountFlagBits samples, VkImageAspectFlags aspect,
+                                   Image& out) {
+  auto ci = make<VkImageCreateInfo>(VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO);
+  ci.imageType = VK_IMAGE_TYPE_2D;
+  ci.format = format;
+  ci.extent = {extent.width, extent.height, 1};
+  ci.mipLevels = 1;
+  ci.arrayLayers = 1;
+  ci.samples = samples;
+  ci.tiling = VK_IMAGE_TILING_OPTIMAL;
+  ci.usage = usage;
+  ci.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  FIG_VK(vkCreateImage(m_device, &ci, nullptr, &out.image));
+  VkMemoryRequirements req;
+  vkGetImageMemoryRequirements(m_device, out.image, &req);
+  FIG_ASSIGN_OR_RETURN(std::uint32_t type,
+                       memoryType(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT));
+  auto ai = make<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
+  ai.allocationSize = req.size;
+  ai.memoryTypeIndex = type;
+  FIG_VK(vkAllocateMemory(m_device, &ai, nullptr, &out.memory));
+  FIG_VK(vkBindImageMemory(m_device, out.image, out.memory, 0));
+  auto vi = make<VkImageViewCreateInfo>(VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO);
+  vi.image = out.image;
+  vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  vi.format = format;
+  vi.subresourceRange = {aspect, 0, 1, 0, 1};
+  FIG_VK(vkCreateImageView(m_device, &vi, nullptr, &out.view));
+  return Status::ok();
+}
+
+Status VulkanRenderer::uploadTexture(const Rgba8Image& img, Image& out) {
+  const VkExtent2D extent{static_cast<std::uint32_t>(img.width), static_cast<std::uint32_t>(img.height)};
+  FIG_RETURN_IF_ERROR(createImage(extent, kColorFormat,
+                                  VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                  VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_COLOR_BIT, out));
+  Buffer staging;
+  FIG_RETURN_IF_ERROR(createBuffer(img.pixels.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true, staging));
+  std::memcpy(staging.mapped, img.pixels.data(), img.pixels.size());
+  Status s = oneShot([&](VkCommandBuffer cmd) {
+    auto b = make<VkImageMemoryBarrier>(VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER);
+    b.srcAccessMask = 0;
+    b.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    b.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.image = out.image;
+    b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0,
+                         0, nullptr, 0, nullptr, 1, &b);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {extent.width, extent.height, 1};
+    vkCmdCopyBufferToImage(cmd, staging.buffer, out.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                           &region);
+    b.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+    b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    b.newLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                         0, 0, nullptr, 0, nullptr, 1, &b);
+  });
+  destroyBuffer(staging);
+  return s;
+}
+
+void VulkanRenderer::destroyBuffer(Buffer& b) {
+  if (!m_device) return;
+  if (b.buffer) vkDestroyBuffer(m_device, b.buffer, nullptr);
+  if (b.memory) vkFreeMemory(m_device, b.memory, nullptr);
+  b = Buffer{};
+}
+
+void VulkanRenderer::destroyImage(Image& i) {
+  if (!m_device) return;
+  if (i.view) vkDestroyImageView(m_device, i.view, nullptr);
+  if (i.image) vkDestroyImage(m_device, i.image, nullptr);
+  if (i.memory) vkFreeMemory(m_device, i.memory, nullptr);
+  i = Image{};
+}
+
+Result<VkPipeline> VulkanRenderer::makePipeline(VkRenderPass pass, VkPipelineLayout layout,
+                                                bool shadow, bool lines, VkPolygonMode mode,
+                                                VkCullModeFlags cull, VkCompareOp depth_op,
+                                                bool depth_write, bool blend, float depth_bias) {
+  const VkBool32 shadow_flag = shadow ? VK_TRUE : VK_FALSE;
+  VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
+  VkSpecializationInfo spec{1, &entry, sizeof(VkBool32), &shadow_flag};
+  VkPipelineShaderStageCreateInfo stages[2] = {
+      make<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO),
+      make<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO)};
+  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+  stages[0].module = lines ? m_line_vert : m_mesh_vert;
+  stages[0].pName = "main";
+  stages[0].pSpecializationInfo = lines ? nullptr : &spec;
+  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+  stages[1].module = lines ? m_line_frag : m_mesh_frag;
+  stages[1].pName = "main";
+
+  std::vector<VkVertexInputBindingDescription> bindings;
+  std::vector<VkVertexInputAttributeDescription> attrs;
+  if (lines) {
+    bindings.push_back({0, sizeof(LineVertex), VK_VERTEX_INPUT_RATE_VERTEX});
+    attrs.push_back({0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(LineVertex, position)});
+    attrs.push_back({1, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(LineVertex, color)});
+  } else {
+    bindings.push_back({0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX});
+    attrs.push_back({0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)});
+    attrs.push_back({1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)});
+    attrs.push_back({2, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv)});
+    attrs.push_back({3, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, color)});
+    attrs.push_back({4, 0, VK_FORMAT_R16G16B16A16_UINT, offsetof(Vertex, joints)});
+    attrs.push_back({5, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, weights)});
+  }
+  auto vi = make<VkPipelineVertexInputStateCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO);
+  vi.vertexBindingDescriptionCount = static_cast<std::uint32_t>(bindings.size());
+  vi.pVertexBindingDescriptions = bindings.data();
+  vi.vertexAttributeDescriptionCount = static_cast<std::uint32_t>(attrs.size());
+  vi.pVertexAttributeDescriptions = attrs.data();
+  auto ia = make<VkPipelineInputAssemblyStateCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO);
+  ia.topology = lines ? VK_PRIMITIVE_TOPOLOGY_LINE_LIST : VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+  auto vp = make<VkPipelineViewportStateCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO);
+  vp.viewportCount = 1;
+  vp.scissorCount = 1;
+  auto rs = make<VkPipelineRasterizationStateCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO);
+  rs.polygonMode = mode;
+  rs.cullMode = cull;
+  rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+  rs.lineWidth = 1.0f;
+  if (depth_bias != 0.0f || shadow) {
+    rs.depthBiasEnable = VK_TRUE;
+    rs.depthBiasConstantFactor = shadow ? 1.25f : depth_bias;
+    rs.depthBiasSlopeFactor = shadow ? 1.75f : depth_bias;
+  }
+  auto ms = make<VkPipelineMultisampleStateCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO);
+  ms.rasterizationSamples = shadow ? VK_SAMPLE_COUNT_1_BIT : m_samples;
+  auto ds = make<VkPipelineDepthStencilStateCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO);
+  ds.depthTestEnable = VK_TRUE;
+  ds.depthWriteEnable = depth_write ? VK_TRUE : VK_FALSE;
+  ds.depthCompareOp = depth_op;
+  VkPipelineColorBlendAttachmentState att{};
+  att.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
+                       VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+  if (blend) {
+    att.blendEnable = VK_TRUE;
+    att.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
+    att.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+    att.colorBlendOp = VK_BLEND_OP_ADD;
+    att.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+    att.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+    att.alphaBlendOp = VK_BLEND_OP_ADD;
+  }
+  auto cb = make<VkPipelineColorBlendStateCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO);
+  cb.attachmentCount = shadow ? 0 : 1;
+  cb.pAttachments = &att;
+  std::vector<VkDynamicState> dyn = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+  if (lines && m_wide_lines) dyn.push_back(VK_DYNAMIC_STATE_LINE_WIDTH);
+  auto dy = make<VkPipelineDynamicStateCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO);
+  dy.dynamicStateCount = static_cast<std::uint32_t>(dyn.size());
+  dy.pDynamicStates = dyn.data();
+  auto ci = make<VkGraphicsPipelineCreateInfo>(VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO);
+  ci.stageCount = shadow ? 1 : 2;
+  ci.pStages = stages;
+  ci.pVertexInputState = &vi;
+  ci.pInputAssemblyState = &ia;
+  ci.pViewportState = &vp;
+  ci.pRasterizationState = &rs;
+  ci.pMultisampleState = &ms;
+  ci.pDepthStencilState = &ds;
+  ci.pColorBlendState = &cb;
+  ci.pDynamicState = &dy;
+  ci.layout = layout;
+  ci.renderPass = pass;
+  VkPipeline p = VK_NULL_HANDLE;
+  FIG_VK(vkCreateGraphicsPipelines(m_device, VK_NULL_HANDLE, 1, &ci, nullptr, &p));
+  return p;
+}
+
+Status VulkanRenderer::createLayoutsAndPipelines() {
+  auto module = [&](const std::uint32_t* code, size_t bytes, VkShaderModule& out) -> Status {
+    auto ci = make<VkShaderModuleCreateInfo>(VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO);
+    ci.codeSize = bytes;
+    ci.pCode = code;
+    FIG_VK(vkCreateShaderModule(m_device, &ci, nullptr, &out));
+    return Status::ok();
+  };
+  FIG_RETURN_IF_ERROR(module(kMeshVertSpv, sizeof(kMeshVertSpv), m_mesh_vert));
+  FIG_RETURN_IF_ERROR(module(kMeshFragSpv, sizeof(kMeshFragSpv), m_mesh_frag));
+  FIG_RETURN_IF_ERROR(module(kLineVertSpv, sizeof(kLineVertSpv), m_line_vert));
+  FIG_RETURN_IF_ERROR(module(kLineFragSpv, sizeof(kLineFragSpv), m_line_frag));
+
+  auto layout = [&](std::vector<VkDescriptorSetLayoutBinding> b, VkDescriptorSetLayout& out) -> Status {
+    auto ci = make<VkDescriptorSetLayoutCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO);
+    ci.bindingCount = static_cast<std::uint32_t>(b.size());
+    ci.pBindings = b.data();
+    FIG_VK(vkCreateDescriptorSetLayout(m_device, &ci, nullptr, &out));
+    return Status::ok();
+  };
+  const VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+  FIG_RETURN_IF_ERROR(layout({{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, vf, nullptr},
+                              {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
+                               VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}},
+                             m_frame_layout));
+  FIG_RETURN_IF_ERROR(layout({{0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+                              {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
+                               VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}},
+                             m_mesh_layout));
+  FIG_RETURN_IF_ERROR(
+      layout({{0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER_DYNAMIC, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+              {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER_DYNAMIC, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr}},
+             m_draw_layout));
+  const VkDescriptorSetLayout sets[3] = {m_frame_layout, m_mesh_layout, m_draw_layout};
+  VkPushConstantRange pc{vf, 0, sizeof(DrawPush)};
+  auto pl = make<VkPipelineLayoutCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO);
+  pl.setLayoutCount = 3;
+  pl.pSetLayouts = sets;
+  pl.pushConstantRangeCount = 1;
+  pl.pPushConstantRanges = &pc;
+  FIG_VK(vkCreatePipelineLayout(m_device, &pl, nullptr, &m_pipeline_layout));
+
+  const VkDescriptorPoolSize sizes[] = {
+      {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2},
+      {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, kMaxMeshes + 4},
+      {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kMaxMeshes + 4},
+      {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER_DYNAMIC, 4}};
+  auto dp = make<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
+  dp.maxSets = kMaxMeshes + 8;
+  dp.poolSizeCount = 4;
+  dp.pPoolSizes = sizes;
+  FIG_VK(vkCreateDescriptorPool(m_device, &dp, nullptr, &m_descriptor_pool));
+
+  // Main pass: MSAA colour + depth, resolved into the single-sample sRGB image.
+  const bool msaa = m_samples != VK_SAMPLE_COUNT_1_BIT;
+  std::vector<VkAttachmentDescription> atts;
+  VkAttachmentDescription color{};
+  color.format = kColorFormat;
+  color.samples = m_samples;
+  color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  color.storeOp = msaa ? VK_ATTACHMENT_STORE_OP_DONT_CARE : VK_ATTACHMENT_STORE_OP_STORE;
+  color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  color.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  color.finalLayout = msaa ? VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL : VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+  atts.push_back(color);
+  VkAttachmentDescription depth = color;
+  depth.format = kDepthFormat;
+  depth.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  depth.finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+  atts.push_back(depth);
+  if (msaa) {
+    VkAttachmentDescription resolve = color;
+    resolve.samples = VK_SAMPLE_COUNT_1_BIT;
+    resolve.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    resolve.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    resolve.finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    atts.push_back(resolve);
+  }
+  VkAttachmentReference cref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  VkAttachmentReference dref{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+  VkAttachmentReference rref{2, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription sub{};
+  sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  sub.colorAttachmentCount = 1;
+  sub.pColorAttachments = &cref;
+  sub.pDepthStencilAttachment = &dref;
+  sub.pResolveAttachments = msaa ? &rref : nullptr;
+  VkSubpassDependency deps[2]{};
+  // Previous frame's transfer reads of the resolved image and depth tests before new writes.
+  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+  deps[0].dstSubpass = 0;
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+                         VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+                         VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  deps[0].srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT |
+                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_READ_BIT |
+                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
+                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT;
+  deps[1].srcSubpass = 0;
+  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  auto rp = make<VkRenderPassCreateInfo>(VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO);
+  rp.attachmentCount = static_cast<std::uint32_t>(atts.size());
+  rp.pAttachments = atts.data();
+  rp.subpassCount = 1;
+  rp.pSubpasses = &sub;
+  rp.dependencyCount = 2;
+  rp.pDependencies = deps;
+  FIG_VK(vkCreateRenderPass(m_device, &rp, nullptr, &m_main_pass));
+
+  // Shadow pass: depth only, left ready for sampling.
+  VkAttachmentDescription sd = depth;
+  sd.samples = VK_SAMPLE_COUNT_1_BIT;
+  sd.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  sd.finalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+  VkAttachmentReference sref{0, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription ssub{};
+  ssub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  ssub.pDepthStencilAttachment = &sref;
+  VkSubpassDependency sdeps[2]{};
+  sdeps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+  sdeps[0].dstSubpass = 0;
+  sdeps[0].srcStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
+  sdeps[0].dstStageMask = VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  sdeps[0].srcAccessMask = VK_ACCESS_SHADER_READ_BIT;
+  sdeps[0].dstAccessMask = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT;
+  sdeps[1].srcSubpass = 0;
+  sdeps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+  sdeps[1].srcStageMask = VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  sdeps[1].dstStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
+  sdeps[1].srcAccessMask = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  sdeps[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+  auto srp = make<VkRenderPassCreateInfo>(VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO);
+  srp.attachmentCount = 1;
+  srp.pAttachments = &sd;
+  srp.subpassCount = 1;
+  srp.pSubpasses = &ssub;
+  srp.dependencyCount = 2;
+  srp.pDependencies = sdeps;
+  FIG_VK(vkCreateRenderPass(m_device, &srp, nullptr, &m_shadow_pass));
+
+  const VkPolygonMode wire_mode = m_fill_non_solid ? VK_POLYGON_MODE_LINE : VK_POLYGON_MODE_FILL;
+  FIG_ASSIGN_OR_RETURN(m_pipe_cull, makePipeline(m_main_pass, m_pipeline_layout, false, false,
+                                                 VK_POLYGON_MODE_FILL, VK_CULL_MODE_BACK_BIT,
+                                                 VK_COMPARE_OP_LESS, true, false, 0.0f));
+  FIG_ASSIGN_OR_RETURN(m_pipe_nocull, makePipeline(m_main_pass, m_pipeline_layout, false, false,
+                                                   VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
+                                                   VK_COMPARE_OP_LESS, true, false, 0.0f));
+  FIG_ASSIGN_OR_RETURN(m_pipe_wire, makePipeline(m_main_pass, m_pipeline_layout, false, false,
+                                                 wire_mode, VK_CULL_MODE_BACK_BIT,
+                                                 VK_COMPARE_OP_LESS_OR_EQUAL, false, true, -1.0f));
+  FIG_ASSIGN_OR_RETURN(m_pipe_shadow, makePipeline(m_shadow_pass, m_pipeline_layout, true, false,
+                                                   VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
+                                                   VK_COMPARE_OP_LESS, true, false, 0.0f));
+  FIG_ASSIGN_OR_RETURN(m_pipe_line, makePipeline(m_main_pass, m_pipeline_layout, false, true,
+                                                 VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
+                                                 VK_COMPARE_OP_LESS_OR_EQUAL, false, true, 0.0f));
+  FIG_ASSIGN_OR_RETURN(m_pipe_line_hidden, makePipeline(m_main_pass, m_pipeline_layout, false, true,
+                                                        VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
+                                                        VK_COMPARE_OP_GREATER, false, true, 0.0f));
+  return Status::ok();
+}
+
+Status VulkanRenderer::createShadowResources() {
+  const std::uint32_t size = static_cast<std::uint32_t>(std::clamp(m_desc.shadow_map_size, 256, 8192));
+  FIG_RETURN_IF_ERROR(createImage({size, size}, kDepthFormat,
+                                  VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                                  VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_DEPTH_BIT, m_shadow));
+  auto fb = make<VkFramebufferCreateInfo>(VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO);
+  fb.renderPass = m_shadow_pass;
+  fb.attachmentCount = 1;
+  fb.pAttachments = &m_shadow.view;
+  fb.width = fb.height = size;
+  fb.layers = 1;
+  FIG_VK(vkCreateFramebuffer(m_device, &fb, nullptr, &m_shadow_fb));
+  auto sc = make<VkSamplerCreateInfo>(VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO);
+  sc.magFilter = sc.minFilter = VK_FILTER_LINEAR;
+  sc.addressModeU = sc.addressModeV = sc.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  sc.compareEnable = VK_TRUE;
+  sc.compareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+  sc.maxLod = 0.0f;
+  FIG_VK(vkCreateSampler(m_device, &sc, nullptr, &m_shadow_sampler));
+  auto tc = make<VkSamplerCreateInfo>(VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO);
+  tc.magFilter = tc.minFilter = VK_FILTER_LINEAR;
+  tc.addressModeU = tc.addressModeV = tc.addressModeW = VK_SAMPLER_ADDRESS_MODE_REPEAT;
+  FIG_VK(vkCreateSampler(m_device, &tc, nullptr, &m_texture_sampler));
+
+  // Shared buffers and the frame / draw descriptor sets.
+  FIG_RETURN_IF_ERROR(createBuffer(sizeof(FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true, m_uniforms));
+  FIG_RETURN_IF_ERROR(createBuffer(kArenaSize, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true, m_arena));
+  const glm::vec4 zero(0.0f);
+  FIG_RETURN_IF_ERROR(uploadBuffer(&zero, sizeof zero, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, m_dummy_morph));
+  Rgba8Image white{1, 1, {255, 255, 255, 255}};
+  FIG_RETURN_IF_ERROR(uploadTexture(white, m_white));
+
+  auto ai = make<VkDescriptorSetAllocateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO);
+  ai.descriptorPool = m_descriptor_pool;
+  ai.descriptorSetCount = 1;
+  ai.pSetLayouts = &m_frame_layout;
+  FIG_VK(vkAllocateDescriptorSets(m_device, &ai, &m_frame_set));
+  ai.pSetLayouts = &m_draw_layout;
+  FIG_VK(vkAllocateDescriptorSets(m_device, &ai, &m_draw_set));
+  ai.pSetLayouts = &m_mesh_layout;
+  FIG_VK(vkAllocateDescriptorSets(m_device, &ai, &m_ground_set));
+  VkDescriptorBufferInfo ub{m_uniforms.buffer, 0, sizeof(FrameUniforms)};
+  VkDescriptorImageInfo sm{m_shadow_sampler, m_shadow.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkDescriptorBufferInfo jb{m_arena.buffer, 0, kJointRange};
+  VkDescriptorBufferInfo mb{m_arena.buffer, 0, kMorphRange};
+  VkDescriptorBufferInfo db{m_dummy_morph.buffer, 0, VK_WHOLE_SIZE};
+  VkDescriptorImageInfo wt{m_texture_sampler, m_white.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkWriteDescriptorSet w[6]{};
+  for (auto& x : w) x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+  w[0] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, nullptr, m_frame_set, 0, 0, 1,
+          VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, nullptr, &ub, nullptr};
+  w[1] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, nullptr, m_frame_set, 1, 0, 1,
+          VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, &sm, nullptr, nullptr};
+  w[2] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, nullptr, m_draw_set, 0, 0, 1,
+          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER_DYNAMIC, nullptr, &jb, nullptr};
+  w[3] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, nullptr, m_draw_set, 1, 0, 1,
+          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER_DYNAMIC, nullptr, &mb, nullptr};
+  w[4] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, nullptr, m_ground_set, 0, 0, 1,
+          VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, nullptr, &db, nullptr};
+  w[5] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, nullptr, m_ground_set, 1, 0, 1,
+          VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, &wt, nullptr, nullptr};
+  vkUpdateDescriptorSets(m_device, 6, w, 0, nullptr);
+
+  // Ground: a unit quad in XZ whose uv carries the local coordinates (the shader fades by them).
+  Vertex quad[4]{};
+  const glm::vec2 corners[4] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  for (int i = 0; i < 4; ++i) {
+    quad[i].position = glm::vec3(corners[i].x, 0.0f, corners[i].y);
+    quad[i].normal = glm::vec3(0, 1, 0);
+    quad[i].uv = corners[i];
+    quad[i].color = glm::vec4(1.0f);
+    quad[i].weights = glm::vec4(1, 0, 0, 0);
+  }
+  const std::uint32_t idx[6] = {0, 2, 1, 0, 3, 2};
+  FIG_RETURN_IF_ERROR(uploadBuffer(quad, sizeof quad, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, m_ground_vertices));
+  FIG_RETURN_IF_ERROR(uploadBuffer(idx, sizeof idx, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, m_ground_indices));
+  return Status::ok();
+}
+
+Status VulkanRenderer::createTargets(VkExtent2D extent) {
+  m_extent = extent;
+  const bool msaa = m_samples != VK_SAMPLE_COUNT_1_BIT;
+  FIG_RETURN_IF_ERROR(createImage(extent, kColorFormat,
+                                  VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
+                                      (msaa ? VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT
+                                            : VK_IMAGE_USAGE_TRANSFER_SRC_BIT),
+                                  m_samples, VK_IMAGE_ASPECT_COLOR_BIT, m_msaa_color));
+  FIG_RETURN_IF_ERROR(createImage(extent, kDepthFormat,
+                                  VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT |
+                                      VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT,
+                                  m_samples, VK_IMAGE_ASPECT_DEPTH_BIT, m_msaa_depth));
+  std::vector<VkImageView> views = {m_msaa_color.view, m_msaa_depth.view};
+  if (msaa) {
+    FIG_RETURN_IF_ERROR(createImage(extent, kColorFormat,
+                                    VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                    VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_COLOR_BIT, m_resolved));
+    views.push_back(m_resolved.view);
+  }
+  auto fb = make<VkFramebufferCreateInfo>(VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO);
+  fb.renderPass = m_main_pass;
+  fb.attachmentCount = static_cast<std::uint32_t>(views.size());
+  fb.pAttachments = views.data();
+  fb.width = extent.width;
+  fb.height = extent.height;
+  fb.layers = 1;
+  FIG_VK(vkCreateFramebuffer(m_device, &fb, nullptr, &m_framebuffer));
+  FIG_RETURN_IF_ERROR(createBuffer(static_cast<VkDeviceSize>(extent.width) * extent.height * 4,
+                                   VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, m_readback));
+  m_has_frame = false;
+  return Status::ok();
+}
+
+void VulkanRenderer::destroyTargets() {
+  if (!m_device) return;
+  if (m_framebuffer) vkDestroyFramebuffer(m_device, m_framebuffer, nullptr);
+  m_framebuffer = VK_NULL_HANDLE;
+  destroyImage(m_msaa_color);
+  destroyImage(m_msaa_depth);
+  destroyImage(m_resolved);
+  destroyBuffer(m_readback);
+}
+
+Status VulkanRenderer::createSwapchain() {
+  VkSurfaceCapabilitiesKHR caps;
+  FIG_VK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(m_physical, m_surface, &caps));
+  std::uint32_t n = 0;
+  FIG_VK(vkGetPhysicalDeviceSurfaceFormatsKHR(m_physical, m_surface, &n, nullptr));
+  if (n == 0) return Status::deviceError("the window surface offers no formats (use a 24-bit display)");
+  std::vector<VkSurfaceFormatKHR> formats(n);
+  FIG_VK(vkGetPhysicalDeviceSurfaceFormatsKHR(m_physical, m_surface, &n, formats.data()));
+  VkSurfaceFormatKHR chosen = formats[0];
+  for (const auto& f : formats) {
+    if ((f.format == VK_FORMAT_B8G8R8A8_SRGB || f.format == VK_FORMAT_R8G8B8A8_SRGB) &&
+        f.colorSpace == VK_COLOR_SPACE_SRGB_NONLINEAR_KHR) {
+      chosen = f;
+      break;
+    }
+  }
+  m_swap_format = chosen.format;
+  VkFormatProperties fp;
+  vkGetPhysicalDeviceFormatProperties(m_physical, m_swap_format, &fp);
+  m_swap_blit = (fp.optimalTilingFeatures & VK_FORMAT_FEATURE_BLIT_DST_BIT) != 0;
+  if (!(caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_DST_BIT)) {
+    return Status::unsupported("the window surface cannot be a transfer destination");
+  }
+  int w = 0, h = 0;
+  m_window->framebufferSize(w, h);
+  VkExtent2D extent = caps.currentExtent;
+  if (extent.width == UINT32_MAX) {
+    extent.width = std::clamp(static_cast<std::uint32_t>(w), caps.minImageExtent.width, caps.maxImageExtent.width);
+    extent.height = std::clamp(static_cast<std::uint32_t>(h), caps.minImageExtent.height, caps.maxImageExtent.height);
+  }
+  std::uint32_t pm_count = 0;
+  vkGetPhysicalDeviceSurfacePresentModesKHR(m_physical, m_surface, &pm_count, nullptr);
+  std::vector<VkPresentModeKHR> modes(pm_count);
+  vkGetPhysicalDeviceSurfacePresentModesKHR(m_physical, m_surface, &pm_count, modes.data());
+  VkPresentModeKHR mode = VK_PRESENT_MODE_FIFO_KHR;
+  if (!m_desc.vsync) {
+    for (VkPresentModeKHR m : modes) {
+      if (m == VK_PRESENT_MODE_MAILBOX_KHR || m == VK_PRESENT_MODE_IMMEDIATE_KHR) mode = m;
+    }
+  }
+  auto ci = make<VkSwapchainCreateInfoKHR>(VK_STRUCTURE_TYPE_SWAPCHAIN_CREATE_INFO_KHR);
+  ci.surface = m_surface;
+  ci.minImageCount = std::max(caps.minImageCount, 2u);
+  if (caps.maxImageCount) ci.minImageCount = std::min(ci.minImageCount, caps.maxImageCount);
+  ci.imageFormat = chosen.format;
+  ci.imageColorSpace = chosen.colorSpace;
+  ci.imageExtent = extent;
+  ci.imageArrayLayers = 1;
+  ci.imageUsage = VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+  ci.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  ci.preTransform = caps.currentTransform;
+  ci.compositeAlpha = VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR;
+  ci.presentMode = mode;
+  ci.clipped = VK_TRUE;
+  ci.oldSwapchain = m_swapchain;
+  VkSwapchainKHR created = VK_NULL_HANDLE;
+  FIG_VK(vkCreateSwapchainKHR(m_device, &ci, nullptr, &created));
+  destroySwapchain();
+  m_swapchain = created;
+  FIG_VK(vkGetSwapchainImagesKHR(m_device, m_swapchain, &n, nullptr));
+  m_swap_images.resize(n);
+  FIG_VK(vkGetSwapchainImagesKHR(m_device, m_swapchain, &n, m_swap_images.data()));
+  destroyTargets();
+  return createTargets(extent);
+}
+
+void VulkanRenderer::destroySwapchain() {
+  if (m_swapchain) vkDestroySwapchainKHR(m_device, m_swapchain, nullptr);
+  m_swapchain = VK_NULL_HANDLE;
+  m_swap_images.clear();
+}
+
+Status VulkanRenderer::init() {
+  FIG_RETURN_IF_ERROR(createInstance());
+  FIG_RETURN_IF_ERROR(pickDevice());
+  FIG_RETURN_IF_ERROR(createDevice());
+  FIG_RETURN_IF_ERROR(createLayoutsAndPipelines());
+  FIG_RETURN_IF_ERROR(createShadowResources());
+  if (m_window) return createSwapchain();
+  const int w = m_desc.width > 0 ? m_desc.width : 1280;
+  const int h = m_desc.height > 0 ? m_desc.height : 720;
+  return resize(w, h);
+}
+
+Status VulkanRenderer::resize(int width, int height) {
+  if (m_window) return Status::invalidArgument("resize() is for offscreen renderers; windows follow their size");
+  const int max_dim = static_cast<int>(m_props.limits.maxFramebufferWidth);
+  if (width < 1 || height < 1 || width > max_dim || height > max_dim) {
+    return Status::outOfRange("image size " + std::to_string(width) + " x " + std::to_string(height) +
+                              ": must be within 1.." + std::to_string(max_dim) + " per side");
+  }
+  if (m_extent.width == static_cast<std::uint32_t>(width) &&
+      m_extent.height == static_cast<std::uint32_t>(height) && m_framebuffer) {
+    return Status::ok();
+  }
+  if (m_device) vkDeviceWaitIdle(m_device);
+  destroyTargets();
+  return createTargets({static_cast<std::uint32_t>(width), static_cast<std::uint32_t>(height)});
+}
+
+Result<MeshHandle> VulkanRenderer::createMesh(const MeshDesc& d) {
+  const size_t n = d.positions.size();
+  auto sized = [n](size_t got, const char* what) -> Status {
+    if (got != 0 && got != n) {
+      return Status::invalidArgument(std::string("mesh ") + what + " has " + std::to_string(got) +
+                                     " entries: must be 0 or one per vertex (" + std::to_string(n) + ")");
+    }
+    return Status::ok();
+  };
+  if (n == 0 || d.indices.empty()) return Status::invalidArgument("mesh has no vertices or no triangles");
+  if (n > (1u << 26)) return Status::outOfRange("mesh has " + std::to_string(n) + " vertices: at most 2^26");
+  FIG_RETURN_IF_ERROR(sized(d.normals.size(), "normals"));
+  FIG_RETURN_IF_ERROR(sized(d.uvs.size(), "uvs"));
+  FIG_RETURN_IF_ERROR(sized(d.colors.size(), "colors"));
+  FIG_RETURN_IF_ERROR(sized(d.joints.size(), "joints"));
+  FIG_RETURN_IF_ERROR(sized(d.weights.size(), "weights"));
+  if (d.joints.size() != d.weights.size()) return Status::invalidArgument("mesh joints and weights must come together");
+  if (d.indices.size() % 3) return Status::invalidArgument("mesh index count is not a multiple of 3");
+  for (size_t i = 0; i < d.indices.size(); ++i) {
+    if (d.indices[i] >= n) {
+      return Status::invalidArgument("mesh index " + std::to_string(i) + " = " + std::to_string(d.indices[i]) +
+                                     " is not below the vertex count " + std::to_string(n));
+    }
+  }
+  const bool skinned = !d.joints.empty();
+  if (skinned && (d.joint_count < 1 || d.joint_count > static_cast<int>(kMaxJoints))) {
+    return Status::outOfRange("mesh joint_count = " + std::to_string(d.joint_count) + ": must be within 1.." +
+                              std::to_string(kMaxJoints) + " for a skinned mesh");
+  }
+  for (size_t v = 0; v < d.joints.size(); ++v) {
+    for (int k = 0; k < 4; ++k) {
+      if (d.joints[v][k] >= d.joint_count && d.weights[v][k] > 0.0f) {
+        return Status::invalidArgument("mesh vertex " + std::to_string(v) + " joint " +
+                                       std::to_string(d.joints[v][k]) + " is not below joint_count " +
+                                       std::to_string(d.joint_count));
+      }
+    }
+  }
+  if (d.target_positions.size() > kMaxMorphTargets) {
+    return Status::outOfRange("mesh has " + std::to_string(d.target_positions.size()) +
+                              " morph targets: at most " + std::to_string(kMaxMorphTargets));
+  }
+  if (!d.target_normals.empty() && d.target_normals.size() != d.target_positions.size()) {
+    return Status::invalidArgument("mesh morph normals must be absent or given for every target");
+  }
+  for (size_t t = 0; t < d.target_positions.size(); ++t) {
+    if (d.target_positions[t].size() != n) return Status::invalidArgument("mesh morph target " + std::to_string(t) + " needs one delta per vertex");
+    if (!d.target_normals.empty() && !d.target_normals[t].empty() && d.target_normals[t].size() != n) {
+      return Status::invalidArgument("mesh morph target " + std::to_string(t) + " normals need one delta per vertex");
+    }
+  }
+  if (m_meshes.size() >= kMaxMeshes) return Status::outOfRange("too many meshes (at most " + std::to_string(kMaxMeshes) + ")");
+
+  GpuMesh g;
+  g.vertex_count = static_cast<std::uint32_t>(n);
+  g.index_count = static_cast<std::uint32_t>(d.indices.size());
+  g.target_count = static_cast<std::uint32_t>(d.target_positions.size());
+  g.joint_count = skinned ? static_cast<std::uint32_t>(d.joint_count) : 0;
+  g.material = d.material;
+  g.material.texture = nullptr;
+  g.has_colors = !d.colors.empty();
+  std::vector<Vertex> verts(n);
+  for (size_t i = 0; i < n; ++i) {
+    Vertex& v = verts[i];
+    v.position = d.positions[i];
+    v.normal = d.normals.empty() ? glm::vec3(0, 1, 0) : d.normals[i];
+    v.uv = d.uvs.empty() ? glm::vec2(0) : d.uvs[i];
+    v.color = d.colors.empty() ? glm::vec4(1) : d.colors[i];
+    v.joints = skinned ? glm::u16vec4(glm::min(glm::uvec4(d.joints[i]), glm::uvec4(d.joint_count - 1)))
+                       : glm::u16vec4(0);
+    v.weights = skinned ? d.weights[i] : glm::vec4(1, 0, 0, 0);
+  }
+  FIG_RETURN_IF_ERROR(uploadBuffer(verts.data(), verts.size() * sizeof(Vertex),
+                                   VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, g.vertices));
+  FIG_RETURN_IF_ERROR(uploadBuffer(d.indices.data(), d.indices.size() * 4,
+                                   VK_BUFFER_USAGE_INDEX_BUFFER_BIT, g.indices));
+  if (g.target_count) {
+    std::vector<glm::vec4> deltas(2 * n * g.target_count, glm::vec4(0.0f));
+    for (size_t t = 0; t < g.target_count; ++t) {
+      for (size_t v = 0; v < n; ++v) deltas[t * n + v] = glm::vec4(d.target_positions[t][v], 0.0f);
+      if (!d.target_normals.empty() && !d.target_normals[t].empty()) {
+        for (size_t v = 0; v < n; ++v) {
+          deltas[(g.target_count + t) * n + v] = glm::vec4(d.target_normals[t][v], 0.0f);
+        }
+      }
+    }
+    FIG_RETURN_IF_ERROR(uploadBuffer(deltas.data(), deltas.size() * sizeof(glm::vec4),
+                                     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, g.morph));
+  }
+  if (d.material.texture && !d.material.texture->empty()) {
+    const Rgba8Image& t = *d.material.texture;
+    if (t.pixels.size() != static_cast<size_t>(t.width) * static_cast<size_t>(t.height) * 4) {
+      return Status::invalidArgument("mesh texture pixels do not match its size");
+    }
+    FIG_RETURN_IF_ERROR(uploadTexture(t, g.texture));
+    g.has_texture = true;
+  }
+  auto ai = make<VkDescriptorSetAllocateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO);
+  ai.descriptorPool = m_descriptor_pool;
+  ai.descriptorSetCount = 1;
+  ai.pSetLayouts = &m_mesh_layout;
+  FIG_VK(vkAllocateDescriptorSets(m_device, &ai, &g.set));
+  VkDescriptorBufferInfo mb{g.morph.buffer ? g.morph.buffer : m_dummy_morph.buffer, 0, VK_WHOLE_SIZE};
+  VkDescriptorImageInfo ti{m_texture_sampler, g.has_texture ? g.texture.view : m_white.view,
+                           VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkWriteDescriptorSet w[2] = {
+      {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, nullptr, g.set, 0, 0, 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+       nullptr, &mb, nullptr},
+      {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, nullptr, g.set, 1, 0, 1,
+       VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, &ti, nullptr, nullptr}};
+  vkUpdateDescriptorSets(m_device, 2, w, 0, nullptr);
+  m_meshes.push_back(std::move(g));
+  return MeshHandle{static_cast<std::uint32_t>(m_meshes.size())};
+}
+
+Status VulkanRenderer::setLines(std::span<const LineStrip> lines) {
+  std::vector<LineVertex> verts;
+  for (const LineStrip& s : lines) {
+    const size_t n = s.points.size();
+    if (n < 2) continue;
+    for (size_t i = 0; i + 1 < n + (s.closed ? 1 : 0); ++i) {
+      const glm::vec3& a = s.points[i];
+      const glm::vec3& b = s.points[(i + 1) % n];
+      if (!std::isfinite(a.x + a.y + a.z + b.x + b.y + b.z)) {
+        return Status::invalidArgument("line strip point is not finite");
+      }
+      verts.push_back({a, s.color});
+      verts.push_back({b, s.color});
+    }
+  }
+  vkDeviceWaitIdle(m_device);
+  destroyBuffer(m_lines);
+  m_line_vertex_count = static_cast<std::uint32_t>(verts.size());
+  if (verts.empty()) return Status::ok();
+  FIG_RETURN_IF_ERROR(createBuffer(verts.size() * sizeof(LineVertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, true, m_lines));
+  std::memcpy(m_lines.mapped, verts.data(), verts.size() * sizeof(LineVertex));
+  return Status::ok();
+}
+
+void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
+                                 std::span<const DrawItem> draws,
+                                 const std::vector<std::uint32_t>& joint_offsets,
+                                 const std::vector<std::uint32_t>& morph_offsets,
+                                 const std::vector<std::uint32_t>& morph_counts) {
+  const VkDeviceSize zero = 0;
+  auto bindMesh = [&](const GpuMesh& g, size_t i) {
+    vkCmdBindVertexBuffers(cmd, 0, 1, &g.vertices.buffer, &zero);
+    vkCmdBindIndexBuffer(cmd, g.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    const std::uint32_t offsets[2] = {joint_offsets[i], morph_offsets[i]};
+    const VkDescriptorSet sets[3] = {m_frame_set, g.set, m_draw_set};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipeline_layout, 0, 3, sets, 2, offsets);
+  };
+  auto push = [&](const GpuMesh& g, const DrawItem& d, size_t i, std::uint32_t kind) {
+    DrawPush p{};
+    p.model = d.model;
+    p.base_color = g.material.base_color;
+    p.params = glm::vec4(g.material.roughness, g.material.metallic, 1.0f, 0.0f);
+    std::uint32_t bits = 0;
+    if (g.joint_count) bits |= kFlagSkinned;
+    if (g.has_texture) bits |= kFlagTexture;
+    if (g.has_colors) bits |= kFlagColors;
+    if (g.material.double_sided) bits |= kFlagDoubleSided;
+    if (kind == 0) kind = static_cast<std::uint32_t>(g.material.shading);
+    p.flags = glm::uvec4(kind, bits, morph_counts[i], g.vertex_count);
+    p.counts = glm::uvec4(g.target_count, 0, 0, 0);
+    vkCmdPushConstants(cmd, m_pipeline_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
+                       0, sizeof p, &p);
+  };
+  auto groundPush = [&]() {
+    DrawPush p{};
+    p.model = glm::translate(glm::mat4(1.0f), glm::vec3(frame.ground_center.x, frame.ground_height_m,
+                                                         frame.ground_center.z)) *
+              glm::scale(glm::mat4(1.0f), glm::vec3(frame.ground_radius_m, 1.0f, frame.ground_radius_m));
+    p.base_color = glm::vec4(0.62f, 0.63f, 0.65f, 1.0f);
+    p.params = glm::vec4(0.9f, 0.0f, 1.0f, 0.0f);
+    p.flags = glm::uvec4(kShadingGround, 0, 0, 4);
+    vkCmdPushConstants(cmd, m_pipeline_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
+                       0, sizeof p, &p);
+  };
+
+  // Shadow pass.
+  {
+    const std::uint32_t size = static_cast<std::uint32_t>(std::clamp(m_desc.shadow_map_size, 256, 8192));
+    VkClearValue clear{};
+    clear.depthStencil = {1.0f, 0};
+    auto rb = make<VkRenderPassBeginInfo>(VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO);
+    rb.renderPass = m_shadow_pass;
+    rb.framebuffer = m_shadow_fb;
+    rb.renderArea = {{0, 0}, {size, size}};
+    rb.clearValueCount = 1;
+    rb.pClearValues = &clear;
+    vkCmdBeginRenderPass(cmd, &rb, VK_SUBPASS_CONTENTS_INLINE);
+    VkViewport vp{0, 0, static_cast<float>(size), static_cast<float>(size), 0, 1};
+    VkRect2D sc{{0, 0}, {size, size}};
+    vkCmdSetViewport(cmd, 0, 1, &vp);
+    vkCmdSetScissor(cmd, 0, 1, &sc);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipe_shadow);
+    for (size_t i = 0; i < draws.size(); ++i) {
+      const GpuMesh& g = m_meshes[draws[i].mesh.id - 1];
+      bindMesh(g, i);
+      push(g, draws[i], i, 0);
+      vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
+    }
+    vkCmdEndRenderPass(cmd);
+  }
+
+  // Colour pass.
+  VkClearValue clears[3]{};
+  clears[0].color = {{frame.background.r, frame.background.g, frame.background.b, 1.0f}};
+  clears[1].depthStencil = {1.0f, 0};
+  clears[2].color = clears[0].color;
+  auto rb = make<VkRenderPassBeginInfo>(VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO);
+  rb.renderPass = m_main_pass;
+  rb.framebuffer = m_framebuffer;
+  rb.renderArea = {{0, 0}, m_extent};
+  rb.clearValueCount = m_samples != VK_SAMPLE_COUNT_1_BIT ? 3 : 2;
+  rb.pClearValues = clears;
+  vkCmdBeginRenderPass(cmd, &rb, VK_SUBPASS_CONTENTS_INLINE);
+  VkViewport vp{0, 0, static_cast<float>(m_extent.width), static_cast<float>(m_extent.height), 0, 1};
+  VkRect2D sc{{0, 0}, m_extent};
+  vkCmdSetViewport(cmd, 0, 1, &vp);
+  vkCmdSetScissor(cmd, 0, 1, &sc);
+  for (size_t i = 0; i < draws.size(); ++i) {
+    const GpuMesh& g = m_meshes[draws[i].mesh.id - 1];
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
+                      g.material.double_sided ? m_pipe_nocull : m_pipe_cull);
+    bindMesh(g, i);
+    push(g, draws[i], i, 0);
+    vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
+  }
+  if (frame.ground) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipe_nocull);
+    vkCmdBindVertexBuffers(cmd, 0, 1, &m_ground_vertices.buffer, &zero);
+    vkCmdBindIndexBuffer(cmd, m_ground_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    const std::uint32_t offsets[2] = {0, 0};
+    const VkDescriptorSet sets[3] = {m_frame_set, m_ground_set, m_draw_set};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipeline_layout, 0, 3, sets, 2, offsets);
+    groundPush();
+    vkCmdDrawIndexed(cmd, 6, 1, 0, 0, 0);
+  }
+  for (size_t i = 0; i < draws.size(); ++i) {
+    if (!draws[i].wireframe) continue;
+    const GpuMesh& g = m_meshes[draws[i].mesh.id - 1];
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipe_wire);
+    bindMesh(g, i);
+    push(g, draws[i], i, kShadingWire);
+    vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
+  }
+  if (frame.lines && m_line_vertex_count) {
+    const std::uint32_t offsets[2] = {0, 0};
+    const VkDescriptorSet sets[3] = {m_frame_set, m_ground_set, m_draw_set};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipeline_layout, 0, 3, sets, 2, offsets);
+    vkCmdBindVertexBuffers(cmd, 0, 1, &m_lines.buffer, &zero);
+    for (int pass = 0; pass < 2; ++pass) {
+      // Hidden parts first, faint; then the visible parts at full strength.
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pass == 0 ? m_pipe_line_hidden : m_pipe_line);
+      if (m_wide_lines) vkCmdSetLineWidth(cmd, pass == 0 ? 1.0f : 2.0f);
+      DrawPush p{};
+      p.model = glm::mat4(1.0f);
+      p.params = glm::vec4(0.0f, 0.0f, pass == 0 ? 0.3f : 1.0f, 0.0f);
+      vkCmdPushConstants(cmd, m_pipeline_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
+                         0, sizeof p, &p);
+      vkCmdDraw(cmd, m_line_vertex_count, 1, 0, 0);
+    }
+  }
+  vkCmdEndRenderPass(cmd);
+}
+
+Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawItem> draws) {
+  // Validate the draws before touching anything.
+  for (size_t i = 0; i < draws.size(); ++i) {
+    const DrawItem& d = draws[i];
+    if (d.mesh.id == 0 || d.mesh.id > m_meshes.size()) {
+      return Status::invalidArgument("draw " + std::to_string(i) + " mesh handle " +
+                                     std::to_string(d.mesh.id) + " is not a mesh of this renderer");
+    }
+    const GpuMesh& g = m_meshes[d.mesh.id - 1];
+    if (g.joint_count && d.joint_matrices.size() != g.joint_count) {
+      return Status::invalidArgument("draw " + std::to_string(i) + " has " +
+                                     std::to_string(d.joint_matrices.size()) +
+                                     " joint matrices: its skinned mesh needs " + std::to_string(g.joint_count));
+    }
+    if (!d.morph_weights.empty() && d.morph_weights.size() != g.target_count) {
+      return Status::invalidArgument("draw " + std::to_string(i) + " has " +
+                                     std::to_string(d.morph_weights.size()) + " morph weights for " +
+                                     std::to_string(g.target_count) + " targets");
+    }
+  }
+  if (frame.lights.size() > 2) return Status::invalidArgument("at most 2 lights (got " + std::to_string(frame.lights.size()) + ")");
+
+  VkExtent2D swap_extent = m_extent;
+  std::uint32_t image_index = 0;
+  if (m_window) {
+    int w = 0, h = 0;
+    m_window->framebufferSize(w, h);
+    if (w == 0 || h == 0) return Status::ok();  // minimised: nothing to present
+    if (static_cast<std::uint32_t>(w) != m_extent.width || static_cast<std::uint32_t>(h) != m_extent.height) {
+      vkDeviceWaitIdle(m_device);
+      FIG_RETURN_IF_ERROR(createSwapchain());
+    }
+    VkResult r = vkAcquireNextImageKHR(m_device, m_swapchain, UINT64_MAX, m_acquired, VK_NULL_HANDLE, &image_index);
+    if (r == VK_ERROR_OUT_OF_DATE_KHR) {
+      vkDeviceWaitIdle(m_device);
+      return createSwapchain();
+    }
+    if (r != VK_SUBOPTIMAL_KHR) FIG_RETURN_IF_ERROR(vk::check(r, "vkAcquireNextImageKHR"));
+    swap_extent = m_extent;
+  }
+
+  // Per-frame uniforms.
+  FrameUniforms u{};
+  u.view_proj = frame.projection * frame.view;
+  std::vector<Light> lights = frame.lights;
+  if (lights.empty()) {
+    lights.push_back(Light{});
+    Light fill;
+    fill.direction = glm::vec3(-0.6f, 0.35f, 0.5f);
+    fill.color = glm::vec3(0.75f, 0.82f, 1.0f);
+    fill.intensity = 0.5f;
+    lights.push_back(fill);
+  }
+  for (size_t i = 0; i < 2; ++i) {
+    if (i < lights.size()) {
+      const glm::vec3 dir = glm::length(lights[i].direction) > 0 ? glm::normalize(lights[i].direction)
+                                                                  : glm::vec3(0, 1, 0);
+      u.light_dir[i] = glm::vec4(dir, lights[i].intensity);
+      u.light_color[i] = glm::vec4(lights[i].color, 1.0f);
+    }
+  }
+  {
+    // Orthographic light frustum around the shadowed sphere (centre, radius).
+    const glm::vec3 dir = glm::vec3(u.light_dir[0]);
+    const float r = std::max(frame.shadow_radius_m, 0.05f);
+    const glm::vec3 up = std::abs(dir.y) > 0.95f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+    const glm::mat4 view = glm::lookAt(frame.shadow_center + dir * (2.0f * r), frame.shadow_center, up);
+    const glm::mat4 proj = glm::orthoRH_ZO(-r, r, -r, r, 0.0f, 4.0f * r);
+    u.light_view_proj = proj * view;
+  }
+  const float shadow_size = static_cast<float>(std::clamp(m_desc.shadow_map_size, 256, 8192));
+  u.eye = glm::vec4(frame.eye, 1.0f);
+  u.ambient = glm::vec4(frame.ambient, 0.85f);
+  u.ground = glm::vec4(frame.ground_height_m, frame.ground_radius_m, 1.0f / shadow_size, 0.0f);
+  u.background = glm::vec4(frame.background, 1.0f);
+  u.wire_color = frame.wire_color;
+  std::memcpy(m_uniforms.mapped, &u, sizeof u);
+
+  // Per-draw joint matrices and active morph weights into the arena.
+  const VkDeviceSize align = std::max<VkDeviceSize>(m_props.limits.minStorageBufferOffsetAlignment, 16);
+  VkDeviceSize cursor = 0;
+  std::vector<std::uint32_t> joint_offsets(draws.size(), 0), morph_offsets(draws.size(), 0),
+      morph_counts(draws.size(), 0);
+  auto* arena = static_cast<std::uint8_t*>(m_arena.mapped);
+  for (size_t i = 0; i < draws.size(); ++i) {
+    const DrawItem& d = draws[i];
+    const GpuMesh& g = m_meshes[d.mesh.id - 1];
+    if (g.joint_count) {
+      cursor = (cursor + align - 1) / align * align;
+      if (cursor + kJointRange > kArenaSize) return Status::outOfRange("too many skinned draws in one frame");
+      std::memcpy(arena + cursor, d.joint_matrices.data(), d.joint_matrices.size_bytes());
+      joint_offsets[i] = static_cast<std::uint32_t>(cursor);
+      cursor += d.joint_matrices.size_bytes();
+    }
+    std::vector<glm::uvec2> active;
+    for (size_t t = 0; t < d.morph_weights.size(); ++t) {
+      const float w = d.morph_weights[t];
+      if (!std::isfinite(w)) return Status::invalidArgument("draw " + std::to_string(i) + " morph weight is not finite");
+      if (w != 0.0f) {
+        std::uint32_t bits;
+        std::memcpy(&bits, &w, 4);
+        active.emplace_back(static_cast<std::uint32_t>(t), bits);
+      }
+    }
+    cursor = (cursor + align - 1) / align * align;
+    if (cursor + kMorphRange > kArenaSize) return Status::outOfRange("too many morphed draws in one frame");
+    if (!active.empty()) std::memcpy(arena + cursor, active.data(), active.size() * sizeof(glm::uvec2));
+    morph_offsets[i] = static_cast<std::uint32_t>(cursor);
+    morph_counts[i] = static_cast<std::uint32_t>(active.size());
+    cursor += std::max<size_t>(active.size() * sizeof(glm::uvec2), 8);
+  }
+  // The dynamic descriptors cover a fixed range: keep it inside the buffer for every offset.
+  for (size_t i = 0; i < draws.size(); ++i) {
+    if (joint_offsets[i] + kJointRange > kArenaSize) joint_offsets[i] = 0;
+  }
+
+  FIG_VK(vkResetCommandBuffer(m_cmd, 0));
+  auto bi = make<VkCommandBufferBeginInfo>(VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO);
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  FIG_VK(vkBeginCommandBuffer(m_cmd, &bi));
+  recordFrame(m_cmd, frame, draws, joint_offsets, morph_offsets, morph_counts);
+  const VkImage resolved = m_samples != VK_SAMPLE_COUNT_1_BIT ? m_resolved.image : m_msaa_color.image;
+  const bool want_readback = frame.readback;
+  if (want_readback) {
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {m_extent.width, m_extent.height, 1};
+    vkCmdCopyImageToBuffer(m_cmd, resolved, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, m_readback.buffer, 1, &region);
+    auto bb = make<VkBufferMemoryBarrier>(VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER);
+    bb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    bb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    bb.srcQueueFamilyIndex = bb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    bb.buffer = m_readback.buffer;
+    bb.size = VK_WHOLE_SIZE;
+    vkCmdPipelineBarrier(m_cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1,
+                         &bb, 0, nullptr);
+  }
+  if (m_window) {
+    const VkImage target = m_swap_images[image_index];
+    auto b = make<VkImageMemoryBarrier>(VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER);
+    b.srcAccessMask = 0;
+    b.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    b.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.image = target;
+    b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    vkCmdPipelineBarrier(m_cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0,
+                         nullptr, 1, &b);
+    if (m_swap_blit) {
+      VkImageBlit blit{};
+      blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      blit.dstSubresource = blit.srcSubresource;
+      blit.srcOffsets[1] = {static_cast<int>(m_extent.width), static_cast<int>(m_extent.height), 1};
+      blit.dstOffsets[1] = {static_cast<int>(swap_extent.width), static_cast<int>(swap_extent.height), 1};
+      vkCmdBlitImage(m_cmd, resolved, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
+                     VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
+    } else {
+      VkImageCopy copy{};
+      copy.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      copy.dstSubresource = copy.srcSubresource;
+      copy.extent = {m_extent.width, m_extent.height, 1};
+      vkCmdCopyImage(m_cmd, resolved, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
+                     VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
+    }
+    b.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    b.dstAccessMask = 0;
+    b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    b.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    vkCmdPipelineBarrier(m_cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0,
+                         nullptr, 0, nullptr, 1, &b);
+  }
+  FIG_VK(vkEndCommandBuffer(m_cmd));
+  auto si = make<VkSubmitInfo>(VK_STRUCTURE_TYPE_SUBMIT_INFO);
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &m_cmd;
+  const VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_TRANSFER_BIT;
+  if (m_window) {
+    si.waitSemaphoreCount = 1;
+    si.pWaitSemaphores = &m_acquired;
+    si.pWaitDstStageMask = &wait_stage;
+    si.signalSemaphoreCount = 1;
+    si.pSignalSemaphores = &m_rendered;
+  }
+  FIG_VK(vkResetFences(m_device, 1, &m_fence));
+  FIG_VK(vkQueueSubmit(m_queue, 1, &si, m_fence));
+  if (m_window) {
+    auto pi = make<VkPresentInfoKHR>(VK_STRUCTURE_TYPE_PRESENT_INFO_KHR);
+    pi.waitSemaphoreCount = 1;
+    pi.pWaitSemaphores = &m_rendered;
+    pi.swapchainCount = 1;
+    pi.pSwapchains = &m_swapchain;
+    pi.pImageIndices = &image_index;
+    const VkResult r = vkQueuePresentKHR(m_queue, &pi);
+    if (r != VK_ERROR_OUT_OF_DATE_KHR && r != VK_SUBOPTIMAL_KHR) {
+      FIG_RETURN_IF_ERROR(vk::check(r, "vkQueuePresentKHR"));
+    }
+  }
+  FIG_VK(vkWaitForFences(m_device, 1, &m_fence, VK_TRUE, UINT64_MAX));
+  if (want_readback) m_has_frame = true;
+  m_stats = {};
+  for (const DrawItem& d : draws) {
+    m_stats.triangles += m_meshes[d.mesh.id - 1].index_count / 3;
+    ++m_stats.draws;
+  }
+  return Status::ok();
+}
+
+Result<Rgba8Image> VulkanRenderer::readback() {
+  if (!m_has_frame) return Status::invalidArgument("readback(): no frame rendered with readback yet");
+  Rgba8Image img;
+  img.width = static_cast<int>(m_extent.width);
+  img.height = static_cast<int>(m_extent.height);
+  const auto* p = static_cast<const std::uint8_t*>(m_readback.mapped);
+  img.pixels.assign(p, p + static_cast<size_t>(img.width) * static_cast<size_t>(img.height) * 4);
+  return img;
+}
+
+void VulkanRenderer::destroy() {
+  if (m_device) {
+    vkDeviceWaitIdle(m_device);
+    for (GpuMesh& g : m_meshes) {
+      destroyBuffer(g.vertices);
+      destroyBuffer(g.indices);
+      destroyBuffer(g.morph);
+      destroyImage(g.texture);
+    }
+    m_meshes.clear();
+    destroyBuffer(m_lines);
+    destroyBuffer(m_uniforms);
+    destroyBuffer(m_arena);
+    destroyBuffer(m_dummy_morph);
+    destroyBuffer(m_ground_vertices);
+    destroyBuffer(m_ground_indices);
+    destroyImage(m_white);
+    destroyTargets();
+    destroySwapchain();
+    if (m_shadow_fb) vkDestroyFramebuffer(m_device, m_shadow_fb, nullptr);
+    destroyImage(m_shadow);
+    for (VkSampler s : {m_shadow_sampler, m_texture_sampler}) {
+      if (s) vkDestroySampler(m_device, s, nullptr);
+    }
+    for (VkPipeline p : {m_pipe_cull, m_pipe_nocull, m_pipe_wire, m_pipe_shadow, m_pipe_line, m_pipe_line_hidden}) {
+      if (p) vkDestroyPipeline(m_device, p, nullptr);
+    }
+    for (VkRenderPass rp : {m_main_pass, m_shadow_pass}) {
+      if (rp) vkDestroyRenderPass(m_device, rp, nullptr);
+    }
+    for (VkShaderModule m : {m_mesh_vert, m_mesh_frag, m_line_vert, m_line_frag}) {
+      if (m) vkDestroyShaderModule(m_device, m, nullptr);
+    }
+    if (m_pipeline_layout) vkDestroyPipelineLayout(m_device, m_pipeline_layout, nullptr);
+    if (m_descriptor_pool) vkDestroyDescriptorPool(m_device, m_descriptor_pool, nullptr);
+    for (VkDescriptorSetLayout l : {m_frame_layout, m_mesh_layout, m_draw_layout}) {
+      if (l) vkDestroyDescriptorSetLayout(m_device, l, nullptr);
+    }
+    for (VkSemaphore s : {m_acquired, m_rendered}) {
+      if (s) vkDestroySemaphore(m_device, s, nullptr);
+    }
+    if (m_fence) vkDestroyFence(m_device, m_fence, nullptr);
+    if (m_pool) vkDestroyCommandPool(m_device, m_pool, nullptr);
+    vkDestroyDevice(m_device, nullptr);
+    m_device = VK_NULL_HANDLE;
+  }
+  if (m_instance) {
+    if (m_surface) vkDestroySurfaceKHR(m_instance, m_surface, nullptr);
+    if (m_messenger) {
+      auto destroy_fn = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+          vkGetInstanceProcAddr(m_instance, "vkDestroyDebugUtilsMessengerEXT"));
+      if (destroy_fn) destroy_fn(m_instance, m_messenger, nullptr);
+    }
+    vkDestroyInstance(m_instance, nullptr);
+    m_instance = VK_NULL_HANDLE;
+  }
+}
+
+}  // namespace
+
+void applyMallocTuning() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    mallopt(M_TOP_PAD, 256 << 20);
+  });
+}
+
+Result<std::vector<DeviceInfo>> listDevices() {
+  auto app = make<VkApplicationInfo>(VK_STRUCTURE_TYPE_APPLICATION_INFO);
+  app.apiVersion = VK_API_VERSION_1_2;
+  auto ci = make<VkInstanceCreateInfo>(VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO);
+  ci.pApplicationInfo = &app;
+  VkInstance instance = VK_NULL_HANDLE;
+  const VkResult r = vkCreateInstance(&ci, nullptr, &instance);
+  if (r == VK_ERROR_INCOMPATIBLE_DRIVER) return std::vector<DeviceInfo>{};
+  FIG_RETURN_IF_ERROR(vk::check(r, "vkCreateInstance"));
+  std::uint32_t n = 0;
+  vkEnumeratePhysicalDevices(instance, &n, nullptr);
+  std::vector<VkPhysicalDevice> pds(n);
+  vkEnumeratePhysicalDevices(instance, &n, pds.data());
+  std::vector<DeviceInfo> out;
+  for (VkPhysicalDevice pd : pds) out.push_back(describe(pd));
+  vkDestroyInstance(instance, nullptr);
+  return out;
+}
+
+Result<std::unique_ptr<Renderer>> Renderer::create(const RendererDesc& desc, Window* window) {
+  auto r = std::make_unique<VulkanRenderer>(desc, window);
+  FIG_RETURN_IF_ERROR(r->init());
+  return std::unique_ptr<Renderer>(std::move(r));
+}
+
+}  // namespace figurine::engine

@@ -1,0 +1,132 @@
+#version 450
+// Shading: a default dielectric/metal (Lambert + GGX specular, Walter et al. 2007 "Microfacet
+// models for refraction", Schlick 1994 Fresnel), a skin model with per-channel wrap lighting as a
+// subsurface-scattering approximation (Green 2004, GPU Gems ch. 16 "Real-Time Approximations to
+// Subsurface Scattering") and a fabric model with the "Charlie" sheen distribution (Estevez & Kulla
+// 2017, "Production Friendly Microfacet Sheen BRDF") and the Neubelt & Pettineo 2013 visibility
+// term. Shadows: 3x3 percentage-closer filtering (Reeves et al. 1987) of a light-space depth map.
+#extension GL_GOOGLE_include_directive : require
+#include "common/frame.glsl"
+
+layout(set = 0, binding = 1) uniform sampler2DShadow shadow_map;
+layout(set = 1, binding = 1) uniform sampler2D base_texture;
+
+layout(location = 0) in vec3 in_world;
+layout(location = 1) in vec3 in_normal;
+layout(location = 2) in vec2 in_uv;
+layout(location = 3) in vec4 in_color;
+layout(location = 0) out vec4 out_color;
+
+const float kPi = 3.14159265;
+
+float shadowFactor(vec3 world, vec3 n, vec3 l) {
+  // Normal-offset and slope-scaled bias against acne (the map is rendered without culling).
+  const float texel = frame.ground.z;
+  const vec3 offset_world = world + n * (texel * 2.0);
+  vec4 lp = frame.light_view_proj * vec4(offset_world, 1.0);
+  lp.xyz /= lp.w;
+  const vec2 uv = lp.xy * 0.5 + 0.5;
+  if (uv.x <= 0.0 || uv.x >= 1.0 || uv.y <= 0.0 || uv.y >= 1.0 || lp.z >= 1.0) return 1.0;
+  const float bias = 0.0015 + 0.003 * (1.0 - clamp(dot(n, l), 0.0, 1.0));
+  const float ref = lp.z - bias;
+  float sum = 0.0;
+  for (int y = -1; y <= 1; ++y) {
+    for (int x = -1; x <= 1; ++x) {
+      sum += texture(shadow_map, vec3(uv + vec2(x, y) * texel, ref));
+    }
+  }
+  return mix(1.0, sum / 9.0, frame.ambient.a);
+}
+
+float ggx(float n_h, float a) {
+  const float a2 = a * a;
+  const float d = n_h * n_h * (a2 - 1.0) + 1.0;
+  return a2 / (kPi * d * d);
+}
+
+float smithVisibility(float n_v, float n_l, float a) {
+  // Height-correlated Smith visibility, approximated (Karis 2014 / Heitz 2014).
+  const float k = a * 0.5;
+  return 0.25 / ((n_l * (1.0 - k) + k) * (n_v * (1.0 - k) + k));
+}
+
+vec3 fresnel(float v_h, vec3 f0) { return f0 + (1.0 - f0) * pow(1.0 - v_h, 5.0); }
+
+float charlie(float n_h, float a) {
+  const float inv_a = 1.0 / max(a, 1e-3);
+  const float sin2 = max(1.0 - n_h * n_h, 0.0);
+  return (2.0 + inv_a) * pow(sin2, inv_a * 0.5) / (2.0 * kPi);
+}
+
+vec3 shade(uint kind, vec3 base, vec3 n, vec3 v, vec3 l, vec3 light, float rough, float metal) {
+  const vec3 h = normalize(l + v);
+  const float n_l = dot(n, l);
+  const float n_v = max(dot(n, v), 1e-3);
+  const float n_h = max(dot(n, h), 0.0);
+  const float v_h = max(dot(v, h), 0.0);
+  const float cl = max(n_l, 0.0);
+  const float a = max(rough * rough, 0.02);
+  if (kind == kShadingSkin) {
+    // Red light scatters furthest under the skin: wider wrap for red than green and blue.
+    const vec3 wrap = vec3(0.3, 0.15, 0.1);
+    const vec3 diffuse = clamp((vec3(n_l) + wrap) / (1.0 + wrap), 0.0, 1.0);
+    const vec3 spec = vec3(ggx(n_h, a) * smithVisibility(n_v, cl, a)) * fresnel(v_h, vec3(0.028)) * cl;
+    return (base * diffuse + spec) * light;
+  }
+  if (kind == kShadingFabric) {
+    const vec3 sheen_color = mix(base, vec3(1.0), 0.35) * 0.5;
+    const float vis = 1.0 / (4.0 * (cl + n_v - cl * n_v) + 1e-4);
+    const vec3 sheen = sheen_color * charlie(n_h, a) * vis * cl;
+    return (base * cl * (1.0 - 0.25 * max(sheen_color.r, max(sheen_color.g, sheen_color.b))) + sheen) * light;
+  }
+  const vec3 f0 = mix(vec3(0.04), base, metal);
+  const vec3 f = fresnel(v_h, f0);
+  const vec3 spec = f * ggx(n_h, a) * smithVisibility(n_v, cl, a) * cl;
+  const vec3 diffuse = (1.0 - f) * (1.0 - metal) * base * cl;
+  return (diffuse + spec) * light;
+}
+
+void main() {
+  const uint kind = draw.flags.x;
+  if (kind == kShadingWire) {
+    out_color = frame.wire_color;
+    return;
+  }
+  vec3 n = normalize(in_normal);
+  const vec3 v = normalize(frame.eye.xyz - in_world);
+  if (!gl_FrontFacing && (draw.flags.y & kFlagDoubleSided) != 0u) n = -n;
+  vec4 base = draw.base_color;
+  if ((draw.flags.y & kFlagTexture) != 0u) base *= texture(base_texture, in_uv);
+  if ((draw.flags.y & kFlagColors) != 0u) base *= in_color;
+  float rough = draw.params.x;
+  if (kind == kShadingGround) {
+    // A light floor with a faint 10 cm grid that fades into the background with distance.
+    const vec2 g = abs(fract(in_world.xz * 10.0 + 0.5) - 0.5) / fwidth(in_world.xz * 10.0);
+    const float line = 1.0 - min(min(g.x, g.y), 1.0);
+    base.rgb *= 1.0 - 0.12 * line;
+    rough = 0.9;
+  }
+  vec3 color = vec3(0.0);
+  for (int i = 0; i < 2; ++i) {
+    const float intensity = frame.light_dir[i].w;
+    if (intensity <= 0.0) continue;
+    const vec3 l = normalize(frame.light_dir[i].xyz);
+    float s = 1.0;
+    if (i == 0) s = shadowFactor(in_world, n, l);
+    color += s * shade(kind == kShadingGround ? kShadingDefault : kind, base.rgb, n, v, l,
+                       frame.light_color[i].rgb * intensity, rough, draw.params.y);
+  }
+  // Hemisphere ambient: sky from above, a darker bounce from below.
+  const vec3 sky = frame.ambient.rgb;
+  const vec3 amb = mix(sky * 0.35, sky, n.y * 0.5 + 0.5);
+  color += base.rgb * amb;
+  // Filmic tone mapping (Narkowicz 2015, "ACES Filmic Tone Mapping Curve" fit) before the sRGB
+  // encoding of the render target.
+  color *= 0.65;
+  color = clamp((color * (2.51 * color + 0.03)) / (color * (2.43 * color + 0.59) + 0.14), 0.0, 1.0);
+  if (kind == kShadingGround) {
+    // The ground quad carries its local coordinates in [-1, 1] as uv: fade into the background.
+    color = mix(color, frame.background.rgb, smoothstep(0.55, 1.0, length(in_uv)));
+  }
+  out_color = vec4(color, 1.0);
+}
