@@ -173,6 +173,17 @@ class VulkanRenderer final : public Renderer {
   Status drawFrame(const FrameDesc& frame, std::span<const DrawItem> draws) override;
   Result<Rgba8Image> readback() override;
   FrameStats lastFrameStats() const override { return m_stats; }
+  bool validationActive() const override { return m_messenger != VK_NULL_HANDLE; }
+  void emitDebugMessage(const std::string& text) override {
+    if (!m_messenger) return;
+    auto submit = reinterpret_cast<PFN_vkSubmitDebugUtilsMessageEXT>(
+        vkGetInstanceProcAddr(m_instance, "vkSubmitDebugUtilsMessageEXT"));
+    if (!submit) return;
+    auto data = make<VkDebugUtilsMessengerCallbackDataEXT>(VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CALLBACK_DATA_EXT);
+    data.pMessage = text.c_str();
+    submit(m_instance, VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT,
+           VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT, &data);
+  }
   std::vector<std::string> validationMessages() const override {
     std::lock_guard<std::mutex> lock(m_messages.first);
     return m_messages.second;

@@ -161,6 +161,10 @@ class Renderer {
   virtual FrameStats lastFrameStats() const = 0;
   /// Validation messages collected so far (only with `validation = true`).
   virtual std::vector<std::string> validationMessages() const = 0;
+  /// Whether the validation layer is active (and its messages are collected).
+  virtual bool validationActive() const = 0;
+  /// Sends `text` through the validation messenger (proves the sink works; tests only).
+  virtual void emitDebugMessage(const std::string& text) = 0;
 };
 
 }  // namespace figurine::engine
