@@ -1116,7 +1116,6 @@ core::Result<Pool> generateDefaultPool(const PoolGeneratorOptions& options) {
     return static_cast<int>(pool.areas.size() - 1);
   };
   std::map<std::string, int> area_id;
-  area_id["torso_low"] = addArea("torso_low", {kPelvis}, {"hip"});
   area_id["hip_waist"] = addArea("hip_waist", {kPelvis, kSpine1}, {"hip", "waist"});
   area_id["waist_chest"] = addArea("waist_chest", {kSpine1, kSpine2}, {"waist", "chest"});
   area_id["chest_shoulder"] = addArea("chest_shoulder", {kSpine2, kSpine3}, {"chest", "shoulder"});
@@ -1169,8 +1168,7 @@ core::Result<Pool> generateDefaultPool(const PoolGeneratorOptions& options) {
       else if (dist("ankle" + x, p) < 0) area = "calf" + x;
       else area = "foot" + x;
     } else {
-      if (dist("hip", p) < 0) area = "torso_low";
-      else if (dist("waist", p) < 0) area = "hip_waist";
+      if (dist("waist", p) < 0) area = "hip_waist";
       else if (dist("chest", p) < 0) area = "waist_chest";
       else if (dist("shoulder", p) < 0) area = "chest_shoulder";
       else if (dist("neck", p) < 0) area = "shoulder_neck";

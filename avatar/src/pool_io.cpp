@@ -2,6 +2,7 @@
 // morph targets (position and normal deltas, named by mesh.extras.targetNames), the skeleton is a
 // skin (one joint node per bone, rest pose without rotation), and everything the paper's
 // individualisation needs is in asset.extras.figurine_pool (format in assets/README.md).
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -222,6 +223,8 @@ core::Result<Pool> decodePool(const core::gltf::Document& doc) {
     return Status::parseError("mesh '" + md.name + "': normals are required");
   FIG_ASSIGN_OR_RETURN(const Json* members, readArray(ex, "members", w));
   FIG_ASSIGN_OR_RETURN(std::string base_name, readString(ex, "base_member", w));
+  if (std::find(members->begin(), members->end(), Json(base_name)) == members->end())
+    return Status::parseError(w + ".base_member = '" + base_name + "' is not one of the members");
   for (std::size_t i = 0; i < members->size(); ++i) {
     if (!(*members)[i].is_string()) return Status::parseError(w + ".members must be strings");
     const std::string name = (*members)[i];
