@@ -28,6 +28,7 @@ constexpr const char* kUsage =
     "  --morph N=W      set morph target N to weight W (repeatable)\n"
     "  --device NAME    use the Vulkan device whose name contains NAME\n"
     "  --no-ground      no ground plane and shadow\n"
+    "  --no-malloc-tuning  keep glibc malloc defaults (for benchmarking the lavapipe malloc fix)\n"
     "Environment: FIGURINE_VK_VALIDATION=1 enables the Khronos validation layer.\n";
 
 }  // namespace

@@ -1,6 +1,6 @@
 // What `figurine render` and `figurine view` draw: figurines loaded from glTF, posed on the CPU
 // once for bounds and rings, uploaded to the renderer, plus camera, lights and overlay settings.
-// The scene file format is documented in apps/README.md ("Scene files").
+// The scene file format is documented in engine/README.md ("Scene files").
 #pragma once
 
 #include <filesystem>
