@@ -29,7 +29,7 @@ const json& byName(const json& doc, const std::string& name) {
   return kNull;
 }
 
-TEST(Fill, DefaultPersonTable) {
+TEST(FillCli, DefaultPersonTable) {
   CliResult r = runFigurine({"fill"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
@@ -44,7 +44,7 @@ TEST(Fill, DefaultPersonTable) {
   EXPECT_EQ(rows, 5);
 }
 
-TEST(Fill, JsonContract) {
+TEST(FillCli, JsonContract) {
   json doc = fillJson({"--sex", "male", "--age", "30", "--size", "L", "--set", "waist_girth=90.5"});
   ASSERT_TRUE(doc.is_object());
   std::set<std::string> keys;
@@ -76,21 +76,21 @@ TEST(Fill, JsonContract) {
   EXPECT_EQ(byName(doc, "chest_girth")["source"], "size");
 }
 
-TEST(Fill, PaperMethodHasNoSd) {
+TEST(FillCli, PaperMethodHasNoSd) {
   json doc = fillJson({"--method", "paper"});
   EXPECT_EQ(doc["method"], "paper");
   EXPECT_TRUE(doc["age"].is_null());
   for (const json& m : doc["measurements"]) EXPECT_TRUE(m["sd_cm"].is_null());
 }
 
-TEST(Fill, EnteredOnlyConditionsWithoutASize) {
+TEST(FillCli, EnteredOnlyConditionsWithoutASize) {
   json doc = fillJson({"--set", "body_height=185", "--sex", "male"});
   EXPECT_EQ(byName(doc, "body_height")["value_cm"], 185.0);
   EXPECT_EQ(byName(doc, "chest_girth")["source"], "predicted");
   EXPECT_GT(byName(doc, "crotch_height")["value_cm"].get<double>(), 80.0);
 }
 
-TEST(Fill, ChartFromAFile) {
+TEST(FillCli, ChartFromAFile) {
   const auto dir = scratchDir("fill_chart");
   {
     std::ofstream f(dir / "shop.json");
@@ -102,7 +102,7 @@ TEST(Fill, ChartFromAFile) {
   EXPECT_EQ(byName(doc, "body_height")["value_cm"], 170.0);
 }
 
-TEST(Fill, HelpListsTheMeasurements) {
+TEST(FillCli, HelpListsTheMeasurements) {
   CliResult r = runFigurine({"fill", "--help"});
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("lower_thigh_girth"), std::string::npos);
@@ -113,7 +113,7 @@ struct BadCase {
   std::string fragment;  // the one stderr line must contain this
 };
 
-TEST(Fill, BadInputExitsTwoWithOneLineAndNoOutput) {
+TEST(FillCli, BadInputExitsTwoWithOneLineAndNoOutput) {
   const auto dir = scratchDir("fill_bad");
   {
     std::ofstream(dir / "broken.json") << "{\"sizes\": [{\"sex\": \"female\", \"label\": \"M\", \"bust\": 90}]}";

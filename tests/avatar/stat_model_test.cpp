@@ -80,7 +80,7 @@ FillInput sizeInput(Sex sex, const char* label, FillMethod method) {
   return in;
 }
 
-TEST(Fill, DefaultPersonBothMethods) {
+TEST(FillMeasurements, DefaultPersonBothMethods) {
   for (FillMethod method : {FillMethod::kPaper, FillMethod::kStat}) {
     auto f = fillMeasurements(sizeInput(Sex::kFemale, "38", method));
     ASSERT_TRUE(f) << f.status().message();
@@ -94,7 +94,7 @@ TEST(Fill, DefaultPersonBothMethods) {
   }
 }
 
-TEST(Fill, EnteredValuesWinOverTheSize) {
+TEST(FillMeasurements, EnteredValuesWinOverTheSize) {
   for (FillMethod method : {FillMethod::kPaper, FillMethod::kStat}) {
     FillInput in = sizeInput(Sex::kFemale, "38", method);
     in.entered[ix(M::kWaistGirth)] = 70.0;
@@ -108,7 +108,7 @@ TEST(Fill, EnteredValuesWinOverTheSize) {
   }
 }
 
-TEST(Fill, PaperCase2AdaptsTheSizeMain) {
+TEST(FillMeasurements, PaperCase2AdaptsTheSizeMain) {
   FillInput in = sizeInput(Sex::kFemale, "38", FillMethod::kPaper);
   const M width = M::kWaistWidth;
   ASSERT_EQ(defaultMeasurementTables().paper.main[ix(width)], M::kWaistGirth);
@@ -120,7 +120,7 @@ TEST(Fill, PaperCase2AdaptsTheSizeMain) {
   EXPECT_EQ(f->source[ix(M::kWaistGirth)], MeasurementSource::kAdapted);
 }
 
-TEST(Fill, PaperForbiddenCaseIsAnError) {
+TEST(FillMeasurements, PaperForbiddenCaseIsAnError) {
   FillInput in = sizeInput(Sex::kFemale, "38", FillMethod::kPaper);
   in.entered[ix(M::kWaistGirth)] = 80.0;
   in.entered[ix(M::kWaistWidth)] = 28.0;
@@ -132,7 +132,7 @@ TEST(Fill, PaperForbiddenCaseIsAnError) {
   EXPECT_TRUE(fillMeasurements(in));
 }
 
-TEST(Fill, ContradictoryEntriesAreAnError) {
+TEST(FillMeasurements, ContradictoryEntriesAreAnError) {
   FillInput in;
   in.entered[ix(M::kWaistHeight)] = 120.0;
   in.entered[ix(M::kChestHeight)] = 118.0;
@@ -145,7 +145,7 @@ TEST(Fill, ContradictoryEntriesAreAnError) {
   }
 }
 
-TEST(Fill, InputValidation) {
+TEST(FillMeasurements, InputValidation) {
   FillInput in;
   in.entered[ix(M::kWaistGirth)] = -3;
   EXPECT_NE(fillMeasurements(in).status().message().find("waist_girth = -3 cm: must be positive"),
@@ -167,7 +167,7 @@ TEST(Fill, InputValidation) {
 
 // Random subsets of a plausible person's measurements, with random scale noise: the
 // statistical fill keeps entered values exact and never breaks a verification rule.
-TEST(Fill, StatNeverContradictsTheRules) {
+TEST(FillMeasurements, StatNeverContradictsTheRules) {
   std::mt19937 rng(12345);
   std::uniform_real_distribution<double> noise(0.93, 1.07);
   std::bernoulli_distribution pick(0.15);
