@@ -31,13 +31,24 @@ struct Instance::Scratch {
   // Self-collision clusters (by rest position, built on the first step) and their swept bounds.
   std::vector<std::uint32_t> cluster_first;  // CSR over cluster_members
   std::vector<std::uint32_t> cluster_members;
+  std::vector<std::uint32_t> cluster_tri_first, cluster_tris;  // triangles per cluster (CSR)
   std::vector<glm::ivec3> cluster_cell;      // rest-shape cell of each cluster
   std::vector<glm::vec3> cluster_lo, cluster_hi;
   std::vector<std::uint32_t> cluster_order;
   // Self-collision candidate pairs of this step.
-  std::vector<std::uint32_t> self_pairs;    // 2 per pair
+  struct SelfPair {
+    std::uint32_t particle;
+    std::uint32_t tri;
+    float side;  // +1 / −1: the side of the triangle the particle started the step on
+  };
+  std::vector<SelfPair> self_pairs;
   std::vector<std::uint64_t> seam_keys;     // sorted seam pairs (exempt from self-collision)
-  std::vector<std::uint8_t> contact;
+  std::vector<std::uint8_t> contact;        // per particle: touched a collider last substep
+  // Contact tethers of this step (particle, anchor, maximum length) and the search behind them.
+  std::vector<std::uint32_t> ct_particle, ct_anchor;
+  std::vector<float> ct_length;
+  std::vector<std::uint32_t> adj_first, adj;  // stretch graph (CSR)
+  std::vector<std::uint32_t> bfs_anchor, bfs_queue;
   // Constraints of each phase as structure of arrays, with this step's XPBD denominators.
   struct PhaseSoa {
     std::vector<std::uint32_t> i, j;

@@ -151,6 +151,23 @@ void vertexNormals(std::span<const glm::vec3> x, std::span<const std::uint32_t> 
   }
 }
 
+void buildAdjacency(const Fabric& fabric, Instance::Scratch& s) {
+  const auto cs = fabric.constraints(Phase::kStretch);
+  const std::size_t n = fabric.particleCount();
+  s.adj_first.assign(n + 1, 0);
+  for (const auto& c : cs) {
+    ++s.adj_first[c.i + 1];
+    ++s.adj_first[c.j + 1];
+  }
+  for (std::size_t k = 0; k < n; ++k) s.adj_first[k + 1] += s.adj_first[k];
+  s.adj.resize(2 * cs.size());
+  std::vector<std::uint32_t> cursor(s.adj_first.begin(), s.adj_first.end() - 1);
+  for (const auto& c : cs) {
+    s.adj[cursor[c.i]++] = c.j;
+    s.adj[cursor[c.j]++] = c.i;
+  }
+}
+
 void buildClusters(const Fabric& fabric, Instance::Scratch& s) {
   const auto rest = fabric.restPositions();
   const float inv_cell = 1.0f / (3.0f * fabric.meanStretchLength_m());
@@ -174,6 +191,20 @@ void buildClusters(const Fabric& fabric, Instance::Scratch& s) {
   s.cluster_members.resize(rest.size());
   std::vector<std::uint32_t> cursor(s.cluster_first.begin(), s.cluster_first.end() - 1);
   for (std::uint32_t k = 0; k < rest.size(); ++k) s.cluster_members[cursor[of[k]]++] = k;
+  // Each triangle belongs to the cluster of its first vertex.
+  const auto tris = fabric.triangles();
+  const std::size_t nt = tris.size() / 3;
+  s.cluster_tri_first.assign(nc + 1, 0);
+  for (std::size_t t = 0; t < nt; ++t) ++s.cluster_tri_first[of[tris[3 * t]] + 1];
+  for (std::size_t c = 0; c < nc; ++c) s.cluster_tri_first[c + 1] += s.cluster_tri_first[c];
+  s.cluster_tris.resize(nt);
+  std::vector<std::uint32_t> tcur(s.cluster_tri_first.begin(), s.cluster_tri_first.end() - 1);
+  for (std::uint32_t t = 0; t < nt; ++t) s.cluster_tris[tcur[of[tris[3 * t]]]++] = t;
+}
+
+bool isSeam(const Instance::Scratch& s, std::uint32_t a, std::uint32_t b) {
+  const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+  return std::binary_search(s.seam_keys.begin(), s.seam_keys.end(), key);
 }
 
 }  // namespace
@@ -194,7 +225,7 @@ Status Solver::step(Instance& inst, float dt_s) {
 
   s.x_prev.resize(n);
   s.normals.resize(n);
-  s.contact.assign(n, 0);
+  s.contact.resize(n, 0);  // kept from the previous step: the sources of the contact tethers
   s.x_frame = x;
   s.v_frame = v;
   s.pin_start = x;
@@ -234,11 +265,16 @@ Status Solver::step(Instance& inst, float dt_s) {
     s.cluster_hi.resize(nc);
     for (std::size_t c = 0; c < nc; ++c) {
       Box b;
-      for (std::uint32_t q = s.cluster_first[c]; q < s.cluster_first[c + 1]; ++q) {
-        const std::uint32_t k = s.cluster_members[q];
+      // The bounds cover the cluster's particles and all corners of its triangles (a triangle
+      // belongs to the cluster of its first corner but reaches into the neighbouring ones).
+      auto add = [&](std::uint32_t k) {
         b.add(x[k]);
         b.add(x[k] + v[k] * dt_s + prm.gravity_m_s2 * (dt_s * dt_s));
-      }
+      };
+      for (std::uint32_t q = s.cluster_first[c]; q < s.cluster_first[c + 1]; ++q)
+        add(s.cluster_members[q]);
+      for (std::uint32_t q = s.cluster_tri_first[c]; q < s.cluster_tri_first[c + 1]; ++q)
+        for (int e = 0; e < 3; ++e) add(fabric.triangles()[3 * s.cluster_tris[q] + e]);
       b.grow(0.75f * self_h);
       s.cluster_lo[c] = b.lo;
       s.cluster_hi[c] = b.hi;
@@ -249,6 +285,7 @@ Status Solver::step(Instance& inst, float dt_s) {
       return s.cluster_lo[l].x < s.cluster_lo[r].x;
     });
     const auto rest = fabric.restPositions();
+    const auto tris = fabric.triangles();
     const bool seams = !s.seam_keys.empty();
     const float self_h2 = self_h * self_h;
     for (std::size_t oa = 0; oa < nc; ++oa) {
@@ -261,23 +298,53 @@ Status Solver::step(Instance& inst, float dt_s) {
           continue;
         const glm::ivec3 dc = s.cluster_cell[ca] - s.cluster_cell[cb];
         if (std::abs(dc.x) <= 1 && std::abs(dc.y) <= 1 && std::abs(dc.z) <= 1) continue;
-        for (std::uint32_t qa = s.cluster_first[ca]; qa < s.cluster_first[ca + 1]; ++qa) {
-          const std::uint32_t i = s.cluster_members[qa];
-          for (std::uint32_t qb = s.cluster_first[cb]; qb < s.cluster_first[cb + 1]; ++qb) {
-            const std::uint32_t j = s.cluster_members[qb];
-            if (w[i] == 0.0f && w[j] == 0.0f) continue;
-            // Pair-local bound on the approach within the step: relative motion plus thickness.
-            const float reach = 1.5f * self_h + glm::length(v[i] - v[j]) * dt_s;
-            const glm::vec3 d = x[i] - x[j];
-            if (glm::dot(d, d) > reach * reach) continue;
-            const glm::vec3 dr = rest[i] - rest[j];
-            if (glm::dot(dr, dr) < self_h2) continue;  // touching at rest: not a collision
-            const std::uint32_t lo = std::min(i, j), hi = std::max(i, j);
-            if (seams && std::binary_search(s.seam_keys.begin(), s.seam_keys.end(),
-                                            (static_cast<std::uint64_t>(lo) << 32) | hi))
-              continue;
-            s.self_pairs.push_back(i);
-            s.self_pairs.push_back(j);
+        // Particles of one cluster against the triangles of the other, both ways.
+        for (int dir = 0; dir < 2; ++dir) {
+          const std::uint32_t cp = dir == 0 ? ca : cb, ctri = dir == 0 ? cb : ca;
+          for (std::uint32_t qa = s.cluster_first[cp]; qa < s.cluster_first[cp + 1]; ++qa) {
+            const std::uint32_t i = s.cluster_members[qa];
+            // Only the nearest triangle of the other cluster: neighbouring triangles of a curved
+            // layer would otherwise disagree about which side the particle is on.
+            const glm::vec3 xi = x[i];
+            {  // the particle's swept bounds against the other cluster's
+              const glm::vec3 xe = xi + v[i] * dt_s + prm.gravity_m_s2 * (dt_s * dt_s);
+              const glm::vec3 plo = glm::min(xi, xe) - glm::vec3(0.75f * self_h);
+              const glm::vec3 phi = glm::max(xi, xe) + glm::vec3(0.75f * self_h);
+              const glm::vec3& clo = s.cluster_lo[ctri];
+              const glm::vec3& chi = s.cluster_hi[ctri];
+              if (plo.x > chi.x || plo.y > chi.y || plo.z > chi.z || clo.x > phi.x ||
+                  clo.y > phi.y || clo.z > phi.z)
+                continue;
+            }
+            float best = std::numeric_limits<float>::max();
+            Instance::Scratch::SelfPair pick{0, 0, 0.0f};
+            for (std::uint32_t qt = s.cluster_tri_first[ctri]; qt < s.cluster_tri_first[ctri + 1];
+                 ++qt) {
+              const std::uint32_t t = s.cluster_tris[qt];
+              const std::uint32_t ia = tris[3 * t], ib = tris[3 * t + 1], ic = tris[3 * t + 2];
+              if (i == ia || i == ib || i == ic) continue;
+              if (w[i] == 0.0f && w[ia] == 0.0f && w[ib] == 0.0f && w[ic] == 0.0f) continue;
+              // Pair-local bound on the approach within the step: relative motion + thickness.
+              const glm::vec3 vt = (v[ia] + v[ib] + v[ic]) * (1.0f / 3.0f);
+              const float reach = 1.5f * self_h + glm::length(v[i] - vt) * dt_s;
+              // Cheap rejection by the triangle's bounding box first.
+              const glm::vec3 lo = glm::min(x[ia], glm::min(x[ib], x[ic])) - glm::vec3(reach);
+              const glm::vec3 hi = glm::max(x[ia], glm::max(x[ib], x[ic])) + glm::vec3(reach);
+              if (xi.x < lo.x || xi.y < lo.y || xi.z < lo.z || xi.x > hi.x || xi.y > hi.y ||
+                  xi.z > hi.z)
+                continue;
+              const glm::vec3 q = closestPointOnTriangle(xi, x[ia], x[ib], x[ic]);
+              const float dq2 = glm::dot(xi - q, xi - q);
+              if (dq2 > reach * reach || dq2 >= best) continue;
+              // Pairs close at rest are not collisions (they are neighbours by construction).
+              const glm::vec3 qr = closestPointOnTriangle(rest[i], rest[ia], rest[ib], rest[ic]);
+              if (glm::dot(rest[i] - qr, rest[i] - qr) < self_h2) continue;
+              if (seams && (isSeam(s, i, ia) || isSeam(s, i, ib) || isSeam(s, i, ic))) continue;
+              const glm::vec3 nrm = glm::cross(x[ib] - x[ia], x[ic] - x[ia]);
+              best = dq2;
+              pick = {i, t, glm::dot(xi - x[ia], nrm) >= 0.0f ? 1.0f : -1.0f};
+            }
+            if (pick.side != 0.0f) s.self_pairs.push_back(pick);
           }
         }
       }
@@ -374,6 +441,44 @@ Status Solver::step(Instance& inst, float dt_s) {
     s.body_sub_prev = bp;
   }
 
+  // --- Contact tethers ----------------------------------------------------------------------
+  // Long-range attachments ([LRA]) generalised from pins to contacts: a particle held on a
+  // collider by friction is, over one step, as good an anchor as a pin. Every free particle not
+  // in contact is tied to the contact particle nearest to it along the stretch graph (multi-source
+  // breadth-first search), with the rest-shape distance as maximum length. The constraint is
+  // unilateral and never shorter than the rest distance, so it only removes the stretch that
+  // Gauss-Seidel leaves in long hanging spans (which otherwise grows with resolution).
+  s.ct_particle.clear();
+  s.ct_anchor.clear();
+  s.ct_length.clear();
+  if (prm.tethers && prm.contact_tethers) {
+    if (s.adj_first.empty()) buildAdjacency(fabric, s);
+    s.bfs_anchor.assign(n, 0xffffffffu);
+    s.bfs_queue.clear();
+    for (std::uint32_t k = 0; k < n; ++k)
+      if (s.contact[k] && w[k] > 0.0f) {
+        s.bfs_anchor[k] = k;
+        s.bfs_queue.push_back(k);
+      }
+    if (!s.bfs_queue.empty()) {
+      const auto rest = fabric.restPositions();
+      const float slack = 1.0f + prm.tether_slack;
+      for (std::size_t head = 0; head < s.bfs_queue.size(); ++head) {
+        const std::uint32_t u = s.bfs_queue[head];
+        for (std::uint32_t q = s.adj_first[u]; q < s.adj_first[u + 1]; ++q) {
+          const std::uint32_t nb = s.adj[q];
+          if (s.bfs_anchor[nb] != 0xffffffffu) continue;
+          s.bfs_anchor[nb] = s.bfs_anchor[u];
+          s.bfs_queue.push_back(nb);
+          if (w[nb] == 0.0f) continue;
+          s.ct_particle.push_back(nb);
+          s.ct_anchor.push_back(s.bfs_anchor[u]);
+          s.ct_length.push_back(glm::length(rest[nb] - rest[s.bfs_anchor[u]]) * slack);
+        }
+      }
+    }
+  }
+
   // --- Substeps ---------------------------------------------------------------------------
   // Drag per unit mass: ½ ρ C_d / ρ_areal (a particle's area over its mass is 1/ρ_areal).
   const float drag_per_mass = drag ? 0.5f * kAirDensity_kg_m3 * prm.drag_coefficient /
@@ -468,19 +573,23 @@ Status Solver::step(Instance& inst, float dt_s) {
       const float slack = 1.0f + prm.tether_slack;
       for (const auto& t : inst.m_tethers)
         projectTether(x[t.particle], x[t.anchor], t.max_length_m * slack);
+      for (std::size_t q = 0; q < s.ct_particle.size(); ++q)
+        projectTether(x[s.ct_particle[q]], x[s.ct_anchor[q]], s.ct_length[q]);
     }
     for (const auto& sm : inst.m_seams)
       projectDistance(x[sm.i], w[sm.i], x[sm.j], w[sm.j], sm.length_m, sm.compliance * inv_h2);
     for (const auto& at : inst.m_attachments)
       projectAttachment(x[at.i], w[at.i], at.target, at.compliance * inv_h2);
 
-    // Self-collision: the unilateral distance constraint |x_i − x_j| ≥ thickness ([PBD] §4.4).
-    for (std::size_t q = 0; q < s.self_pairs.size(); q += 2) {
-      const std::uint32_t i = s.self_pairs[q], j = s.self_pairs[q + 1];
-      const glm::vec3 d = x[i] - x[j];
-      const float d2 = glm::dot(d, d);
-      if (d2 >= self_h * self_h) continue;
-      projectDistance(x[i], w[i], x[j], w[j], self_h, 0.0f);
+    // Self-collision: two-sided point-triangle constraints, each particle kept on the side of
+    // the triangle it was on at the start of the step.
+    {
+      const auto tris = fabric.triangles();
+      for (const Instance::Scratch::SelfPair& sp : s.self_pairs) {
+        const std::uint32_t ia = tris[3 * sp.tri], ib = tris[3 * sp.tri + 1], ic = tris[3 * sp.tri + 2];
+        projectPointTriangleTwoSided(x[sp.particle], w[sp.particle], x[ia], w[ia], x[ib], w[ib],
+                                     x[ic], w[ic], sp.side, self_h);
+      }
     }
 
     // Colliders last, so that every substep ends outside them; friction from the substep's
@@ -555,7 +664,7 @@ Status Solver::step(Instance& inst, float dt_s) {
   for (std::size_t k = 0; k < n; ++k) inst.m_pin_moving[k] = 0;
   inst.m_stats.max_speed_m_s = std::sqrt(vmax2);
   inst.m_stats.body_contacts = contacts;
-  inst.m_stats.self_pairs = static_cast<int>(s.self_pairs.size() / 2);
+  inst.m_stats.self_pairs = static_cast<int>(s.self_pairs.size());
   return Status::ok();
 }
 

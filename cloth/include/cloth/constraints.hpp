@@ -200,4 +200,41 @@ inline Contact projectTriangle(glm::vec3& x, const glm::vec3& x_prev, const glm:
   return {offset_m - d_now, n};
 }
 
+/// Two-sided point-triangle constraint between cloth particles (self-collision):
+/// C = side · n·(p − a) − thickness ≥ 0 with n the unit normal of (a, b, c) and `side` = ±1 the
+/// side p was on at the start of the step, so a particle that crossed within the step is put back
+/// ([PBD] §4.4, eq. 26, with the triangle's vertices moving too, weighted by the barycentric
+/// coordinates (b0, b1, b2) of the foot point, as Bridson et al. 2002 distribute impulses).
+/// Acts only when the foot of p lies inside the triangle. Returns whether anything moved.
+inline bool projectPointTriangleTwoSided(glm::vec3& p, float wp, glm::vec3& a, float wa,
+                                         glm::vec3& b, float wb, glm::vec3& c, float wc,
+                                         float side, float thickness_m) {
+  const glm::vec3 e1 = b - a, e2 = c - a;
+  glm::vec3 n = glm::cross(e1, e2);
+  const float n2 = glm::dot(n, n);
+  if (n2 < 1e-20f) return false;
+  n *= 1.0f / std::sqrt(n2);
+  const float d = side * glm::dot(p - a, n);
+  if (d >= thickness_m) return false;
+  // Barycentric coordinates of the foot point (Ericson 2005, §3.4).
+  const glm::vec3 f = p - a;
+  const float d00 = glm::dot(e1, e1), d01 = glm::dot(e1, e2), d11 = glm::dot(e2, e2);
+  const float d20 = glm::dot(f, e1), d21 = glm::dot(f, e2);
+  const float den = d00 * d11 - d01 * d01;
+  if (den <= 0.0f) return false;
+  const float v = (d11 * d20 - d01 * d21) / den;
+  const float w = (d00 * d21 - d01 * d20) / den;
+  const float u = 1.0f - v - w;
+  if (u < 0.0f || v < 0.0f || w < 0.0f) return false;
+  const float denom = wp + wa * u * u + wb * v * v + wc * w * w;
+  if (denom <= 0.0f) return false;
+  const float s = (thickness_m - d) / denom;
+  const glm::vec3 sn = n * (side * s);
+  p += wp * sn;
+  a -= (wa * u) * sn;
+  b -= (wb * v) * sn;
+  c -= (wc * w) * sn;
+  return true;
+}
+
 }  // namespace figurine::cloth
