@@ -24,39 +24,44 @@ struct Dir {
   double x, y, z;
 };
 
-// The figurine's rest pose is an A-pose: arms 45° below horizontal, legs 5° apart.
-constexpr double kArmAngleRad = 45.0 * std::numbers::pi / 180.0;
-constexpr double kLegAngleRad = 5.0 * std::numbers::pi / 180.0;
+// The angle table of eq. 3: the direction of every measurement line in the figurine's rest
+// pose (an A-pose: arms 45° below horizontal, legs 5° apart), as the tilt from the vertical and
+// the azimuth in the horizontal plane (0° = side to side, 90° = front to back). Girths use the
+// normal of the tape's plane (the axis of the body part they wrap), widths and depths their
+// caliper line, vertical measurements the body or limb axis.
+struct LineAngles {
+  MeasurementId id;
+  double tilt_deg;
+  double azimuth_deg;
+};
+constexpr LineAngles kLineAngles[kMeasurementCount] = {
+    {M::kBodyHeight, 0, 0},       {M::kCervicaleHeight, 0, 0},   {M::kShoulderHeight, 0, 0},
+    {M::kChestHeight, 0, 0},      {M::kWaistHeight, 0, 0},       {M::kIliacCrestHeight, 0, 0},
+    {M::kHipHeight, 0, 0},        {M::kCrotchHeight, 0, 0},      {M::kKneeHeight, 0, 0},
+    {M::kAnkleHeight, 0, 0},      {M::kArmLength, 45, 0},        {M::kUpperArmLength, 45, 0},
+    {M::kForearmLength, 45, 0},   {M::kHandLength, 45, 0},       {M::kFootLength, 90, 90},
+    {M::kNeckGirth, 0, 0},        {M::kShoulderGirth, 0, 0},     {M::kChestGirth, 0, 0},
+    {M::kWaistGirth, 0, 0},       {M::kHipGirth, 0, 0},          {M::kUpperArmGirth, 45, 0},
+    {M::kForearmGirth, 45, 0},    {M::kWristGirth, 45, 0},       {M::kHandGirth, 45, 0},
+    {M::kThighGirth, 5, 0},       {M::kLowerThighGirth, 5, 0},   {M::kCalfGirth, 5, 0},
+    {M::kAnkleGirth, 5, 0},       {M::kHeadGirth, 0, 0},         {M::kShoulderWidth, 90, 0},
+    {M::kChestWidth, 90, 0},      {M::kWaistWidth, 90, 0},       {M::kHipWidth, 90, 0},
+    {M::kChestDepth, 90, 90},     {M::kWaistDepth, 90, 90},      {M::kHipDepth, 90, 90},
+};
+
+constexpr bool lineAnglesInIndexOrder() {
+  for (int i = 0; i < kMeasurementCount; ++i) {
+    if (index(kLineAngles[i].id) != i) return false;
+  }
+  return true;
+}
+static_assert(lineAnglesInIndexOrder(), "kLineAngles must be in MeasurementId order");
 
 Dir lineDirection(MeasurementId id) {
-  const Dir up{0, 1, 0};
-  const Dir arm{std::sin(kArmAngleRad), -std::cos(kArmAngleRad), 0};
-  const Dir leg{std::sin(kLegAngleRad), -std::cos(kLegAngleRad), 0};
-  switch (id) {
-    case M::kUpperArmGirth:
-    case M::kForearmGirth:
-    case M::kWristGirth:
-    case M::kHandGirth:
-    case M::kArmLength:
-    case M::kUpperArmLength:
-    case M::kForearmLength:
-    case M::kHandLength:
-      return arm;
-    case M::kThighGirth:
-    case M::kLowerThighGirth:
-    case M::kCalfGirth:
-    case M::kAnkleGirth:
-      return leg;
-    case M::kFootLength:
-      return {0, 0, 1};
-    default:
-      break;
-  }
-  switch (measurementInfo(id).shape) {
-    case MeasurementShape::kWidth: return {1, 0, 0};
-    case MeasurementShape::kDepth: return {0, 0, 1};
-    default: return up;
-  }
+  const LineAngles& l = kLineAngles[index(id)];
+  const double t = l.tilt_deg * std::numbers::pi / 180.0;
+  const double az = l.azimuth_deg * std::numbers::pi / 180.0;
+  return {std::sin(t) * std::cos(az), std::cos(t), std::sin(t) * std::sin(az)};
 }
 
 // ---- verification rules -------------------------------------------------------------------
