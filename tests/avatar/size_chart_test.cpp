@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <random>
 
 #include "avatar/size_chart.hpp"
 #include "core/file_io.hpp"
@@ -118,6 +119,30 @@ TEST(SizeChart, MalformedChartsNameTheKey) {
   expectError(R"({"sizes": [{"sex": "male", "label": "M", "waist_girth": [80]}]})", "waist_girth");
   expectError(R"({"sizes": [{"sex": "male", "label": "M", "chest_girth": 90},
                             {"sex": "male", "label": "m", "chest_girth": 92}]})", "appears twice");
+}
+
+// Random byte mutations of the default chart: every result is a chart or an error, never a crash
+// (this test also runs under ASan + UBSan).
+TEST(SizeChart, MutatedChartsNeverCrash) {
+  const std::string base(defaultSizeChartJson());
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<size_t> pos(0, base.size() - 1);
+  const char bytes[] = {'{', '}', '[', ']', ',', ':', '"', '-', '0', '9', 'e', ' ', '\\', '\0'};
+  std::uniform_int_distribution<size_t> pick(0, sizeof bytes - 1);
+  int parsed = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string s = base;
+    for (int k = 0; k < 1 + trial % 4; ++k) s[pos(rng)] = bytes[pick(rng)];
+    if (trial % 10 == 0) s.resize(pos(rng));
+    auto c = SizeChart::parse(s, "m.json");
+    if (c) {
+      ++parsed;
+      for (const SizeEntry& e : c->entries()) EXPECT_FALSE(e.label.empty());
+    } else {
+      EXPECT_FALSE(c.status().message().empty());
+    }
+  }
+  EXPECT_GT(parsed, 0);
 }
 
 TEST(SizeChart, MissingFileIsAnError) {

@@ -94,6 +94,32 @@ TEST(FillMeasurements, DefaultPersonBothMethods) {
   }
 }
 
+// With the five mandatory measurements entered and nothing else, the paper method is eq. 1 with
+// the compiled-in coefficients of the person's sex and age class.
+TEST(FillMeasurements, PaperFromTheMandatorySetIsEq1) {
+  FillInput in;
+  in.sex = Sex::kMale;
+  in.age_years = 40;
+  in.method = FillMethod::kPaper;
+  const auto& p50 = defaultMeasurementTables().percentiles.p50[1];
+  for (M id : kMandatoryMeasurements) in.entered[ix(id)] = p50[ix(id)];
+  auto f = fillMeasurements(in);
+  ASSERT_TRUE(f) << f.status().message();
+  EXPECT_EQ(f->age_class, AgeClass::k35to44);
+  const PaperTable& t = defaultMeasurementTables().paper;
+  for (int j = 0; j < kMeasurementCount; ++j) {
+    const M id = measurementAt(j);
+    if (isMandatory(id)) {
+      EXPECT_EQ(f->source[ix(id)], MeasurementSource::kEntered);
+      continue;
+    }
+    const double a = t.coefficient[1][static_cast<size_t>(AgeClass::k35to44)][ix(id)];
+    EXPECT_NEAR(f->value(id), a * p50[ix(t.main[ix(id)])], 1e-9) << measurementName(id);
+    EXPECT_EQ(f->source[ix(id)], MeasurementSource::kPredicted);
+  }
+  EXPECT_TRUE(f->notes.empty());
+}
+
 TEST(FillMeasurements, EnteredValuesWinOverTheSize) {
   for (FillMethod method : {FillMethod::kPaper, FillMethod::kStat}) {
     FillInput in = sizeInput(Sex::kFemale, "38", method);
