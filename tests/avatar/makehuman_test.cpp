@@ -1,0 +1,88 @@
+// MakeHuman import from ../shared/data/makehuman (skipped with a message when absent): units,
+// body-only vertices, members, skeleton, normalised weights, planes and a round trip.
+#include <cstdlib>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "avatar/makehuman.hpp"
+
+namespace figurine::avatar {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path makehumanDir() {
+  const char* env = std::getenv("FIGURINE_SHARED_DATA");
+  fs::path base = env && *env ? fs::path(env) : fs::path(FIGURINE_SHARED_DATA);
+  return base / "makehuman";
+}
+
+#define REQUIRE_MAKEHUMAN()                                                                   \
+  if (!fs::exists(makehumanDir() / "data" / "3dobjs" / "base.obj"))                           \
+  GTEST_SKIP() << "MakeHuman assets not found at " << makehumanDir()                          \
+               << " (set FIGURINE_SHARED_DATA to the reference data folder)"
+
+class Makehuman : public ::testing::TestWithParam<Sex> {};
+
+TEST_P(Makehuman, ImportsAValidPool) {
+  REQUIRE_MAKEHUMAN();
+  MakehumanImportOptions o;
+  o.dir = makehumanDir();
+  o.sex = GetParam();
+  core::Result<Pool> p = importMakehuman(o);
+  ASSERT_TRUE(p.isOk()) << p.status().message();
+  EXPECT_TRUE(p->validate().isOk());
+  EXPECT_EQ(p->mesh.vertexCount(), 13380u);  // body only, helpers dropped
+  EXPECT_GE(p->members.size(), 3u);
+  EXPECT_EQ(p->members[p->base_member].name, "average");
+  EXPECT_GE(p->skeleton.find("upperarm_l"), 0);
+  EXPECT_EQ(p->skeleton.bones.size(), 53u);
+  // Decimetres became metres: a standing adult of 1.5-1.9 m on the floor.
+  float lo = 1e9f, hi = -1e9f;
+  for (const glm::vec3& q : p->mesh.positions) {
+    lo = std::min(lo, q.y);
+    hi = std::max(hi, q.y);
+  }
+  EXPECT_NEAR(lo, 0.0f, 1e-5f);
+  EXPECT_GT(hi - lo, 1.5f);
+  EXPECT_LT(hi - lo, 1.95f);
+  for (std::size_t i = 0; i < p->mesh.vertexCount(); ++i) {
+    const glm::vec4 w = p->mesh.weights[i];
+    ASSERT_NEAR(w.x + w.y + w.z + w.w, 1.0f, 1e-5f);
+  }
+  // Thin is smaller than thick at the girth planes that the weight targets move.
+  for (const char* name : {"waist", "hip", "thigh_l", "upper_arm_l"}) {
+    const int pi = p->findPlane(name);
+    ASSERT_GE(pi, 0) << name;
+    const double thin = p->measurePlane(p->planes[pi], p->members[p->findMember("thin")].positions).girth_m;
+    const double avg = p->measurePlane(p->planes[pi], p->members[p->findMember("average")].positions).girth_m;
+    const double thick = p->measurePlane(p->planes[pi], p->members[p->findMember("thick")].positions).girth_m;
+    EXPECT_LT(thin, avg) << name;
+    EXPECT_LT(avg, thick) << name;
+    EXPECT_GT(avg, 0.15) << name;
+  }
+  const double height = p->verticalValue(p->vertical[0], p->members[1].positions);
+  EXPECT_NEAR(height, hi - lo, 1e-4);
+  // A round trip through the file format.
+  const fs::path f = fs::path(FIGURINE_BINARY_DIR) / "test_scratch" / ("mh_" + std::string(sexName(GetParam())) + ".glb");
+  fs::create_directories(f.parent_path());
+  ASSERT_TRUE(savePool(*p, f).isOk());
+  core::Result<Pool> q = loadPool(f);
+  ASSERT_TRUE(q.isOk()) << q.status().message();
+  EXPECT_EQ(q->members.size(), p->members.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(Sexes, Makehuman, ::testing::Values(Sex::kFemale, Sex::kMale),
+                         [](const auto& tp) { return std::string(sexName(tp.param)); });
+
+TEST(MakehumanImport, MissingFolderIsNamed) {
+  MakehumanImportOptions o;
+  o.dir = "/nonexistent/makehuman";
+  core::Result<Pool> p = importMakehuman(o);
+  ASSERT_FALSE(p.isOk());
+  EXPECT_NE(p.status().message().find("/nonexistent/makehuman"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace figurine::avatar
