@@ -16,13 +16,14 @@ namespace {
 // Settings: one 1/60 s internal step per frame, 8 position iterations, structural + shear
 // (CreatePatch gendiags) links at full stiffness, bending links (distance 2) at stiffness 0.5,
 // damping 0.005, friction 0.5, soft-rigid collision by signed distance field (SDF_RS, Bullet's
-// default), collision margin 5 mm, no self-collision (Bullet's CL_SELF on a 64² patch is orders
-// of magnitude slower).
+// default), collision margin 2 cm (5 mm lets 2,200 of 4,096 particles sink up to 10 cm into the
+// sphere; 2 cm halves that; more substeps or iterations help less than they cost), no
+// self-collision (Bullet's CL_SELF on a 64² patch is far slower).
 constexpr int kPositionIterations = 8;
 constexpr float kBendStiffness = 0.5f;
 constexpr float kDamping = 0.005f;
 constexpr float kFriction = 0.5f;
-constexpr float kMargin_m = 0.005f;
+constexpr float kMargin_m = 0.02f;
 
 class BulletRun final : public ClothRun {
  public:
@@ -106,7 +107,7 @@ std::unique_ptr<ClothRun> makeBulletRun(const SceneSpec& scene) {
 std::string bulletSettings() {
   return "Bullet 3.24 btSoftRigidDynamicsWorld, 1 step of 1/60 s per frame, piterations 8, "
          "structural+shear links stiffness 1, bending links (distance 2) stiffness 0.5, kDP 0.005, "
-         "kDF 0.5, SDF_RS collisions, margin 5 mm, air density 1.2, no self-collision";
+         "kDF 0.5, SDF_RS collisions, margin 2 cm, air density 1.2, no self-collision";
 }
 
 }  // namespace figurine::bench

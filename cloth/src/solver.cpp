@@ -340,9 +340,13 @@ Status Solver::step(Instance& inst, float dt_s) {
               const glm::vec3 qr = closestPointOnTriangle(rest[i], rest[ia], rest[ib], rest[ic]);
               if (glm::dot(rest[i] - qr, rest[i] - qr) < self_h2) continue;
               if (seams && (isSeam(s, i, ia) || isSeam(s, i, ib) || isSeam(s, i, ic))) continue;
-              const glm::vec3 nrm = glm::cross(x[ib] - x[ia], x[ic] - x[ia]);
+              // The side at the start of the step; too close to the plane to tell, the layers
+              // already touch there and the pair is left out.
+              const glm::vec3 nrm = glm::normalize(glm::cross(x[ib] - x[ia], x[ic] - x[ia]));
+              const float sd = glm::dot(xi - x[ia], nrm);
+              if (!(std::abs(sd) > 0.1f * self_h)) continue;
               best = dq2;
-              pick = {i, t, glm::dot(xi - x[ia], nrm) >= 0.0f ? 1.0f : -1.0f};
+              pick = {i, t, sd > 0.0f ? 1.0f : -1.0f};
             }
             if (pick.side != 0.0f) s.self_pairs.push_back(pick);
           }

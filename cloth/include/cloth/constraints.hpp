@@ -205,7 +205,8 @@ inline Contact projectTriangle(glm::vec3& x, const glm::vec3& x_prev, const glm:
 /// side p was on at the start of the step, so a particle that crossed within the step is put back
 /// ([PBD] §4.4, eq. 26, with the triangle's vertices moving too, weighted by the barycentric
 /// coordinates (b0, b1, b2) of the foot point, as Bridson et al. 2002 distribute impulses).
-/// Acts only when the foot of p lies inside the triangle. Returns whether anything moved.
+/// Acts only when the foot of p lies inside the triangle and p is less than the thickness behind
+/// it. Returns whether anything moved.
 inline bool projectPointTriangleTwoSided(glm::vec3& p, float wp, glm::vec3& a, float wa,
                                          glm::vec3& b, float wb, glm::vec3& c, float wc,
                                          float side, float thickness_m) {
@@ -215,7 +216,9 @@ inline bool projectPointTriangleTwoSided(glm::vec3& p, float wp, glm::vec3& a, f
   if (n2 < 1e-20f) return false;
   n *= 1.0f / std::sqrt(n2);
   const float d = side * glm::dot(p - a, n);
-  if (d >= thickness_m) return false;
+  // Deeper than the thickness on the far side, the particle came around the triangle's border
+  // (or the side was wrong): pushing it back through would tear the cloth, so leave it.
+  if (d >= thickness_m || d <= -thickness_m) return false;
   // Barycentric coordinates of the foot point (Ericson 2005, §3.4).
   const glm::vec3 f = p - a;
   const float d00 = glm::dot(e1, e1), d01 = glm::dot(e1, e2), d11 = glm::dot(e2, e2);
