@@ -64,6 +64,9 @@ class BulletRun final : public ClothRun {
     m_body->m_cfg.collisions = btSoftBody::fCollision::SDF_RS;
     m_body->getCollisionShape()->setMargin(kMargin_m);
     m_body->setTotalMass(kDensity_kg_m2 * kClothSize_m * kClothSize_m, true);
+    // setTotalMass gives every node a mass again, the pinned corners included: pin them after.
+    if (scene.kind == SceneKind::kHang)
+      for (unsigned pin : hangPins(scene)) m_body->setMass(static_cast<int>(pin), 0.0f);
     m_world->addSoftBody(m_body);
     m_x.resize(static_cast<std::size_t>(m_body->m_nodes.size()));
     copy();

@@ -297,6 +297,7 @@ void Instance::reset() {
     m_pin_target[k] = m_x[k];
     m_pin_moving[k] = 0;
   }
+  m_scratch->contact.clear();
   m_stats = {};
 }
 

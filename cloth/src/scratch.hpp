@@ -44,11 +44,6 @@ struct Instance::Scratch {
   std::vector<SelfPair> self_pairs;
   std::vector<std::uint64_t> seam_keys;     // sorted seam pairs (exempt from self-collision)
   std::vector<std::uint8_t> contact;        // per particle: touched a collider last substep
-  // Contact tethers of this step (particle, anchor, maximum length) and the search behind them.
-  std::vector<std::uint32_t> ct_particle, ct_anchor;
-  std::vector<float> ct_length;
-  std::vector<std::uint32_t> adj_first, adj;  // stretch graph (CSR)
-  std::vector<std::uint32_t> bfs_anchor, bfs_queue;
   // Constraints of each phase as structure of arrays, with this step's XPBD denominators.
   struct PhaseSoa {
     std::vector<std::uint32_t> i, j;

@@ -151,23 +151,6 @@ void vertexNormals(std::span<const glm::vec3> x, std::span<const std::uint32_t> 
   }
 }
 
-void buildAdjacency(const Fabric& fabric, Instance::Scratch& s) {
-  const auto cs = fabric.constraints(Phase::kStretch);
-  const std::size_t n = fabric.particleCount();
-  s.adj_first.assign(n + 1, 0);
-  for (const auto& c : cs) {
-    ++s.adj_first[c.i + 1];
-    ++s.adj_first[c.j + 1];
-  }
-  for (std::size_t k = 0; k < n; ++k) s.adj_first[k + 1] += s.adj_first[k];
-  s.adj.resize(2 * cs.size());
-  std::vector<std::uint32_t> cursor(s.adj_first.begin(), s.adj_first.end() - 1);
-  for (const auto& c : cs) {
-    s.adj[cursor[c.i]++] = c.j;
-    s.adj[cursor[c.j]++] = c.i;
-  }
-}
-
 void buildClusters(const Fabric& fabric, Instance::Scratch& s) {
   const auto rest = fabric.restPositions();
   const float inv_cell = 1.0f / (3.0f * fabric.meanStretchLength_m());
@@ -225,7 +208,7 @@ Status Solver::step(Instance& inst, float dt_s) {
 
   s.x_prev.resize(n);
   s.normals.resize(n);
-  s.contact.resize(n, 0);  // kept from the previous step: the sources of the contact tethers
+  s.contact.resize(n, 0);
   s.x_frame = x;
   s.v_frame = v;
   s.pin_start = x;
@@ -445,44 +428,6 @@ Status Solver::step(Instance& inst, float dt_s) {
     s.body_sub_prev = bp;
   }
 
-  // --- Contact tethers ----------------------------------------------------------------------
-  // Long-range attachments ([LRA]) generalised from pins to contacts: a particle held on a
-  // collider by friction is, over one step, as good an anchor as a pin. Every free particle not
-  // in contact is tied to the contact particle nearest to it along the stretch graph (multi-source
-  // breadth-first search), with the rest-shape distance as maximum length. The constraint is
-  // unilateral and never shorter than the rest distance, so it only removes the stretch that
-  // Gauss-Seidel leaves in long hanging spans (which otherwise grows with resolution).
-  s.ct_particle.clear();
-  s.ct_anchor.clear();
-  s.ct_length.clear();
-  if (prm.tethers && prm.contact_tethers) {
-    if (s.adj_first.empty()) buildAdjacency(fabric, s);
-    s.bfs_anchor.assign(n, 0xffffffffu);
-    s.bfs_queue.clear();
-    for (std::uint32_t k = 0; k < n; ++k)
-      if (s.contact[k] && w[k] > 0.0f) {
-        s.bfs_anchor[k] = k;
-        s.bfs_queue.push_back(k);
-      }
-    if (!s.bfs_queue.empty()) {
-      const auto rest = fabric.restPositions();
-      const float slack = 1.0f + prm.tether_slack;
-      for (std::size_t head = 0; head < s.bfs_queue.size(); ++head) {
-        const std::uint32_t u = s.bfs_queue[head];
-        for (std::uint32_t q = s.adj_first[u]; q < s.adj_first[u + 1]; ++q) {
-          const std::uint32_t nb = s.adj[q];
-          if (s.bfs_anchor[nb] != 0xffffffffu) continue;
-          s.bfs_anchor[nb] = s.bfs_anchor[u];
-          s.bfs_queue.push_back(nb);
-          if (w[nb] == 0.0f) continue;
-          s.ct_particle.push_back(nb);
-          s.ct_anchor.push_back(s.bfs_anchor[u]);
-          s.ct_length.push_back(glm::length(rest[nb] - rest[s.bfs_anchor[u]]) * slack);
-        }
-      }
-    }
-  }
-
   // --- Substeps ---------------------------------------------------------------------------
   // Drag per unit mass: ½ ρ C_d / ρ_areal (a particle's area over its mass is 1/ρ_areal).
   const float drag_per_mass = drag ? 0.5f * kAirDensity_kg_m3 * prm.drag_coefficient /
@@ -577,8 +522,6 @@ Status Solver::step(Instance& inst, float dt_s) {
       const float slack = 1.0f + prm.tether_slack;
       for (const auto& t : inst.m_tethers)
         projectTether(x[t.particle], x[t.anchor], t.max_length_m * slack);
-      for (std::size_t q = 0; q < s.ct_particle.size(); ++q)
-        projectTether(x[s.ct_particle[q]], x[s.ct_anchor[q]], s.ct_length[q]);
     }
     for (const auto& sm : inst.m_seams)
       projectDistance(x[sm.i], w[sm.i], x[sm.j], w[sm.j], sm.length_m, sm.compliance * inv_h2);
