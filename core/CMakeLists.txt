@@ -6,5 +6,5 @@ target_include_directories(figurine_core PUBLIC include PRIVATE src)
 target_link_libraries(figurine_core PUBLIC glm::glm)
 # glTF I/O on tinygltf (a shared library on Debian); tinygltf and nlohmann stay private.
 find_path(FIGURINE_STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
-target_include_directories(figurine_core PRIVATE ${FIGURINE_STB_INCLUDE_DIR})
+target_include_directories(figurine_core SYSTEM PRIVATE ${FIGURINE_STB_INCLUDE_DIR})
 target_link_libraries(figurine_core PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)

@@ -6,6 +6,7 @@ find_path(FIGURINE_STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 file(GLOB FIGURINE_ENGINE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(figurine_engine STATIC ${FIGURINE_ENGINE_SOURCES})
 add_library(figurine::engine ALIAS figurine_engine)
-target_include_directories(figurine_engine PUBLIC include PRIVATE src ${FIGURINE_STB_INCLUDE_DIR})
+target_include_directories(figurine_engine PUBLIC include PRIVATE src)
+target_include_directories(figurine_engine SYSTEM PRIVATE ${FIGURINE_STB_INCLUDE_DIR})
 target_link_libraries(figurine_engine PUBLIC figurine::core glm::glm
   PRIVATE Vulkan::Vulkan glfw figurine_shaders)

@@ -4,7 +4,7 @@
 // subsurface-scattering approximation (Green 2004, GPU Gems ch. 16 "Real-Time Approximations to
 // Subsurface Scattering") and a fabric model with the "Charlie" sheen distribution (Estevez & Kulla
 // 2017, "Production Friendly Microfacet Sheen BRDF") and the Neubelt & Pettineo 2013 visibility
-// term. Shadows: 3x3 percentage-closer filtering (Reeves et al. 1987) of a light-space depth map.
+// term. Shadows: percentage-closer filtering (Reeves et al. 1987) of a light-space depth map.
 #extension GL_GOOGLE_include_directive : require
 #include "common/frame.glsl"
 
@@ -29,13 +29,14 @@ float shadowFactor(vec3 world, vec3 n, vec3 l) {
   if (uv.x <= 0.0 || uv.x >= 1.0 || uv.y <= 0.0 || uv.y >= 1.0 || lp.z >= 1.0) return 1.0;
   const float bias = 0.0015 + 0.003 * (1.0 - clamp(dot(n, l), 0.0, 1.0));
   const float ref = lp.z - bias;
+  // Four bilinear compare taps at +-0.5 texel cover a 3x3 texel footprint (16 depth compares).
   float sum = 0.0;
-  for (int y = -1; y <= 1; ++y) {
-    for (int x = -1; x <= 1; ++x) {
-      sum += texture(shadow_map, vec3(uv + vec2(x, y) * texel, ref));
+  for (int y = 0; y < 2; ++y) {
+    for (int x = 0; x < 2; ++x) {
+      sum += texture(shadow_map, vec3(uv + (vec2(x, y) - 0.5) * texel, ref));
     }
   }
-  return mix(1.0, sum / 9.0, frame.ambient.a);
+  return mix(1.0, sum / 4.0, frame.ambient.a);
 }
 
 float ggx(float n_h, float a) {

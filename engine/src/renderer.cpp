@@ -865,8 +865,11 @@ Status VulkanRenderer::createLayoutsAndPipelines() {
   FIG_ASSIGN_OR_RETURN(m_pipe_wire, makePipeline(m_main_pass, m_pipeline_layout, false, false,
                                                  wire_mode, VK_CULL_MODE_BACK_BIT,
                                                  VK_COMPARE_OP_LESS_OR_EQUAL, false, true, -1.0f));
+  // The light's projection has no y flip, so its winding is mirrored: culling "back" faces keeps
+  // the faces turned away from the light (front-face culling for shadow maps, which halves the
+  // work and moves acne off the lit side).
   FIG_ASSIGN_OR_RETURN(m_pipe_shadow, makePipeline(m_shadow_pass, m_pipeline_layout, true, false,
-                                                   VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
+                                                   VK_POLYGON_MODE_FILL, VK_CULL_MODE_BACK_BIT,
                                                    VK_COMPARE_OP_LESS, true, false, 0.0f));
   FIG_ASSIGN_OR_RETURN(m_pipe_line, makePipeline(m_main_pass, m_pipeline_layout, false, true,
                                                  VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,

@@ -75,6 +75,13 @@ int cmdRender(int argc, const char* const* argv) {
   }
   auto image = renderImage(**renderer, *scene, *job);
   if (!image) {
+    // Content the renderer cannot take (too many joints, an undecodable texture) is bad input;
+    // a device or I/O failure is a failure while running.
+    const core::StatusCode code = image.status().code();
+    if (code != core::StatusCode::kDeviceError && code != core::StatusCode::kIoError &&
+        code != core::StatusCode::kInternal) {
+      return failUsage("render", image.status());
+    }
     std::fprintf(stderr, "figurine render: %s\n", image.status().message().c_str());
     return 1;
   }

@@ -37,7 +37,7 @@ struct RendererDesc {
   std::string device_name;    ///< case-insensitive substring of the device name; empty = best
   bool validation = false;    ///< enable VK_LAYER_KHRONOS_validation (core + synchronization)
   bool vsync = true;          ///< window only: FIFO present mode when true
-  int shadow_map_size = 2048; ///< texels per side of the shadow map
+  int shadow_map_size = 1024; ///< texels per side of the shadow map
 };
 
 /// The device the renderer runs on.
