@@ -1,0 +1,1083 @@
+// Computing the individual figurine: Grabbe 2003 §4 (vertical §4.1, horizontal §4.2). See the
+// header for the stages; the comments here say why each step is done the way it is.
+#include "avatar/figurine_builder.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+
+namespace figurine::avatar {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+std::string cm1(double v_cm) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", v_cm);
+  return buf;
+}
+
+// How far past the first/last member the correction passes may extrapolate (in chain units).
+// The input check (§4.2.5) uses the members' range itself; the margin only absorbs the small
+// girth changes that the bone scaling causes at joints (stage 4).
+constexpr double kChainMargin = 0.25;
+// Stop criteria (metres).
+constexpr double kHorizontalTolM = 2e-5;
+constexpr double kVerticalTolM = 2e-5;
+constexpr int kMaxCorrectionPasses = 6;
+constexpr int kMaxVerticalIterations = 16;
+// Allowed bone scale (new length / pool length): outside this the figurine stops looking human.
+constexpr double kMinBoneScale = 0.5;
+constexpr double kMaxBoneScale = 2.0;
+
+/// Andrew's monotone chain (Andrew 1979) perimeter of `pts` (reordered in place); `hull` is
+/// scratch. Own implementation so the solver's inner loop does not allocate.
+double hullPerimeter(std::vector<glm::dvec2>& pts, std::vector<glm::dvec2>& hull) {
+  const std::size_t n = pts.size();
+  if (n < 3) return 0.0;
+  std::sort(pts.begin(), pts.end(),
+            [](const glm::dvec2& a, const glm::dvec2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  hull.resize(2 * n);
+  auto cross = [](const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+  };
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0) --k;
+    hull[k++] = pts[i];
+  }
+  for (std::size_t i = n - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0) --k;
+    hull[k++] = pts[i];
+  }
+  double per = 0.0;
+  for (std::size_t i = 0; i + 1 < k; ++i) per += glm::length(hull[i + 1] - hull[i]);
+  return per;
+}
+
+/// Hull vertex indices of `pts` (same algorithm, keeping indices) for the candidate sets.
+std::vector<std::uint32_t> hullIndices(const std::vector<glm::dvec2>& pts) {
+  std::vector<std::uint32_t> order(pts.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return pts[a].x < pts[b].x || (pts[a].x == pts[b].x && pts[a].y < pts[b].y);
+  });
+  auto cross = [&](std::uint32_t o, std::uint32_t a, std::uint32_t b) {
+    return (pts[a].x - pts[o].x) * (pts[b].y - pts[o].y) - (pts[a].y - pts[o].y) * (pts[b].x - pts[o].x);
+  };
+  std::vector<std::uint32_t> h(2 * pts.size() + 1);
+  std::size_t k = 0;
+  for (std::uint32_t i : order) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], i) <= 0.0) --k;
+    h[k++] = i;
+  }
+  for (std::size_t j = order.size() - 1, t = k + 1; j-- > 0;) {
+    while (k >= t && cross(h[k - 2], h[k - 1], order[j]) <= 0.0) --k;
+    h[k++] = order[j];
+  }
+  h.resize(k);
+  return h;
+}
+
+/// Segment and fraction of chain factor r on a chain of `m` members (eq. 17 per segment).
+inline void chainSegment(double r, int m, int& seg, double& f) {
+  seg = std::clamp(static_cast<int>(std::floor(r)), 0, m - 2);
+  f = r - seg;
+}
+
+/// Bracketing root finder (Illinois variant of regula falsi, Dowell & Jarratt 1971) for the
+/// monotone f(r) = target on [lo, hi]; superlinear where bisection halves the bracket per step.
+template <class F>
+double solveIllinois(F&& f, double target, double lo, double hi, double tol) {
+  double a = lo, b = hi;
+  double fa = f(a) - target, fb = f(b) - target;
+  if (fa == 0.0) return a;
+  if (fb == 0.0) return b;
+  if ((fa > 0) == (fb > 0)) return std::abs(fa) < std::abs(fb) ? a : b;  // caller checked range
+  int side = 0;
+  double c = a;
+  for (int it = 0; it < 60; ++it) {
+    c = (a * fb - b * fa) / (fb - fa);
+    const double fc = f(c) - target;
+    if (std::abs(fc) < tol || std::abs(b - a) < 1e-12) break;
+    if ((fc > 0) == (fb > 0)) {
+      b = c;
+      fb = fc;
+      if (side == -1) fa *= 0.5;
+      side = -1;
+    } else {
+      a = c;
+      fa = fc;
+      if (side == 1) fb *= 0.5;
+      side = 1;
+    }
+  }
+  return c;
+}
+
+/// Solves the symmetric system A x = b (n x n, row-major) by Gaussian elimination with partial
+/// pivoting; A is regularised by the caller so it is never singular.
+std::vector<double> solveDense(std::vector<double> A, std::vector<double> b, int n) {
+  for (int c = 0; c < n; ++c) {
+    int piv = c;
+    for (int r = c + 1; r < n; ++r)
+      if (std::abs(A[r * n + c]) > std::abs(A[piv * n + c])) piv = r;
+    if (piv != c) {
+      for (int k = 0; k < n; ++k) std::swap(A[c * n + k], A[piv * n + k]);
+      std::swap(b[c], b[piv]);
+    }
+    const double d = A[c * n + c];
+    if (std::abs(d) < 1e-300) continue;
+    for (int r = c + 1; r < n; ++r) {
+      const double m = A[r * n + c] / d;
+      if (m == 0.0) continue;
+      for (int k = c; k < n; ++k) A[r * n + k] -= m * A[c * n + k];
+      b[r] -= m * b[c];
+    }
+  }
+  std::vector<double> x(n, 0.0);
+  for (int r = n - 1; r >= 0; --r) {
+    double s = b[r];
+    for (int k = r + 1; k < n; ++k) s -= A[r * n + k] * x[k];
+    x[r] = std::abs(A[r * n + r]) < 1e-300 ? 0.0 : s / A[r * n + r];
+  }
+  return x;
+}
+
+/// What one plane imposes (the paper's consistency rule, §4.2.1.2).
+struct PlanePre {
+  int plane = -1;                 // index into Pool::planes
+  PlaneFrame frame;               // rest frame (eqs. 8-9)
+  int girth = -1;                 // measurement index imposed as girth, or -1
+  int width = -1;                 // measurement index imposed as width (extent along u)
+  int depth = -1;                 // measurement index imposed as depth (extent along v)
+  // Projected near points per chain member (metres, plane coordinates).
+  std::vector<std::vector<double>> pu, pv;
+  std::vector<std::uint32_t> cand;  // hull candidates (indices into near)
+  std::vector<std::uint32_t> affected;  // vertices whose blend reads this plane
+};
+
+/// A vertical parameter: a log scale of a group of bones, or a lift of their heads along the
+/// parent bone (metres).
+struct VParam {
+  std::string name;
+  std::vector<int> bones;
+  bool lift = false;
+};
+
+}  // namespace
+
+struct FigurineBuilder::Impl {
+  Pool pool;
+  int m = 0;                       // members in the chain
+  std::vector<int> chain;          // member indices, ascending girth
+  std::size_t nv = 0;
+  // Member positions in chain order, SoA.
+  std::vector<std::vector<float>> mx, my, mz;
+  std::vector<PlanePre> planes;
+  std::array<std::vector<int>, kMeasurementCount> planes_of;  // planes imposing each measurement
+  std::array<std::string, kMeasurementCount> not_imposed_note;
+  // Per vertex blend (eq. 21): plane pre indices and q.
+  std::vector<int> va, vb;
+  std::vector<float> vq;
+  std::vector<glm::vec3> vaxis;    // the area's width axis u (rest)
+  // Skin: 4 influences.
+  std::vector<glm::u16vec4> joints;
+  std::vector<glm::vec4> weights;
+  // Vertical.
+  std::vector<BoneLengthRule> table;
+  std::vector<int> rule_group;     // table row -> parameter index
+  std::vector<VParam> params;
+  std::vector<int> vert_meas;      // pool.vertical indices that are imposed
+  std::array<int, kMeasurementCount> vertical_of{};  // pool.vertical index per id or -1
+  std::vector<std::uint32_t> probe;   // landmark + floor-candidate vertices
+  std::vector<int> probe_of_landmark; // landmark -> index into probe
+  std::size_t floor_begin = 0;        // probe[floor_begin..] are floor candidates
+  std::vector<double> K;              // (JᵀJ + λI)⁻¹ Jᵀ, params x imposed verticals
+
+  // ---- horizontal -----------------------------------------------------------------------
+  double chainAt(const std::vector<std::vector<double>>& a, std::size_t k, double r) const {
+    int seg;
+    double f;
+    chainSegment(r, m, seg, f);
+    return a[seg][k] + f * (a[seg + 1][k] - a[seg][k]);
+  }
+  /// Figures of plane `pp` at factors (ru, rv) on the candidate set (fast) or all near points.
+  HullFigures figures(const PlanePre& pp, double ru, double rv, bool all,
+                      std::vector<glm::dvec2>& pts, std::vector<glm::dvec2>& scratch) const {
+    pts.clear();
+    double ulo = 1e30, uhi = -1e30, vlo = 1e30, vhi = -1e30;
+    auto add = [&](std::size_t k) {
+      const glm::dvec2 p{chainAt(pp.pu, k, ru), chainAt(pp.pv, k, rv)};
+      ulo = std::min(ulo, p.x), uhi = std::max(uhi, p.x);
+      vlo = std::min(vlo, p.y), vhi = std::max(vhi, p.y);
+      pts.push_back(p);
+    };
+    if (all) {
+      for (std::size_t k = 0; k < pp.pu[0].size(); ++k) add(k);
+    } else {
+      for (std::uint32_t k : pp.cand) add(k);
+    }
+    HullFigures f;
+    f.width_m = uhi - ulo;
+    f.depth_m = vhi - vlo;
+    f.girth_m = hullPerimeter(pts, scratch);
+    return f;
+  }
+
+  // ---- vertical -------------------------------------------------------------------------
+  struct BoneXf {
+    glm::dmat3 A{1.0};
+    glm::dvec3 c{0.0};
+  };
+  /// Bone transforms rest -> new rest for parameters p: scale along each bone (its cross-section
+  /// kept), children's heads carried by their parent's transform, plus lifts.
+  std::vector<BoneXf> boneTransforms(const std::vector<double>& p, std::vector<Bone>* out) const {
+    const auto& bones = pool.skeleton.bones;
+    std::vector<double> scale(bones.size(), 1.0), lift(bones.size(), 0.0);
+    for (std::size_t j = 0; j < params.size(); ++j)
+      for (int b : params[j].bones) {
+        if (params[j].lift) lift[b] = p[j];
+        else scale[b] = std::exp(p[j]);
+      }
+    std::vector<BoneXf> xf(bones.size());
+    if (out) *out = bones;
+    for (std::size_t b = 0; b < bones.size(); ++b) {
+      const glm::dvec3 head(bones[b].head_m), tail(bones[b].tail_m);
+      glm::dvec3 d = tail - head;
+      const double len = glm::length(d);
+      d = len > 0 ? d / len : glm::dvec3(0, 1, 0);
+      glm::dvec3 new_head = head;
+      const int par = bones[b].parent;
+      if (par >= 0) {
+        new_head = xf[par].A * head + xf[par].c;
+        const glm::dvec3 pd = glm::dvec3(bones[par].tail_m) - glm::dvec3(bones[par].head_m);
+        const double pl = glm::length(pd);
+        if (pl > 0) new_head += lift[b] * (pd / pl);
+      }
+      const double s = scale[b];
+      // S = I + (s - 1) d dᵀ (scale along the bone only).
+      glm::dmat3 S(1.0);
+      for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) S[k][i] += (s - 1.0) * d[i] * d[k];
+      xf[b].A = S;
+      xf[b].c = new_head - S * head;
+      if (out) {
+        (*out)[b].head_m = glm::vec3(new_head);
+        (*out)[b].tail_m = glm::vec3(new_head + s * len * d);
+      }
+    }
+    return xf;
+  }
+  glm::dvec3 skinOne(const std::vector<BoneXf>& xf, std::size_t i, const glm::vec3& x) const {
+    glm::dvec3 r(0.0);
+    const glm::dvec3 xd(x);
+    double wsum = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      const double w = weights[i][k];
+      if (w <= 0.0) continue;
+      const BoneXf& t = xf[joints[i][k]];
+      r += w * (t.A * xd + t.c);
+      wsum += w;
+    }
+    return wsum > 0 ? r / wsum : xd;
+  }
+  /// Vertical values (metres) of the imposed verticals for rest positions `rest`.
+  std::vector<double> verticalValues(const std::vector<double>& p,
+                                     const std::vector<glm::vec3>& rest) const {
+    const std::vector<BoneXf> xf = boneTransforms(p, nullptr);
+    std::vector<glm::dvec3> q(probe.size());
+    for (std::size_t k = 0; k < probe.size(); ++k) q[k] = skinOne(xf, probe[k], rest[probe[k]]);
+    double floor_y = 1e30;
+    for (std::size_t k = floor_begin; k < probe.size(); ++k) floor_y = std::min(floor_y, q[k].y);
+    std::vector<double> out;
+    for (int vi : vert_meas) {
+      const VerticalMeasure& v = pool.vertical[vi];
+      const glm::dvec3 a = q[probe_of_landmark[v.from]];
+      if (v.to < 0) out.push_back(a.y - floor_y);
+      else out.push_back(glm::length(q[probe_of_landmark[v.to]] - a));
+    }
+    return out;
+  }
+};
+
+struct Figurine::State {
+  std::vector<double> target_girth, target_width, target_depth;  // rest targets per PlanePre
+  std::vector<char> len_on;               // the plane's width/depth is imposed
+  std::array<std::string, kMeasurementCount> dropped;  // why a length was left off (build-time)
+  std::vector<double> ru, rv;
+  std::vector<double> p;                 // vertical parameters
+  std::vector<glm::vec3> rest;           // blended rest positions
+};
+
+FigurineBuilder::FigurineBuilder(std::unique_ptr<Impl> impl) : m_impl(std::move(impl)) {}
+FigurineBuilder::FigurineBuilder(FigurineBuilder&&) noexcept = default;
+FigurineBuilder& FigurineBuilder::operator=(FigurineBuilder&&) noexcept = default;
+FigurineBuilder::~FigurineBuilder() = default;
+const Pool& FigurineBuilder::pool() const { return m_impl->pool; }
+const std::vector<BoneLengthRule>& FigurineBuilder::boneLengthTable() const { return m_impl->table; }
+
+std::vector<std::string> FigurineBuilder::memberChain() const {
+  std::vector<std::string> names;
+  for (int c : m_impl->chain) names.push_back(m_impl->pool.members[c].name);
+  return names;
+}
+
+core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool) {
+  using core::Status;
+  FIG_RETURN_IF_ERROR(pool.validate());
+  if (pool.members.size() < 2)
+    return Status::invalidArgument("pool has " + std::to_string(pool.members.size()) +
+                                   " member(s): interpolation (Grabbe 2003 eq. 17) needs at least 2");
+  if (pool.planes.empty()) return Status::invalidArgument("pool has no cutting planes");
+  auto impl = std::make_unique<Impl>();
+  Impl& I = *impl;
+  I.pool = pool;
+  I.nv = pool.mesh.vertexCount();
+  I.m = static_cast<int>(pool.members.size());
+
+  // Member chain: ascending total girth over the planes. This generalises the paper's mesh
+  // selection (eqs. 15-16, "over all measurements together"): instead of one (low, high) pair for
+  // the whole body, every plane moves along the same ordered chain thin → average → thick, so
+  // neighbouring planes that fall into different segments still blend continuously (a vertex's
+  // position is continuous in its factor), which keeps the transitions smooth.
+  std::vector<double> total(pool.members.size(), 0.0);
+  for (std::size_t k = 0; k < pool.members.size(); ++k)
+    for (const CuttingPlane& p : pool.planes) total[k] += pool.measurePlane(p, pool.members[k].positions).girth_m;
+  I.chain.resize(pool.members.size());
+  std::iota(I.chain.begin(), I.chain.end(), 0);
+  std::stable_sort(I.chain.begin(), I.chain.end(), [&](int a, int b) { return total[a] < total[b]; });
+  I.mx.resize(I.m), I.my.resize(I.m), I.mz.resize(I.m);
+  for (int c = 0; c < I.m; ++c) {
+    const auto& P = pool.members[I.chain[c]].positions;
+    I.mx[c].resize(I.nv), I.my[c].resize(I.nv), I.mz[c].resize(I.nv);
+    for (std::size_t i = 0; i < I.nv; ++i) I.mx[c][i] = P[i].x, I.my[c][i] = P[i].y, I.mz[c][i] = P[i].z;
+  }
+
+  // Planes: what each imposes (one girth + one length at most, §4.2.1.2), projections, candidates.
+  for (std::size_t pi = 0; pi < pool.planes.size(); ++pi) {
+    const CuttingPlane& cp = pool.planes[pi];
+    PlanePre pp;
+    pp.plane = static_cast<int>(pi);
+    pp.frame = pool.planeFrame(cp);
+    for (const PlaneMeasurement& pm : cp.measurements) {
+      const std::optional<MeasurementId> id = findMeasurement(pm.name);
+      if (!id) continue;
+      const int mi = index(*id);
+      const bool has_len = pp.width >= 0 || pp.depth >= 0;
+      bool taken = false;
+      if (pm.quantity == PlaneQuantity::kGirth && pp.girth < 0) {
+        if (!(has_len && pp.width >= 0 && pp.depth >= 0)) pp.girth = mi, taken = true;
+      } else if (pm.quantity == PlaneQuantity::kWidth && pp.width < 0 &&
+                 !(pp.girth >= 0 && pp.depth >= 0)) {
+        pp.width = mi, taken = true;
+      } else if (pm.quantity == PlaneQuantity::kDepth && pp.depth < 0 &&
+                 !(pp.girth >= 0 && pp.width >= 0)) {
+        pp.depth = mi, taken = true;
+      }
+      if (taken) {
+        I.planes_of[mi].push_back(static_cast<int>(I.planes.size()));
+      } else {
+        I.not_imposed_note[mi] = "a further measurement on plane '" + cp.name +
+                                 "' (Grabbe 2003 §4.2.1.2 imposes one girth and one length)";
+      }
+    }
+    pp.pu.resize(I.m), pp.pv.resize(I.m);
+    for (int c = 0; c < I.m; ++c) {
+      const auto& P = pool.members[I.chain[c]].positions;
+      for (std::uint32_t v : cp.near) {
+        const glm::vec2 q = pp.frame.project(P[v]);
+        pp.pu[c].push_back(q.x);
+        pp.pv[c].push_back(q.y);
+      }
+    }
+    // Hull candidates: the union of the hull vertices over a grid of factors. The solver works
+    // on these few points; the correction passes measure all near points (stage 4), so a point
+    // missed here cannot bias the result, only cost a pass.
+    std::vector<char> is_cand(cp.near.size(), 0);
+    std::vector<glm::dvec2> pts(cp.near.size());
+    const int steps = 8 * (I.m - 1);
+    for (int a = -2; a <= steps + 2; ++a)
+      for (int b = -2; b <= steps + 2; ++b) {
+        const double ru = double(a) / 8.0, rv = double(b) / 8.0;
+        for (std::size_t k = 0; k < cp.near.size(); ++k) pts[k] = {I.chainAt(pp.pu, k, ru), I.chainAt(pp.pv, k, rv)};
+        for (std::uint32_t h : hullIndices(pts)) is_cand[h] = 1;
+      }
+    for (std::size_t k = 0; k < cp.near.size(); ++k)
+      if (is_cand[k]) pp.cand.push_back(static_cast<std::uint32_t>(k));
+    I.planes.push_back(std::move(pp));
+  }
+  for (int mi = 0; mi < kMeasurementCount; ++mi)
+    if (I.planes_of[mi].empty() && I.not_imposed_note[mi].empty() && !isVertical(measurementAt(mi)))
+      I.not_imposed_note[mi] = "no cutting plane of this pool carries it";
+
+  // Per-vertex blend (eq. 21): r_v = r_a + q (r_b - r_a), q = d_a / (d_a + d_b) with d the
+  // distances to the area's two planes (rest pose, base member); one-plane areas take r_a.
+  std::vector<int> pre_of_plane(pool.planes.size(), -1);
+  for (std::size_t k = 0; k < I.planes.size(); ++k) pre_of_plane[I.planes[k].plane] = static_cast<int>(k);
+  I.va.resize(I.nv), I.vb.resize(I.nv), I.vq.resize(I.nv), I.vaxis.resize(I.nv);
+  const auto& base = pool.members[pool.base_member].positions;
+  for (std::size_t i = 0; i < I.nv; ++i) {
+    const BodyArea& a = pool.areas[pool.vertex_area[i]];
+    const int pa = pre_of_plane[a.planes[0]];
+    I.va[i] = pa;
+    I.vaxis[i] = I.planes[pa].frame.u;
+    I.vb[i] = -1;
+    I.vq[i] = 0.0f;
+    if (a.planes.size() == 2) {
+      const int pb = pre_of_plane[a.planes[1]];
+      const double da = std::abs(I.planes[pa].frame.signedDistance(base[i]));
+      const double db = std::abs(I.planes[pb].frame.signedDistance(base[i]));
+      I.vb[i] = pb;
+      I.vq[i] = da + db > 0 ? static_cast<float>(da / (da + db)) : 0.0f;
+    }
+    I.planes[pa].affected.push_back(static_cast<std::uint32_t>(i));
+    if (I.vb[i] >= 0) I.planes[I.vb[i]].affected.push_back(static_cast<std::uint32_t>(i));
+  }
+  I.joints = pool.mesh.joints;
+  I.weights = pool.mesh.weights;
+
+  // ---- vertical (§4.1) --------------------------------------------------------------------
+  I.vertical_of.fill(-1);
+  for (std::size_t k = 0; k < pool.vertical.size(); ++k) {
+    const std::optional<MeasurementId> id = findMeasurement(pool.vertical[k].measurement);
+    if (id && I.vertical_of[index(*id)] < 0) I.vertical_of[index(*id)] = static_cast<int>(k);
+  }
+  using MI = MeasurementId;
+  // Redundancy: arm_length, upper_arm_length and forearm_length are three distances along one
+  // straight chain of landmarks (acromion, elbow, wrist); only two are independent, and the
+  // survey's sleeve outseam is not the sum of the other two. arm_length (mandatory) and
+  // upper_arm_length are imposed; forearm_length follows.
+  for (int mi = 0; mi < kMeasurementCount; ++mi) {
+    const int vi = I.vertical_of[mi];
+    if (vi < 0) {
+      if (isVertical(measurementAt(mi))) I.not_imposed_note[mi] = "no landmarks for it in this pool";
+      continue;
+    }
+    if (measurementAt(mi) == MI::kForearmLength && I.vertical_of[index(MI::kArmLength)] >= 0 &&
+        I.vertical_of[index(MI::kUpperArmLength)] >= 0) {
+      I.not_imposed_note[mi] = "follows from arm_length and upper_arm_length (one straight chain)";
+      continue;
+    }
+    // Two heights whose landmarks lie at the same height in every member (e.g. omphalion and
+    // iliac crest on one ring) move together under any bone scaling: only the first is imposed.
+    const VerticalMeasure& v = pool.vertical[vi];
+    bool twin = false;
+    if (v.to < 0)
+      for (int other : I.vert_meas) {
+        const VerticalMeasure& o = pool.vertical[other];
+        if (o.to >= 0) continue;
+        bool same = true;
+        for (const PoolMember& mem : pool.members)
+          same = same && std::abs(mem.positions[pool.landmarks[v.from].vertex].y -
+                                  mem.positions[pool.landmarks[o.from].vertex].y) < 0.005f;
+        if (same) {
+          I.not_imposed_note[mi] = "its landmark '" + pool.landmarks[v.from].name +
+                                   "' lies at the height of '" + pool.landmarks[o.from].name +
+                                   "' in every member of this pool, so it follows " + o.measurement;
+          twin = true;
+          break;
+        }
+      }
+    if (twin) continue;
+    I.vert_meas.push_back(vi);
+  }
+  // Parameters: a log scale per bone group (left and right together) and two lifts.
+  auto bonesOf = [&](std::initializer_list<const char*> names) {
+    std::vector<int> b;
+    for (const char* n : names) {
+      const int k = pool.skeleton.find(n);
+      if (k >= 0) b.push_back(k);
+    }
+    return b;
+  };
+  auto addParam = [&](const std::string& name, std::vector<int> bones, bool lift) {
+    if (!bones.empty()) I.params.push_back({name, std::move(bones), lift});
+  };
+  addParam("pelvis", bonesOf({"pelvis"}), false);
+  addParam("spine_01", bonesOf({"spine_01"}), false);
+  addParam("spine_02", bonesOf({"spine_02"}), false);
+  addParam("spine_03", bonesOf({"spine_03"}), false);
+  addParam("neck_01", bonesOf({"neck_01"}), false);
+  addParam("head", bonesOf({"head"}), false);
+  addParam("upperarm", bonesOf({"upperarm_l", "upperarm_r"}), false);
+  addParam("lowerarm", bonesOf({"lowerarm_l", "lowerarm_r"}), false);
+  addParam("hand", bonesOf({"hand_l", "hand_r", "thumb_01_l", "thumb_01_r"}), false);
+  addParam("thigh", bonesOf({"thigh_l", "thigh_r"}), false);
+  addParam("calf", bonesOf({"calf_l", "calf_r"}), false);
+  addParam("foot", bonesOf({"foot_l", "foot_r"}), false);
+  addParam("ball", bonesOf({"ball_l", "ball_r"}), false);
+  // Lifts move a joint along its parent bone: the shoulder (acromion height is otherwise tied to
+  // the nearly horizontal clavicle), the hip joint (trochanter vs crotch height) and the ankle
+  // joint (ankle height above the sole; the foot bone itself runs nearly horizontally).
+  addParam("clavicle_lift", bonesOf({"clavicle_l", "clavicle_r"}), true);
+  addParam("thigh_lift", bonesOf({"thigh_l", "thigh_r"}), true);
+  addParam("foot_lift", bonesOf({"foot_l", "foot_r"}), true);
+
+  // Eq. 7 table: each bone's length from the vertical measurements spanning it; a_sjk is taken
+  // from the base member so that the pool's own measurements reproduce its own bones.
+  struct RowSpec { const char* bone; MI upper; std::optional<MI> lower; };
+  const RowSpec rows[] = {
+      {"pelvis", MI::kIliacCrestHeight, MI::kHipHeight},
+      {"spine_01", MI::kWaistHeight, MI::kIliacCrestHeight},
+      {"spine_02", MI::kChestHeight, MI::kWaistHeight},
+      {"spine_03", MI::kCervicaleHeight, MI::kChestHeight},
+      {"neck_01", MI::kBodyHeight, MI::kCervicaleHeight},
+      {"head", MI::kBodyHeight, MI::kCervicaleHeight},
+      {"upperarm", MI::kUpperArmLength, std::nullopt},
+      {"lowerarm", MI::kArmLength, MI::kUpperArmLength},
+      {"hand", MI::kHandLength, std::nullopt},
+      {"thigh", MI::kHipHeight, MI::kKneeHeight},
+      {"calf", MI::kKneeHeight, MI::kAnkleHeight},
+      {"foot", MI::kFootLength, std::nullopt},
+      {"ball", MI::kFootLength, std::nullopt},
+  };
+  auto baseValue = [&](MI id) -> std::optional<double> {
+    const int vi = I.vertical_of[index(id)];
+    if (vi < 0) return std::nullopt;
+    return pool.verticalValue(pool.vertical[vi], base);
+  };
+  for (const RowSpec& r : rows) {
+    int param = -1;
+    for (std::size_t j = 0; j < I.params.size(); ++j)
+      if (I.params[j].name == r.bone) param = static_cast<int>(j);
+    if (param < 0) continue;
+    BoneLengthRule rule;
+    rule.bone = pool.skeleton.bones[I.params[param].bones[0]].name;
+    const std::optional<double> up = baseValue(r.upper);
+    const std::optional<double> lo = r.lower ? baseValue(*r.lower) : std::optional<double>(0.0);
+    const double len = glm::length(pool.skeleton.bones[I.params[param].bones[0]].direction());
+    if (up && lo && *up - *lo > 1e-4) rule.terms.push_back({r.upper, r.lower, len / (*up - *lo)});
+    I.table.push_back(rule);
+    I.rule_group.push_back(param);
+  }
+
+  // Probes: landmarks + floor candidates (vertices within 3 cm of the floor in any member).
+  I.probe_of_landmark.assign(pool.landmarks.size(), -1);
+  for (std::size_t l = 0; l < pool.landmarks.size(); ++l) {
+    I.probe_of_landmark[l] = static_cast<int>(I.probe.size());
+    I.probe.push_back(pool.landmarks[l].vertex);
+  }
+  I.floor_begin = I.probe.size();
+  std::vector<char> fl(I.nv, 0);
+  for (const PoolMember& mem : pool.members) {
+    float lo = 1e30f;
+    for (const glm::vec3& p : mem.positions) lo = std::min(lo, p.y);
+    for (std::size_t i = 0; i < I.nv; ++i)
+      if (mem.positions[i].y < lo + 0.03f) fl[i] = 1;
+  }
+  for (std::size_t i = 0; i < I.nv; ++i)
+    if (fl[i]) I.probe.push_back(static_cast<std::uint32_t>(i));
+
+  // Jacobian of the imposed verticals w.r.t. the parameters at the base member (central
+  // differences), and the regularised least-squares gain K = (JᵀJ + λI)⁻¹ Jᵀ used by the
+  // Gauss-Newton correction of eq. 7 (fixed J: the map is close to linear).
+  const int np = static_cast<int>(I.params.size());
+  const int nm = static_cast<int>(I.vert_meas.size());
+  if (np > 0 && nm > 0) {
+    std::vector<double> J(static_cast<std::size_t>(nm) * np);
+    const double h = 1e-3;
+    for (int j = 0; j < np; ++j) {
+      std::vector<double> pp(np, 0.0), pm(np, 0.0);
+      pp[j] = h, pm[j] = -h;
+      const std::vector<double> a = I.verticalValues(pp, base), b = I.verticalValues(pm, base);
+      for (int k = 0; k < nm; ++k) J[k * np + j] = (a[k] - b[k]) / (2 * h);
+    }
+    const double lambda = 1e-7;
+    std::vector<double> JtJ(static_cast<std::size_t>(np) * np, 0.0);
+    for (int a = 0; a < np; ++a)
+      for (int b = 0; b < np; ++b) {
+        double s = 0.0;
+        for (int k = 0; k < nm; ++k) s += J[k * np + a] * J[k * np + b];
+        JtJ[a * np + b] = s + (a == b ? lambda : 0.0);
+      }
+    I.K.assign(static_cast<std::size_t>(np) * nm, 0.0);
+    for (int k = 0; k < nm; ++k) {
+      std::vector<double> rhs(np);
+      for (int a = 0; a < np; ++a) rhs[a] = J[k * np + a];
+      const std::vector<double> col = solveDense(JtJ, rhs, np);
+      for (int a = 0; a < np; ++a) I.K[a * nm + k] = col[a];
+    }
+  }
+  return FigurineBuilder(std::move(impl));
+}
+
+std::optional<std::array<double, 2>> FigurineBuilder::reachableRange(MeasurementId id) const {
+  const Impl& I = *m_impl;
+  const auto& list = I.planes_of[index(id)];
+  if (list.empty()) return std::nullopt;
+  const PlanePre& pp = I.planes[list[0]];
+  std::vector<glm::dvec2> pts, scratch;
+  double lo = 1e30, hi = -1e30;
+  for (int c = 0; c < I.m; ++c) {
+    const HullFigures f = I.figures(pp, c, c, true, pts, scratch);
+    const int mi = index(id);
+    const double v = mi == pp.girth ? f.girth_m : mi == pp.width ? f.width_m : f.depth_m;
+    lo = std::min(lo, v * 100.0), hi = std::max(hi, v * 100.0);
+  }
+  return std::array<double, 2>{lo, hi};
+}
+
+core::Result<HullFigures> FigurineBuilder::planeFiguresAt(const std::string& plane, double r_u,
+                                                          double r_v) const {
+  const Impl& I = *m_impl;
+  for (const PlanePre& pp : I.planes)
+    if (I.pool.planes[pp.plane].name == plane) {
+      std::vector<glm::dvec2> pts, scratch;
+      HullFigures f = I.figures(pp, r_u, r_v, true, pts, scratch);
+      f.girth_m *= 100.0, f.width_m *= 100.0, f.depth_m *= 100.0;
+      return f;
+    }
+  return core::Status::notFound("plane '" + plane + "' is not in this pool");
+}
+
+namespace {
+
+/// The pipeline shared by build() and update().
+struct Runner {
+  const FigurineBuilder::Impl& I;
+  Figurine& fig;
+  Figurine::State& st;
+  std::vector<glm::dvec2> pts, scratch;
+
+  /// Solves plane k for its current targets (eqs. 17-19).
+  void solvePlane(std::size_t k) {
+    const PlanePre& pp = I.planes[k];
+    const double lo = -kChainMargin, hi = I.m - 1 + kChainMargin;
+    const double tol = 2e-6;
+    auto fig_at = [&](double ru, double rv) { return I.figures(pp, ru, rv, false, pts, scratch); };
+    double ru = st.ru[k], rv = st.rv[k];
+    const int width = st.len_on[k] ? pp.width : -1, depth = st.len_on[k] ? pp.depth : -1;
+    if (width >= 0) {  // the width depends on u only: r_u first (eq. 19, r_l)
+      ru = solveIllinois([&](double r) { return fig_at(r, r).width_m; }, st.target_width[k], lo, hi, tol);
+    }
+    if (depth >= 0) {
+      rv = solveIllinois([&](double r) { return fig_at(r, r).depth_m; }, st.target_depth[k], lo, hi, tol);
+    }
+    if (pp.girth >= 0) {
+      if (width >= 0) {  // then r_u (here the remaining factor) for the girth
+        rv = solveIllinois([&](double r) { return fig_at(ru, r).girth_m; }, st.target_girth[k], lo, hi, tol);
+      } else if (depth >= 0) {
+        ru = solveIllinois([&](double r) { return fig_at(r, rv).girth_m; }, st.target_girth[k], lo, hi, tol);
+      } else {  // E_u: one factor (eq. 17)
+        ru = rv = solveIllinois([&](double r) { return fig_at(r, r).girth_m; }, st.target_girth[k], lo, hi, tol);
+      }
+    } else if (width >= 0 && depth < 0) {
+      rv = ru;  // one length alone (E_l, eq. 18): the shape follows uniformly
+    } else if (depth >= 0 && width < 0) {
+      ru = rv;
+    }
+    st.ru[k] = ru, st.rv[k] = rv;
+  }
+
+  /// Eq. 21 blend + member interpolation (eq. 17 per vertex) for the vertices in `verts` (or all).
+  void blend(const std::vector<std::uint32_t>* verts) {
+    auto one = [&](std::size_t i) {
+      const int a = I.va[i], b = I.vb[i];
+      double ru = st.ru[a], rv = st.rv[a];
+      if (b >= 0) {
+        const double q = I.vq[i];
+        ru += q * (st.ru[b] - ru);
+        rv += q * (st.rv[b] - rv);
+      }
+      int seg;
+      double f;
+      chainSegment(rv, I.m, seg, f);
+      glm::vec3 p(I.mx[seg][i] + f * (I.mx[seg + 1][i] - I.mx[seg][i]),
+                  I.my[seg][i] + f * (I.my[seg + 1][i] - I.my[seg][i]),
+                  I.mz[seg][i] + f * (I.mz[seg + 1][i] - I.mz[seg][i]));
+      if (ru != rv) {  // the width axis takes r_u (eq. 19)
+        chainSegment(ru, I.m, seg, f);
+        const glm::vec3 pu(I.mx[seg][i] + f * (I.mx[seg + 1][i] - I.mx[seg][i]),
+                           I.my[seg][i] + f * (I.my[seg + 1][i] - I.my[seg][i]),
+                           I.mz[seg][i] + f * (I.mz[seg + 1][i] - I.mz[seg][i]));
+        const glm::vec3 u = I.vaxis[i];
+        p += glm::dot(pu - p, u) * u;
+      }
+      st.rest[i] = p;
+    };
+    if (verts) {
+      for (std::uint32_t i : *verts) one(i);
+    } else {
+      for (std::size_t i = 0; i < I.nv; ++i) one(i);
+    }
+  }
+
+  /// Eq. 7 start (when `fresh`) + Gauss-Newton on the imposed verticals.
+  core::Status solveVertical(bool fresh) {
+    const int np = static_cast<int>(I.params.size());
+    const int nm = static_cast<int>(I.vert_meas.size());
+    if (fresh) {
+      st.p.assign(np, 0.0);
+      for (std::size_t r = 0; r < I.table.size(); ++r) {
+        const BoneLengthRule& rule = I.table[r];
+        if (rule.terms.empty()) continue;
+        const BoneLengthTerm& t = rule.terms[0];
+        const double want = (fig.wanted_cm[index(t.upper)] - (t.lower ? fig.wanted_cm[index(*t.lower)] : 0.0)) / 100.0;
+        const double len = glm::length(I.pool.skeleton.bones[I.params[I.rule_group[r]].bones[0]].direction());
+        const double new_len = t.a * want;  // eq. 7
+        if (new_len > 0 && len > 0) st.p[I.rule_group[r]] = std::log(new_len / len);
+      }
+    }
+    if (np == 0 || nm == 0) return core::Status::ok();
+    std::vector<double> want(nm);
+    for (int k = 0; k < nm; ++k) {
+      const std::optional<MeasurementId> id = findMeasurement(I.pool.vertical[I.vert_meas[k]].measurement);
+      want[k] = fig.wanted_cm[index(*id)] / 100.0;
+    }
+    for (int it = 0; it < kMaxVerticalIterations; ++it) {
+      const std::vector<double> have = I.verticalValues(st.p, st.rest);
+      double worst = 0.0;
+      std::vector<double> r(nm);
+      for (int k = 0; k < nm; ++k) {
+        r[k] = want[k] - have[k];
+        worst = std::max(worst, std::abs(r[k]));
+      }
+      if (worst < kVerticalTolM) break;
+      for (int a = 0; a < np; ++a) {
+        double d = 0.0;
+        for (int k = 0; k < nm; ++k) d += I.K[a * nm + k] * r[k];
+        st.p[a] += d;
+      }
+    }
+    for (int a = 0; a < np; ++a) {
+      if (I.params[a].lift) continue;
+      const double s = std::exp(st.p[a]);
+      if (!(s >= kMinBoneScale && s <= kMaxBoneScale)) {
+        // Name the vertical measurement that drives this bone most.
+        int best = 0;
+        for (int k = 1; k < nm; ++k)
+          if (std::abs(I.K[a * nm + k]) > std::abs(I.K[a * nm + best])) best = k;
+        const std::string& mname = I.pool.vertical[I.vert_meas[best]].measurement;
+        const double v = fig.wanted_cm[index(*findMeasurement(mname))];
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.2f", s);
+        return core::Status::outOfRange(mname + " = " + cm1(v) + " cm: bone '" + I.params[a].name +
+                                        "' would need " + buf + " times its pool length, this pool allows " +
+                                        cm1(kMinBoneScale).substr(0, 3) + "–" + cm1(kMaxBoneScale).substr(0, 3));
+      }
+    }
+    return core::Status::ok();
+  }
+
+  /// Bone-length pass over all vertices (LBS with scale) into the output mesh.
+  void skin() {
+    std::vector<Bone> bones;
+    const auto xf = I.boneTransforms(st.p, &bones);
+    std::vector<glm::vec3>& out = fig.pool.mesh.positions;
+    out.resize(I.nv);
+    float floor_y = 1e30f;
+    for (std::size_t i = 0; i < I.nv; ++i) {
+      const glm::vec3 x = st.rest[i];
+      glm::dvec3 r(0.0);
+      const glm::vec4 w = I.weights[i];
+      const glm::u16vec4 j = I.joints[i];
+      for (int k = 0; k < 4; ++k)
+        if (w[k] > 0.0f) r += double(w[k]) * (xf[j[k]].A * glm::dvec3(x) + xf[j[k]].c);
+      out[i] = glm::vec3(r);
+      floor_y = std::min(floor_y, out[i].y);
+    }
+    // Stand on the floor (y = 0), as the pool does.
+    for (glm::vec3& p : out) p.y -= floor_y;
+    for (Bone& b : bones) b.head_m.y -= floor_y, b.tail_m.y -= floor_y;
+    fig.pool.skeleton.bones = std::move(bones);
+    fig.bone_scale.resize(fig.pool.skeleton.bones.size());
+    for (std::size_t b = 0; b < fig.bone_scale.size(); ++b)
+      fig.bone_scale[b] = glm::length(fig.pool.skeleton.bones[b].direction()) /
+                          glm::length(I.pool.skeleton.bones[b].direction());
+  }
+
+  /// Measures the imposed plane quantities on the finished mesh and corrects the targets
+  /// (fixed point t ← t · wanted / measured). Returns the planes that changed.
+  std::vector<std::size_t> correct(double& worst) {
+    worst = 0.0;
+    std::vector<std::size_t> dirty;
+    const auto& P = fig.pool.mesh.positions;
+    for (std::size_t k = 0; k < I.planes.size(); ++k) {
+      const PlanePre& pp = I.planes[k];
+      const HullFigures f = fig.pool.measurePlane(fig.pool.planes[pp.plane], P);
+      bool changed = false;
+      auto fix = [&](int mi, double measured, double& target) {
+        if (mi < 0 || measured <= 0) return;
+        const double want = fig.wanted_cm[mi] / 100.0;
+        const double err = std::abs(want - measured);
+        worst = std::max(worst, err);
+        if (err > kHorizontalTolM * 0.5) {
+          target *= want / measured;
+          changed = true;
+        }
+      };
+      fix(pp.girth, f.girth_m, st.target_girth[k]);
+      if (st.len_on[k]) {
+        fix(pp.width, f.width_m, st.target_width[k]);
+        fix(pp.depth, f.depth_m, st.target_depth[k]);
+      }
+      if (changed) dirty.push_back(k);
+    }
+    return dirty;
+  }
+
+  /// Stage 1-4 loop starting from `dirty` planes.
+  core::Status run(std::vector<std::size_t> dirty, bool full_blend, bool fresh_vertical) {
+    FigurineTimings& t = fig.timings;
+    t = FigurineTimings{};
+    const auto t_all = Clock::now();
+    std::vector<char> mark(I.nv, 0);
+    for (int pass = 0;; ++pass) {
+      auto t0 = Clock::now();
+      for (std::size_t k : dirty) solvePlane(k);
+      t.solve_planes_ms += msSince(t0);
+      t0 = Clock::now();
+      if (full_blend || (pass == 0 && dirty.size() == I.planes.size())) {
+        blend(nullptr);
+      } else {
+        std::vector<std::uint32_t> verts;
+        for (std::size_t k : dirty)
+          for (std::uint32_t v : I.planes[k].affected)
+            if (!mark[v]) mark[v] = 1, verts.push_back(v);
+        for (std::uint32_t v : verts) mark[v] = 0;
+        blend(&verts);
+      }
+      full_blend = false;
+      t.blend_ms += msSince(t0);
+      t0 = Clock::now();
+      FIG_RETURN_IF_ERROR(solveVertical(fresh_vertical && pass == 0));
+      t.skeleton_ms += msSince(t0);
+      t0 = Clock::now();
+      skin();
+      t.skin_ms += msSince(t0);
+      t0 = Clock::now();
+      double worst = 0.0;
+      dirty = correct(worst);
+      t.measure_ms += msSince(t0);
+      t.correction_passes = pass;
+      if (dirty.empty() || pass + 1 >= kMaxCorrectionPasses) break;
+    }
+    const auto t0 = Clock::now();
+    core::computeVertexNormals(fig.pool.mesh);
+    fig.pool.members[0].positions = fig.pool.mesh.positions;
+    fig.pool.members[0].normals = fig.pool.mesh.normals;
+    t.normals_ms = msSince(t0);
+    t.total_ms = msSince(t_all);
+    return core::Status::ok();
+  }
+};
+
+core::Status checkValue(MeasurementId id, double v) {
+  if (!std::isfinite(v) || v <= 0.0)
+    return core::Status::invalidArgument(std::string(measurementName(id)) + " = " + std::to_string(v) +
+                                         " cm: must be a finite positive value");
+  return core::Status::ok();
+}
+
+}  // namespace
+
+/// Input check of §4.2.5 for plane k: each value within the pool's range, and an E_ul girth
+/// within eq. 20's bounds once its length fixes r_l.
+static core::Status checkPlane(const FigurineBuilder::Impl& I, const PlanePre& pp,
+                               const MeasurementValues& want, bool use_len) {
+  std::vector<glm::dvec2> pts, scratch;
+  auto range = [&](int mi, auto&& value) -> core::Status {
+    double lo = 1e30, hi = -1e30;
+    for (int c = 0; c < I.m; ++c) {
+      const double v = value(double(c)) * 100.0;
+      lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+    const double w = want[mi];
+    if (w < lo - 0.05 || w > hi + 0.05)
+      return core::Status::outOfRange(std::string(measurementName(measurementAt(mi))) + " = " + cm1(w) +
+                                      " cm: this pool reaches " + cm1(lo) + "–" + cm1(hi) + " cm");
+    return core::Status::ok();
+  };
+  if (pp.width >= 0 && use_len)
+    FIG_RETURN_IF_ERROR(range(pp.width, [&](double r) { return I.figures(pp, r, r, true, pts, scratch).width_m; }));
+  if (pp.depth >= 0 && use_len)
+    FIG_RETURN_IF_ERROR(range(pp.depth, [&](double r) { return I.figures(pp, r, r, true, pts, scratch).depth_m; }));
+  if (pp.girth < 0) return core::Status::ok();
+  if ((pp.width < 0 && pp.depth < 0) || !use_len)
+    return range(pp.girth, [&](double r) { return I.figures(pp, r, r, true, pts, scratch).girth_m; });
+  // Eq. 20: with the length fixed (its factor r_l), the girth can only move between the hulls
+  // interpolated with r_u = 0 and r_u = members-1 along the other axis.
+  const bool by_width = pp.width >= 0;
+  const int len_id = by_width ? pp.width : pp.depth;
+  const double target = want[len_id] / 100.0;
+  const double rl = solveIllinois(
+      [&](double r) {
+        const HullFigures f = I.figures(pp, r, r, true, pts, scratch);
+        return by_width ? f.width_m : f.depth_m;
+      },
+      target, 0.0, I.m - 1.0, 1e-7);
+  double lo = 1e30, hi = -1e30;
+  for (int c = 0; c < I.m; ++c) {
+    const HullFigures f = by_width ? I.figures(pp, rl, c, true, pts, scratch) : I.figures(pp, c, rl, true, pts, scratch);
+    lo = std::min(lo, f.girth_m * 100.0), hi = std::max(hi, f.girth_m * 100.0);
+  }
+  const double w = want[pp.girth];
+  if (w < lo - 0.05 || w > hi + 0.05)
+    return core::Status::outOfRange(std::string(measurementName(measurementAt(pp.girth))) + " = " + cm1(w) +
+                                    " cm: with " + measurementName(measurementAt(len_id)) + " = " +
+                                    cm1(want[len_id]) + " cm this pool reaches " + cm1(lo) + "–" + cm1(hi) +
+                                    " cm (Grabbe 2003 eq. 20)");
+  return core::Status::ok();
+}
+
+static void fillOutcomes(const FigurineBuilder::Impl& I, Figurine& fig) {
+  const auto measured = measureFigurine(fig.pool, 0);
+  fig.outcomes.clear();
+  for (int mi = 0; mi < kMeasurementCount; ++mi) {
+    MeasurementOutcome o;
+    o.id = measurementAt(mi);
+    o.wanted_cm = fig.wanted_cm[mi];
+    o.measured_cm = measured[mi];
+    o.note = I.not_imposed_note[mi].empty() ? fig.state->dropped[mi] : I.not_imposed_note[mi];
+    o.imposed = o.note.empty();
+    fig.outcomes.push_back(o);
+  }
+  fig.planes.clear();
+  for (std::size_t k = 0; k < I.planes.size(); ++k)
+    fig.planes.push_back({I.pool.planes[I.planes[k].plane].name, fig.state->ru[k], fig.state->rv[k]});
+}
+
+core::Result<Figurine> FigurineBuilder::build(const MeasurementValues& person_cm) const {
+  std::array<bool, kMeasurementCount> required;
+  required.fill(true);
+  return build(person_cm, required);
+}
+
+core::Result<Figurine> FigurineBuilder::build(const MeasurementValues& person_cm,
+                                              const std::array<bool, kMeasurementCount>& required) const {
+  const Impl& I = *m_impl;
+  for (int mi = 0; mi < kMeasurementCount; ++mi) FIG_RETURN_IF_ERROR(checkValue(measurementAt(mi), person_cm[mi]));
+  std::vector<char> len_on(I.planes.size(), 1);
+  std::array<std::string, kMeasurementCount> dropped;
+  for (std::size_t k = 0; k < I.planes.size(); ++k) {
+    const PlanePre& pp = I.planes[k];
+    const core::Status s = checkPlane(I, pp, person_cm, true);
+    if (s) continue;
+    // A length that the user did not give (predicted) and that the pool cannot reach together
+    // with the girth is left off: the plane falls back to E_u and the report says why.
+    const int len_id = pp.width >= 0 ? pp.width : pp.depth;
+    if (pp.girth >= 0 && len_id >= 0 && !required[len_id] && checkPlane(I, pp, person_cm, false)) {
+      len_on[k] = 0;
+      dropped[len_id] = "not reachable with this pool (" + s.message() + "); the girth is imposed alone";
+      continue;
+    }
+    return s;
+  }
+  Figurine fig;
+  fig.wanted_cm = person_cm;
+  fig.pool = I.pool;
+  fig.pool.members.resize(1);
+  fig.pool.members[0].name = "individual";
+  fig.pool.base_member = 0;
+  fig.pool.description = "Figurine individual figurine (Grabbe 2003 §4) built from: " + I.pool.description;
+  fig.state = std::make_shared<Figurine::State>();
+  Figurine::State& st = *fig.state;
+  const std::size_t np = I.planes.size();
+  st.target_girth.assign(np, 0.0), st.target_width.assign(np, 0.0), st.target_depth.assign(np, 0.0);
+  st.ru.assign(np, (I.m - 1) / 2.0), st.rv.assign(np, (I.m - 1) / 2.0);
+  for (std::size_t k = 0; k < np; ++k) {
+    const PlanePre& pp = I.planes[k];
+    if (pp.girth >= 0) st.target_girth[k] = person_cm[pp.girth] / 100.0;
+    if (pp.width >= 0) st.target_width[k] = person_cm[pp.width] / 100.0;
+    if (pp.depth >= 0) st.target_depth[k] = person_cm[pp.depth] / 100.0;
+  }
+  st.rest.resize(I.nv);
+  st.len_on = std::move(len_on);
+  st.dropped = std::move(dropped);
+  std::vector<std::size_t> all(np);
+  std::iota(all.begin(), all.end(), 0);
+  Runner run{I, fig, st, {}, {}};
+  FIG_RETURN_IF_ERROR(run.run(all, true, true));
+  fillOutcomes(I, fig);
+  return fig;
+}
+
+core::Status FigurineBuilder::update(Figurine& figurine, MeasurementId id, double value_cm) const {
+  const Impl& I = *m_impl;
+  if (!figurine.state) return core::Status::invalidArgument("figurine was not built by a FigurineBuilder");
+  FIG_RETURN_IF_ERROR(checkValue(id, value_cm));
+  const int mi = index(id);
+  MeasurementValues want = figurine.wanted_cm;
+  want[mi] = value_cm;
+  // A slider value is the user's: a length it moves is imposed from now on.
+  std::vector<char> len_on = figurine.state->len_on;
+  for (int k : I.planes_of[mi]) {
+    const PlanePre& pp = I.planes[k];
+    if (pp.width == mi || pp.depth == mi) len_on[k] = 1;
+    FIG_RETURN_IF_ERROR(checkPlane(I, pp, want, len_on[k] != 0));
+  }
+  // Work on a copy of the state so a failure leaves the figurine unchanged.
+  Figurine next;
+  next.pool = std::move(figurine.pool);
+  next.wanted_cm = want;
+  next.state = std::make_shared<Figurine::State>(*figurine.state);
+  next.bone_scale = figurine.bone_scale;
+  Figurine::State& st = *next.state;
+  st.len_on = std::move(len_on);
+  st.dropped[mi].clear();
+  std::vector<std::size_t> dirty;
+  for (int k : I.planes_of[mi]) {
+    const PlanePre& pp = I.planes[k];
+    // Keep the correction ratio of the previous solution as the warm start.
+    auto retarget = [&](int id_slot, double& t) {
+      if (id_slot == mi) t *= value_cm / figurine.wanted_cm[mi];
+    };
+    retarget(pp.girth, st.target_girth[k]);
+    retarget(pp.width, st.target_width[k]);
+    retarget(pp.depth, st.target_depth[k]);
+    dirty.push_back(static_cast<std::size_t>(k));
+  }
+  const std::vector<glm::vec3> old_positions = next.pool.mesh.positions;
+  const std::vector<Bone> old_bones = next.pool.skeleton.bones;
+  Runner run{I, next, st, {}, {}};
+  const core::Status s = run.run(dirty, false, false);
+  if (!s) {
+    figurine.pool = std::move(next.pool);
+    figurine.pool.mesh.positions = old_positions;
+    figurine.pool.skeleton.bones = old_bones;
+    return s;
+  }
+  fillOutcomes(I, next);
+  figurine = std::move(next);
+  return core::Status::ok();
+}
+
+std::array<std::optional<double>, kMeasurementCount> measureFigurine(const Pool& pool, int member) {
+  std::array<std::optional<double>, kMeasurementCount> out{};
+  if (member < 0 || member >= static_cast<int>(pool.members.size())) return out;
+  const auto& P = pool.members[member].positions;
+  for (const CuttingPlane& cp : pool.planes) {
+    bool any = false;
+    for (const PlaneMeasurement& pm : cp.measurements) {
+      const auto id = findMeasurement(pm.name);
+      if (id && !out[index(*id)]) any = true;
+    }
+    if (!any) continue;
+    const HullFigures f = pool.measurePlane(cp, P);
+    for (const PlaneMeasurement& pm : cp.measurements) {
+      const auto id = findMeasurement(pm.name);
+      if (!id || out[index(*id)]) continue;
+      const double v = pm.quantity == PlaneQuantity::kGirth ? f.girth_m
+                       : pm.quantity == PlaneQuantity::kWidth ? f.width_m
+                                                              : f.depth_m;
+      out[index(*id)] = v * 100.0;
+    }
+  }
+  for (const VerticalMeasure& v : pool.vertical) {
+    const auto id = findMeasurement(v.measurement);
+    if (!id || out[index(*id)]) continue;
+    out[index(*id)] = pool.verticalValue(v, P) * 100.0;
+  }
+  return out;
+}
+
+}  // namespace figurine::avatar
