@@ -151,6 +151,26 @@ TEST(RenderCli, SceneFileRendersTwoFigurinesWithRings) {
   EXPECT_EQ(p.height, 120);
 }
 
+TEST(RenderCli, PoolFileShowsItsCuttingPlaneRings) {
+  const fs::path pool = fs::path(FIGURINE_SOURCE_DIR) / "assets/pools/female.glb";
+  if (!fs::exists(pool)) GTEST_SKIP() << pool << " is not in this checkout";
+  const fs::path dir = scratchDir("render_pool");
+  ASSERT_EQ(runFigurine({"render", pool.string(), "--out", (dir / "a.png").string(), "--width", "96", "--height",
+                         "160"}).exit_code, 0);
+  const CliResult r = runFigurine({"render", pool.string(), "--out", (dir / "b.png").string(), "--width", "96",
+                                   "--height", "160", "--planes"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Png a = readPng(dir / "a.png"), b = readPng(dir / "b.png");
+  ASSERT_EQ(a.rgba.size(), b.rgba.size());
+  // The rings are orange: count pixels that became clearly redder than blue.
+  int orange = 0;
+  for (size_t i = 0; i < b.rgba.size(); i += 4) {
+    const bool was = a.rgba[i] > a.rgba[i + 2] + 90, now = b.rgba[i] > b.rgba[i + 2] + 90;
+    orange += now && !was;
+  }
+  EXPECT_GT(orange, 40);
+}
+
 // --- bad input ---------------------------------------------------------------------------------
 
 TEST(RenderCli, MissingFile) {

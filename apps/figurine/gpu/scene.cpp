@@ -7,6 +7,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
+#include "avatar/hull.hpp"
+#include "avatar/pool.hpp"
 #include "core/file_io.hpp"
 
 namespace figurine::app {
@@ -161,6 +163,30 @@ Result<std::vector<ScenePlane>> planesFromExtras(const std::string& extras, cons
       FIG_ASSIGN_OR_RETURN(engine::LineStrip r, readRing(a[i], where + " extras.figurine_rings[" + std::to_string(i) + "]"));
       rings.push_back(std::move(r));
     }
+  }
+  return out;
+}
+
+// Rings of a pool file's cutting planes as the paper measures them: the convex hull of the near
+// vertices projected into the plane (Grabbe 2003 §4.2.2, eqs. 12-13), lifted back to 3D in the
+// plane's frame (eqs. 8-9). Positions are the posed ones; the frame is posed with `place`.
+std::vector<engine::LineStrip> poolRings(const avatar::Pool& pool, const std::vector<glm::vec3>& posed,
+                                         const glm::mat4& place) {
+  std::vector<engine::LineStrip> out;
+  for (const avatar::CuttingPlane& plane : pool.planes) {
+    const avatar::PlaneFrame rest = pool.planeFrame(plane);
+    const avatar::PlaneFrame f = avatar::PlaneFrame::make(
+        glm::vec3(place * glm::vec4(rest.origin, 1.0f)), glm::vec3(place * glm::vec4(rest.normal, 0.0f)),
+        glm::vec3(place * glm::vec4(rest.u, 0.0f)));
+    std::vector<glm::vec2> pts;
+    for (std::uint32_t v : plane.near) {
+      if (v < posed.size()) pts.push_back(f.project(posed[v]));
+    }
+    const std::vector<glm::vec2> hull = avatar::convexHull(pts);
+    if (hull.size() < 3) continue;
+    engine::LineStrip ring;
+    for (const glm::vec2& q : hull) ring.points.push_back(f.origin + f.u * q.x + f.v * q.y);
+    out.push_back(std::move(ring));
   }
   return out;
 }
@@ -366,6 +392,14 @@ Result<Scene> Scene::load(const SceneSpec& spec) {
       scene.m_rings.push_back(std::move(r));
     }
 
+    // A pool file (asset.extras.figurine_pool) carries its planes relative to its skeleton.
+    std::optional<avatar::Pool> pool;
+    if (d.extras_json.find("\"figurine_pool\"") != std::string::npos) {
+      auto loaded = avatar::loadPool(fig.file);
+      if (!loaded) return loaded.status();
+      pool = std::move(loaded).value();
+    }
+
     // Walk the default scene's node trees.
     std::vector<int> stack(d.scene_roots.rbegin(), d.scene_roots.rend());
     std::vector<bool> seen(d.nodes.size(), false);
@@ -441,6 +475,10 @@ Result<Scene> Scene::load(const SceneSpec& spec) {
           ls.closed = false;
           scene.m_rings.push_back(std::move(ls));
         }
+      }
+      if (pool && md.mesh.positions.size() == pool->mesh.positions.size()) {
+        for (engine::LineStrip& r : poolRings(*pool, posed, place)) scene.m_rings.push_back(std::move(r));
+        pool.reset();  // one set of rings per pool
       }
       scene.m_instances.push_back(std::move(inst));
     }

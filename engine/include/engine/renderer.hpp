@@ -123,7 +123,7 @@ struct FrameDesc {
   glm::vec3 ground_center{0.0f};
   glm::vec3 shadow_center{0.0f, 0.9f, 0.0f};  ///< centre of the shadowed region
   float shadow_radius_m = 1.5f;               ///< radius it must cover
-  glm::vec4 wire_color{0.05f, 0.07f, 0.12f, 1.0f};
+  glm::vec4 wire_color{0.05f, 0.07f, 0.12f, 0.55f};  ///< blended over the shading
   bool lines = true;                  ///< draw the line strips given to setLines()
   bool readback = true;               ///< copy the image to host memory for readback()
 };
