@@ -22,9 +22,11 @@ using core::Result;
 using core::Status;
 
 // ---------------------------------------------------------------------------------------------
-// Worker pool: the calling thread plus threads−1 workers run one range split per dispatch. Workers
-// spin briefly and then yield, because dispatches are short (a colour of constraints) and many.
+// Worker pool: the calling thread plus threads−1 workers run one range split per dispatch.
+// Dispatches are short (one colour of constraints) and many, so waiting threads spin briefly and
+// then block on the atomic (futex) — spinning alone is ruinous when the machine is oversubscribed.
 struct Solver::Pool {
+  static constexpr int kSpins = 4000;
   int threads = 1;
   std::vector<std::thread> workers;
   std::atomic<std::uint64_t> generation{0};
@@ -39,6 +41,7 @@ struct Solver::Pool {
   ~Pool() {
     quit.store(true, std::memory_order_release);
     generation.fetch_add(1, std::memory_order_acq_rel);
+    generation.notify_all();
     for (auto& w : workers) w.join();
   }
 
@@ -51,16 +54,18 @@ struct Solver::Pool {
   void workerLoop(int t) {
     std::uint64_t seen = 0;
     for (;;) {
-      int spins = 0;
-      std::uint64_t g;
-      while ((g = generation.load(std::memory_order_acquire)) == seen) {
-        if (++spins > 2000) std::this_thread::yield();
+      std::uint64_t g = generation.load(std::memory_order_acquire);
+      for (int spins = 0; g == seen && spins < kSpins; ++spins)
+        g = generation.load(std::memory_order_acquire);
+      while (g == seen) {
+        generation.wait(seen, std::memory_order_acquire);
+        g = generation.load(std::memory_order_acquire);
       }
       seen = g;
       if (quit.load(std::memory_order_acquire)) return;
       const auto [b, e] = split(t, job_count);
       if (b < e) (*job)(t, b, e);
-      pending.fetch_sub(1, std::memory_order_acq_rel);
+      if (pending.fetch_sub(1, std::memory_order_acq_rel) == 1) pending.notify_one();
     }
   }
 
@@ -76,11 +81,15 @@ struct Solver::Pool {
     job_count = count;
     pending.store(threads - 1, std::memory_order_release);
     generation.fetch_add(1, std::memory_order_acq_rel);
+    generation.notify_all();
     const auto [b, e] = split(0, count);
     if (b < e) fn(0, b, e);
-    int spins = 0;
-    while (pending.load(std::memory_order_acquire) != 0)
-      if (++spins > 2000) std::this_thread::yield();
+    int p = pending.load(std::memory_order_acquire);
+    for (int spins = 0; p != 0 && spins < kSpins; ++spins) p = pending.load(std::memory_order_acquire);
+    while (p != 0) {
+      pending.wait(p, std::memory_order_acquire);
+      p = pending.load(std::memory_order_acquire);
+    }
   }
 };
 
