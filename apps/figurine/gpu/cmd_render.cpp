@@ -15,7 +15,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: figurine render FILE.glb --out IMAGE.png [--view front|side|back|three-quarter]\n"
     "                       [--turntable N] [--width W] [--height H] [--wireframe] [--planes]\n"
-    "                       [--morph NAME=WEIGHT]... [--device NAME] [--no-ground]\n"
+    "                       [--morph NAME=WEIGHT]... [--device NAME] [--msaa 1|4] [--no-ground]\n"
     "       figurine render --scene SCENE.json --out IMAGE.png [--width W] [--height H] [--device NAME]\n"
     "\n"
     "Renders offscreen (Vulkan; lavapipe when there is no GPU) and writes a PNG.\n"
@@ -27,6 +27,7 @@ constexpr const char* kUsage =
     "  --planes         draw the rings of the cutting planes carried in the file's extras\n"
     "  --morph N=W      set morph target N to weight W (repeatable)\n"
     "  --device NAME    use the Vulkan device whose name contains NAME\n"
+    "  --msaa 1|4       samples per pixel (default 4; 1 is ~3x cheaper on lavapipe)\n"
     "  --no-ground      no ground plane and shadow\n"
     "  --no-malloc-tuning  keep glibc malloc defaults (for benchmarking the lavapipe malloc fix)\n"
     "Environment: FIGURINE_VK_VALIDATION=1 enables the Khronos validation layer.\n";
@@ -36,7 +37,7 @@ constexpr const char* kUsage =
 int cmdRender(int argc, const char* const* argv) {
   ArgSpec spec;
   spec.command = "render";
-  spec.value_options = {"out", "view", "turntable", "width", "height", "scene", "device"};
+  spec.value_options = {"out", "view", "turntable", "width", "height", "scene", "device", "msaa"};
   spec.multi_options = {"morph"};
   spec.flags = {"wireframe", "planes", "no-ground", "help", "no-malloc-tuning"};
   spec.max_positional = 1;
@@ -64,6 +65,7 @@ int cmdRender(int argc, const char* const* argv) {
   desc.width = job->width;
   desc.height = job->height;
   desc.device_name = job->device;
+  desc.msaa_samples = job->msaa;
   const char* val = std::getenv("FIGURINE_VK_VALIDATION");
   desc.validation = val && *val && std::string(val) != "0";
   auto renderer = engine::Renderer::create(desc);

@@ -17,7 +17,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: figurine view FILE.glb [--view front|side|back|three-quarter] [--wireframe] [--planes]\n"
     "                     [--morph NAME=WEIGHT]... [--width W] [--height H] [--device NAME]\n"
-    "                     [--no-ground] [--no-vsync] [--screenshot FILE.png] [--quit-after-frames N]\n"
+    "                     [--msaa 1|4] [--no-ground] [--no-vsync] [--screenshot FILE.png] [--quit-after-frames N]\n"
     "\n"
     "Mouse: left drag orbits, right/middle drag pans, wheel zooms.\n"
     "Keys: 1 front, 2 side, 3 back, 4 three-quarter, F frame, W wireframe, P planes, G ground,\n"
@@ -30,7 +30,7 @@ constexpr const char* kUsage =
 int cmdView(int argc, const char* const* argv) {
   ArgSpec spec;
   spec.command = "view";
-  spec.value_options = {"view", "width", "height", "device", "screenshot", "quit-after-frames"};
+  spec.value_options = {"view", "width", "height", "device", "screenshot", "quit-after-frames", "msaa"};
   spec.multi_options = {"morph"};
   spec.flags = {"wireframe", "planes", "no-ground", "no-vsync", "help"};
   spec.max_positional = 1;
@@ -60,6 +60,7 @@ int cmdView(int argc, const char* const* argv) {
   }
   engine::RendererDesc desc;
   desc.device_name = job->device;
+  desc.msaa_samples = job->msaa;
   desc.vsync = !args->has("no-vsync");
   const char* val = std::getenv("FIGURINE_VK_VALIDATION");
   desc.validation = val && *val && std::string(val) != "0";

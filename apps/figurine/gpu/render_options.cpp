@@ -60,6 +60,10 @@ Result<RenderJob> parseRenderJob(const Args& args, const std::string& command) {
     }
   }
   if (auto d = args.value("device")) job.device = *d;
+  if (auto m = args.value("msaa")) {
+    if (*m != "1" && *m != "4") return Status::invalidArgument("--msaa " + *m + ": must be 1 or 4");
+    job.msaa = *m == "1" ? 1 : 4;
+  }
   const auto out = args.value(render ? "out" : "screenshot");
   if (render && !out) return Status::invalidArgument("missing --out IMAGE.png");
   if (out) {

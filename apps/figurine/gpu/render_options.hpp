@@ -20,10 +20,11 @@ struct RenderJob {
   int height = 720;
   int turntable = 0;              ///< 0 = one image
   std::string device;
+  int msaa = 4;                   ///< samples per pixel: 1 or 4
 };
 
 /// Reads FILE / --scene, --out, --view, --turntable, --width, --height, --wireframe, --planes,
-/// --morph, --device, --no-ground (those present in the command's ArgSpec). `command` is
+/// --morph, --device, --msaa, --no-ground (those present in the command's ArgSpec). `command` is
 /// "render" (needs --out) or "view".
 core::Result<RenderJob> parseRenderJob(const Args& args, const std::string& command);
 
