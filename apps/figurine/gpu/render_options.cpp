@@ -16,7 +16,7 @@ Result<RenderJob> parseRenderJob(const Args& args, const std::string& command) {
     return Status::invalidArgument("give either FILE.glb or --scene SCENE.json, not both");
   }
   if (!scene_file && args.positional().empty()) {
-    return Status::invalidArgument("missing FILE.glb (or --scene SCENE.json)");
+    return Status::invalidArgument(render ? "missing FILE.glb (or --scene SCENE.json)" : "missing FILE.glb");
   }
   if (scene_file) {
     for (const char* opt : {"view", "turntable", "morph", "wireframe", "planes", "no-ground"}) {
