@@ -110,7 +110,6 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "measure_accuracy: fold %d: %s\n", f, tables.status().message().c_str());
       return 1;
     }
-    fa::MeasurementTables no_age = *tables;
     for (size_t k = 0; k < subjects.size(); ++k) {
       if (fold[k] != f) continue;
       const fa::Subject& s = subjects[k];
