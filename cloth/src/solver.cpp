@@ -356,8 +356,8 @@ Status Solver::step(Instance& inst, float dt_s) {
   if (body) {
     const auto& bp = inst.m_body_prev;
     const auto& bn = inst.m_body_now;
-    // Cell size: the mean triangle extent (bounded below by the particle travel), so that a
-    // triangle lands in a handful of cells.
+    // Cell size: the mean triangle extent, but at least twice the query margin, so that a
+    // triangle lands in a handful of cells and a particle query covers at most 27.
     double ext = 0.0;
     std::vector<Box> boxes(n_tris);
     for (std::size_t t = 0; t < n_tris; ++t) {
@@ -371,7 +371,11 @@ Status Solver::step(Instance& inst, float dt_s) {
       const glm::vec3 e = b.hi - b.lo;
       ext += std::max(e.x, std::max(e.y, e.z));
     }
-    const float cell = std::max(static_cast<float>(ext / static_cast<double>(n_tris)), 1e-3f);
+    // Particle query boxes are the swept particle plus this margin (a particle already deep inside
+    // the body is found through the triangle's own swept box, which covers the body's motion).
+    const float margin = offset + 0.25f * self_h + 0.5f * travel;
+    const float cell = std::max({static_cast<float>(ext / static_cast<double>(n_tris)),
+                                 2.0f * margin, 1e-3f});
     const float inv_cell = 1.0f / cell;
     const std::uint32_t table = static_cast<std::uint32_t>(4 * n_tris + 1);
     s.cell_start.assign(table + 1, 0);
@@ -410,14 +414,13 @@ Status Solver::step(Instance& inst, float dt_s) {
       }
     }
     s.mark.assign(n_tris, 0xffffffffu);
-    const float margin = offset + 0.25f * self_h + 0.5f * travel;
     for (std::uint32_t i = 0; i < n; ++i) {
       s.cand_first[i] = static_cast<std::uint32_t>(s.cand_tris.size());
       if (w[i] == 0.0f) continue;
       Box pb;
       pb.add(x[i]);
       pb.add(x[i] + v[i] * dt_s + prm.gravity_m_s2 * (dt_s * dt_s));
-      pb.grow(margin + prm.max_body_depth_m);
+      pb.grow(margin);
       int lo[3], hi[3];
       cellRange(pb, lo, hi);
       for (int cz = lo[2]; cz <= hi[2]; ++cz)
