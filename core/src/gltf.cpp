@@ -255,15 +255,10 @@ std::string primitiveWhat(const std::string& mesh_name, const char* attr) {
   return "mesh '" + mesh_name + "' attribute " + attr;
 }
 
-Status readPrimitive(const tg::Model& m, const tg::Mesh& src, MeshData& dst,
+Status readPrimitive(const tg::Model& m, const tg::Mesh& src, size_t prim, MeshData& dst,
                      std::vector<std::string>& warnings) {
   const std::string& mn = dst.name;
-  if (src.primitives.empty()) return Status::parseError("mesh '" + mn + "' has no primitives");
-  if (src.primitives.size() > 1) {
-    return Status::unsupported("mesh '" + mn + "' has " + std::to_string(src.primitives.size()) +
-                               " primitives: only one triangle primitive per mesh is supported");
-  }
-  const tg::Primitive& p = src.primitives[0];
+  const tg::Primitive& p = src.primitives[prim];
   if (p.mode != kModeTriangles && p.mode != -1) {
     return Status::unsupported("mesh '" + mn + "' primitive mode = " + std::to_string(p.mode) +
                                ": only triangles (4) are supported");
@@ -529,12 +524,26 @@ Result<Document> convert(const tg::Model& m) {
     doc.materials.push_back(std::move(mat));
   }
 
+  // A glTF mesh with several primitives becomes one MeshData per primitive ("name", "name#1",
+  // ...); nodes using it get a child node per extra primitive (see the header).
+  std::vector<std::vector<int>> mesh_prims(m.meshes.size());
   for (size_t i = 0; i < m.meshes.size(); ++i) {
-    MeshData md;
-    md.name = m.meshes[i].name.empty() ? "#" + std::to_string(i) : m.meshes[i].name;
-    FIG_RETURN_IF_ERROR(readPrimitive(m, m.meshes[i], md, doc.warnings));
-    md.name = m.meshes[i].name;
-    doc.meshes.push_back(std::move(md));
+    const std::string base = m.meshes[i].name;
+    if (m.meshes[i].primitives.empty()) {
+      return Status::parseError("mesh " + std::to_string(i) + " ('" + base + "') has no primitives");
+    }
+    for (size_t k = 0; k < m.meshes[i].primitives.size(); ++k) {
+      MeshData md;
+      md.name = (base.empty() ? "#" + std::to_string(i) : base) + (k ? "#" + std::to_string(k) : "");
+      FIG_RETURN_IF_ERROR(readPrimitive(m, m.meshes[i], k, md, doc.warnings));
+      md.name = k ? base + "#" + std::to_string(k) : base;
+      mesh_prims[i].push_back(static_cast<int>(doc.meshes.size()));
+      doc.meshes.push_back(std::move(md));
+    }
+    if (m.meshes[i].primitives.size() > 1) {
+      doc.warnings.push_back("mesh '" + base + "' has " + std::to_string(m.meshes[i].primitives.size()) +
+                             " primitives: split into one mesh per primitive, drawn by child nodes");
+    }
   }
 
   const int node_count = static_cast<int>(m.nodes.size());
@@ -550,7 +559,7 @@ Result<Document> convert(const tg::Model& m) {
     if (src.skin >= static_cast<int>(m.skins.size()) || src.skin < -1) {
       return Status::parseError(nn + " skin = " + std::to_string(src.skin) + ": out of range");
     }
-    n.mesh = src.mesh;
+    n.mesh = src.mesh >= 0 ? mesh_prims[static_cast<size_t>(src.mesh)][0] : -1;
     n.skin = src.skin;
     if (src.matrix.size() == 16) {
       glm::mat4 mat;
@@ -619,6 +628,23 @@ Result<Document> convert(const tg::Model& m) {
   } else {
     for (int i = 0; i < node_count; ++i) {
       if (doc.nodes[static_cast<size_t>(i)].parent < 0) doc.scene_roots.push_back(i);
+    }
+  }
+
+  // Extra primitives: identity child nodes with the same skin (a skinned mesh ignores its node's
+  // transform anyway; an unskinned one inherits the parent's).
+  for (int i = 0; i < node_count; ++i) {
+    const int src_mesh = m.nodes[static_cast<size_t>(i)].mesh;
+    if (src_mesh < 0) continue;
+    const std::vector<int>& prims = mesh_prims[static_cast<size_t>(src_mesh)];
+    for (size_t k = 1; k < prims.size(); ++k) {
+      Node child;
+      child.name = doc.nodes[static_cast<size_t>(i)].name + "#" + std::to_string(k);
+      child.parent = i;
+      child.mesh = prims[k];
+      child.skin = doc.nodes[static_cast<size_t>(i)].skin;
+      doc.nodes.push_back(child);
+      doc.nodes[static_cast<size_t>(i)].children.push_back(static_cast<int>(doc.nodes.size()) - 1);
     }
   }
 

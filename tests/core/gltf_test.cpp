@@ -373,6 +373,28 @@ TEST(Gltf, HandWrittenTriangleLoads) {
   EXPECT_EQ(r->meshes[0].mesh.positions[1], glm::vec3(1, 0, 0));
 }
 
+TEST(Gltf, SeveralPrimitivesAreSplitIntoMeshesWithChildNodes) {
+  std::vector<std::uint8_t> bytes = triangleGltf(kGoodPos, kGoodIdx);
+  std::string text(bytes.begin(), bytes.end());
+  const std::string one = R"({"attributes":{"POSITION":0},"indices":1})";
+  text.replace(text.find(one), one.size(), one + "," + one);
+  text.replace(text.find(R"("meshes":[{)"), 11, R"("meshes":[{"name":"body",)");
+  text.replace(text.find(R"("nodes":[{"mesh":0}])"), 20, R"("nodes":[{"name":"n","mesh":0,"translation":[1,0,0]}])");
+  auto r = loadFromMemory(std::vector<std::uint8_t>(text.begin(), text.end()));
+  ASSERT_TRUE(r.isOk()) << r.status().message();
+  ASSERT_EQ(r->meshes.size(), 2u);
+  EXPECT_EQ(r->meshes[0].name, "body");
+  EXPECT_EQ(r->meshes[1].name, "body#1");
+  ASSERT_EQ(r->nodes.size(), 2u);
+  EXPECT_EQ(r->nodes[0].mesh, 0);
+  EXPECT_EQ(r->nodes[1].mesh, 1);
+  EXPECT_EQ(r->nodes[1].parent, 0);
+  EXPECT_EQ(r->nodes[0].children, std::vector<int>{1});
+  // The child draws where its parent does.
+  EXPECT_EQ(worldMatrix(*r, 1), worldMatrix(*r, 0));
+  EXPECT_FALSE(r->warnings.empty());
+}
+
 TEST(Gltf, AccessorBeyondItsBufferViewIsRejected) {
   const std::string pos =
       R"({"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]})";

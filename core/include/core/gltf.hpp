@@ -1,5 +1,7 @@
 // A small glTF 2.0 document model (what Figurine reads and writes) and its .glb/.gltf I/O.
-// The model is plain data: meshes with one triangle primitive each, morph targets, materials with
+// The model is plain data: meshes with one triangle primitive each (load() splits a glTF mesh with
+// k primitives into meshes "name", "name#1", ... and gives every node using it k - 1 child nodes
+// "node#1", ... with identity transforms and the same skin), morph targets, materials with
 // an optional base-colour texture, a node hierarchy, skins and animations. Extension data lives in
 // `extras_json` strings (JSON text) so that this header pulls in no JSON library.
 // Anything in a file that the model cannot represent is reported by load(), never dropped silently.
