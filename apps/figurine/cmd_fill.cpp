@@ -38,6 +38,8 @@ void printHelp() {
       "  --json     one JSON object: {\"sex\", \"age\", \"method\", \"measurements\": [{\"name\",\n"
       "             \"value_cm\", \"source\", \"sd_cm\"}, ...]}\n"
       "Without --size and --set the default person is used: women's size 38 (men's 50).\n"
+      "With --set but no --size, only the entered values are known; the paper method then\n"
+      "predicts a missing mandatory measurement with the statistical model (and says so).\n"
       "\nmeasurements:\n",
       avatar::kSurveyMinAge, avatar::kMaxAcceptedAge, avatar::kSurveyMinAge,
       avatar::kSurveyMaxAge);
