@@ -244,7 +244,7 @@ Status Solver::step(Instance& inst, float dt_s) {
 
   // --- Self-collision candidate pairs ------------------------------------------------------
   // Particles are grouped into clusters by their rest position (cells of 3 mean edge lengths).
-  // Each step, the clusters' bounds swept over the step are pruned by sweep-and-prune on x; only
+  // Each step, the clusters' bounds swept over the step are pruned by sweep and prune; only
   // clusters that are not neighbours in the rest shape are searched pair by pair. Neighbours in
   // the rest shape are kept apart by the fabric's own stretch/shear/bend constraints (a fold
   // tighter than ~3 edges is what the bend constraints prevent), so in-layer pairs, the bulk of
@@ -271,10 +271,21 @@ Status Solver::step(Instance& inst, float dt_s) {
       s.cluster_lo[c] = b.lo;
       s.cluster_hi[c] = b.hi;
     }
+    // Sweep along the axis where the cluster centres spread most (a cloth hanging in the YZ
+    // plane would make an x sweep quadratic).
+    glm::vec3 mean(0.0f), sq(0.0f);
+    for (std::size_t c = 0; c < nc; ++c) {
+      const glm::vec3 m = 0.5f * (s.cluster_lo[c] + s.cluster_hi[c]);
+      mean += m;
+      sq += m * m;
+    }
+    mean /= static_cast<float>(nc);
+    const glm::vec3 var = sq / static_cast<float>(nc) - mean * mean;
+    const int ax = var.x >= var.y && var.x >= var.z ? 0 : (var.y >= var.z ? 1 : 2);
     s.cluster_order.resize(nc);
     for (std::uint32_t c = 0; c < nc; ++c) s.cluster_order[c] = c;
     std::sort(s.cluster_order.begin(), s.cluster_order.end(), [&](std::uint32_t l, std::uint32_t r) {
-      return s.cluster_lo[l].x < s.cluster_lo[r].x;
+      return s.cluster_lo[l][ax] < s.cluster_lo[r][ax];
     });
     const auto rest = fabric.restPositions();
     const auto tris = fabric.triangles();
@@ -284,7 +295,7 @@ Status Solver::step(Instance& inst, float dt_s) {
       const std::uint32_t ca = s.cluster_order[oa];
       for (std::size_t ob = oa + 1; ob < nc; ++ob) {
         const std::uint32_t cb = s.cluster_order[ob];
-        if (s.cluster_lo[cb].x > s.cluster_hi[ca].x) break;
+        if (s.cluster_lo[cb][ax] > s.cluster_hi[ca][ax]) break;
         if (s.cluster_lo[cb].y > s.cluster_hi[ca].y || s.cluster_lo[ca].y > s.cluster_hi[cb].y ||
             s.cluster_lo[cb].z > s.cluster_hi[ca].z || s.cluster_lo[ca].z > s.cluster_hi[cb].z)
           continue;

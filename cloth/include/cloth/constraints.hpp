@@ -62,7 +62,8 @@ struct DistanceBatch {
 /// projectDistance for a batch of independent constraints, with λ = 0 (one iteration per
 /// substep, [Small]): Δλ_k = −C_k / (w_i + w_j + α̃) ([XPBD] eq. 18), applied as
 /// Δx_i = w_i Δλ_k n_k, Δx_j = −w_j Δλ_k n_k. Split into gather / arithmetic / scatter passes so
-/// that the arithmetic (square root and division) vectorises. `tmp` holds 4 × count floats.
+/// that the arithmetic (square root and division) vectorises. `tmp` holds 4 × min(count, 256)
+/// floats.
 void projectDistanceBatch(const DistanceBatch& batch, glm::vec3* x, const float* w, float* tmp);
 
 /// Long-range attachment (tether) of a particle to its pinned anchor: the unilateral constraint
