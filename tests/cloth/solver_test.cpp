@@ -3,6 +3,8 @@
 // detected and rolled back. Small cloths so that the suite is quick under ASan.
 #include "cloth/solver.hpp"
 
+#include "cloth/constraints.hpp"
+
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -197,6 +199,34 @@ TEST(Solver, DrapeOnTriangleMeshSphereStaysOutside) {
   }
   EXPECT_TRUE(touched);
   EXPECT_LT(inst.positions()[6 * 12 + 6].y, 0.31f);  // it did fall onto the sphere
+}
+
+TEST(Solver, ClothFoldsOverCapsuleAndStaysOutside) {
+  auto f = grid(10, 0.6f);
+  Instance inst = makeInstance(f, translated(f->restPositions(), {0, 0.2f, 0}));
+  const Capsule c{{-0.5f, 0, 0}, {0.5f, 0, 0}, 0.1f};  // a horizontal bar along x
+  ASSERT_TRUE(inst.setCapsules(std::span(&c, 1)).isOk());
+  Solver solver = makeSolver();
+  for (int k = 0; k < 60; ++k) {
+    ASSERT_TRUE(solver.step(inst, kFrame_s).isOk());
+    for (const auto& x : inst.positions()) {
+      const glm::vec3 q = closestPointOnSegment(x, c.a, c.b);
+      ASSERT_GT(glm::length(x - q), c.radius_m - 1e-4f) << "frame " << k;
+    }
+  }
+  // It hangs over the bar: the middle rests on top, the free edges fell below it.
+  EXPECT_NEAR(inst.positions()[5 * 10 + 5].y, 0.1f + 0.003f, 0.01f);
+  EXPECT_LT(inst.positions()[0].y, -0.05f);
+}
+
+TEST(Solver, BodyMeshCanBeRemoved) {
+  auto f = grid(4, 0.1f);
+  Instance inst = makeInstance(f, translated(f->restPositions(), {0, 0.05f, 0}));
+  ASSERT_TRUE(inst.setBodyMesh(kFloor, kFloorTris).isOk());
+  ASSERT_TRUE(inst.setBodyMesh({}, {}).isOk());
+  Solver solver = makeSolver();
+  for (int k = 0; k < 20; ++k) ASSERT_TRUE(solver.step(inst, kFrame_s).isOk());
+  EXPECT_LT(inst.positions()[0].y, -0.1f);  // nothing to stop it any more
 }
 
 // Two layers of one fabric (apart in the rest shape), stacked 2 cm apart: the lower one (8×8,
