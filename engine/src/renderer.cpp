@@ -270,6 +270,7 @@ class VulkanRenderer final : public Renderer {
   VkFormat m_swap_format = VK_FORMAT_UNDEFINED;
   std::vector<VkImage> m_swap_images;
   bool m_swap_blit = true;
+  glm::ivec2 m_swap_request{0, 0};  ///< window size the swapchain was made for
 
   Buffer m_uniforms;
   Buffer m_arena;
@@ -1027,6 +1028,7 @@ Status VulkanRenderer::createSwapchain() {
   }
   int w = 0, h = 0;
   m_window->framebufferSize(w, h);
+  m_swap_request = {w, h};
   VkExtent2D extent = caps.currentExtent;
   if (extent.width == UINT32_MAX) {
     extent.width = std::clamp(static_cast<std::uint32_t>(w), caps.minImageExtent.width, caps.maxImageExtent.width);
@@ -1398,7 +1400,7 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
     int w = 0, h = 0;
     m_window->framebufferSize(w, h);
     if (w == 0 || h == 0) return Status::ok();  // minimised: nothing to present
-    if (static_cast<std::uint32_t>(w) != m_extent.width || static_cast<std::uint32_t>(h) != m_extent.height) {
+    if (glm::ivec2(w, h) != m_swap_request) {
       vkDeviceWaitIdle(m_device);
       FIG_RETURN_IF_ERROR(createSwapchain());
     }
