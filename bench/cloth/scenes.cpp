@@ -170,6 +170,7 @@ class FigurineRun final : public ClothRun {
     if (const char* e = std::getenv("FIGURINE_BENCH_SHEAR")) prm.shear_compliance = std::strtof(e, nullptr);
     if (const char* e = std::getenv("FIGURINE_BENCH_FRICTION")) prm.static_friction = prm.dynamic_friction = std::strtof(e, nullptr);
     if (const char* e = std::getenv("FIGURINE_BENCH_DRAG")) prm.drag_coefficient = std::strtof(e, nullptr);
+    if (const char* e = std::getenv("FIGURINE_BENCH_STRAIN_LIMIT")) prm.strain_limit_iterations = std::atoi(e);
     if (!m_instance->setParams(prm).isOk()) std::abort();
     m_solver.emplace(std::move(cloth::Solver::create({threads})).value());
   }

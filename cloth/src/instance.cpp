@@ -51,6 +51,10 @@ Status SimParams::validate() const {
   if (substeps < 1 || substeps > 256)
     return Status::invalidArgument("substeps = " + std::to_string(substeps) +
                                    ": must be within [1, 256]");
+  if (strain_limit_iterations < 0 || strain_limit_iterations > 16)
+    return Status::invalidArgument("strain_limit_iterations = " +
+                                   std::to_string(strain_limit_iterations) +
+                                   ": must be within [0, 16]");
   FIG_RETURN_IF_ERROR(rangeCheck("stretch_compliance", stretch_compliance, 0.0f, 1e3f));
   FIG_RETURN_IF_ERROR(rangeCheck("shear_compliance", shear_compliance, 0.0f, 1e3f));
   FIG_RETURN_IF_ERROR(rangeCheck("bend_compliance", bend_compliance, 0.0f, 1e3f));

@@ -613,6 +613,47 @@ Status Solver::step(Instance& inst, float dt_s) {
     });
   }
 
+  // --- Strain limiting -------------------------------------------------------------------
+  // Extra Gauss-Seidel sweeps over the stretch constraints alone, rigid, at the end of the step
+  // (Provot 1995, "Deformation Constraints in a Mass-Spring Model to Describe Rigid Cloth
+  // Behavior", §5: correct over-stretched springs by moving positions only), then the colliders
+  // once more so the result stays outside them. Velocities are left as the substeps made them, so
+  // the pass removes stretch without adding energy.
+  if (prm.strain_limit_iterations > 0) {
+    const auto off = fabric.colourOffsets(Phase::kStretch);
+    auto& soa = s.phase[static_cast<int>(Phase::kStretch)];
+    for (std::size_t k = 0; k < soa.inv_den.size(); ++k) {
+      const float den = w[soa.i[k]] + w[soa.j[k]];
+      soa.inv_den[k] = den > 0.0f ? 1.0f / den : 0.0f;
+    }
+    for (int it = 0; it < prm.strain_limit_iterations; ++it)
+      for (std::size_t c = 0; c + 1 < off.size(); ++c) {
+        const std::size_t b0 = off[c], count = off[c + 1] - off[c];
+        pool.run(count, [&](int t, std::size_t b, std::size_t e) {
+          DistanceBatch batch;
+          batch.i = soa.i.data() + b0 + b;
+          batch.j = soa.j.data() + b0 + b;
+          batch.rest_length_m = soa.rest.data() + b0 + b;
+          batch.inv_denominator = soa.inv_den.data() + b0 + b;
+          batch.count = e - b;
+          projectDistanceBatch(batch, x.data(), w.data(), s.batch_tmp[t].data());
+        });
+      }
+    pool.run(n, [&](int, std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) {
+        if (w[k] == 0.0f) continue;
+        for (const Sphere& sp : inst.m_spheres) projectSphere(x[k], sp.center, sp.radius_m, offset);
+        for (const Capsule& cp : inst.m_capsules)
+          projectCapsule(x[k], cp.a, cp.b, cp.radius_m, offset);
+        for (std::uint32_t q = s.cand_first[k]; body && q < s.cand_first[k + 1]; ++q) {
+          const std::uint32_t t = s.cand_tris[q];
+          projectTriangle(x[k], x[k], s.body_sub[tri[3 * t]], s.body_sub[tri[3 * t + 1]],
+                          s.body_sub[tri[3 * t + 2]], offset, prm.max_body_depth_m);
+        }
+      }
+    });
+  }
+
   // --- Explosion / NaN detection ----------------------------------------------------------
   float vmax2 = 0.0f;
   for (std::size_t k = 0; k < n; ++k) {

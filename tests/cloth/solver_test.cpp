@@ -128,6 +128,31 @@ TEST(Solver, HangingClothStretchIsBoundedByTethers) {
 const std::vector<glm::vec3> kFloor = {{-2, 0, -2}, {-2, 0, 2}, {2, 0, 2}, {2, 0, -2}};
 const std::vector<std::uint32_t> kFloorTris = {0, 1, 2, 0, 2, 3};
 
+TEST(Solver, StrainLimitingReducesStretch) {
+  // A 32-particle chain-like strip hanging from one end: the stretch Gauss-Seidel leaves at the
+  // top shrinks with the extra stretch sweeps (tethers off, so they do not hide the effect).
+  const auto run = [](int iterations) {
+    auto f = Fabric::build(gridFabricDesc(3, 32, 0.06f, 1.0f, 0.2f));
+    EXPECT_TRUE(f.isOk());
+    auto fabric = std::make_shared<const Fabric>(std::move(f).value());
+    Instance inst = makeInstance(fabric);
+    SimParams p;
+    p.tethers = false;
+    p.strain_limit_iterations = iterations;
+    EXPECT_TRUE(inst.setParams(p).isOk());
+    const std::uint32_t pins[] = {0, 1, 2};
+    EXPECT_TRUE(inst.setPinned(pins).isOk());
+    Solver solver = makeSolver();
+    for (int k = 0; k < 120; ++k) EXPECT_TRUE(solver.step(inst, kFrame_s).isOk());
+    float worst = 0.0f;
+    for (float e : stretchStrain(*fabric, inst.positions())) worst = std::max(worst, e);
+    return worst;
+  };
+  const float plain = run(0), limited = run(4);
+  EXPECT_GT(plain, 0.0f);
+  EXPECT_LT(limited, plain);
+}
+
 TEST(Solver, FastClothNeverEndsInsideBodyTriangle) {
   for (float speed : {5.0f, 50.0f, 90.0f}) {
     auto f = grid(4, 0.1f);
@@ -385,6 +410,7 @@ TEST(SimParamsValidate, EachFieldIsChecked) {
   expectParamRejected([](SimParams& p) { p.substeps = 0; }, "substeps = 0");
   expectParamRejected([](SimParams& p) { p.substeps = 1000; }, "substeps = 1000");
   expectParamRejected([](SimParams& p) { p.gravity_m_s2.y = std::nanf(""); }, "gravity_m_s2");
+  expectParamRejected([](SimParams& p) { p.strain_limit_iterations = -1; }, "strain_limit_iterations = -1");
   expectParamRejected([](SimParams& p) { p.stretch_compliance = -1.0f; }, "stretch_compliance = -1");
   expectParamRejected([](SimParams& p) { p.shear_compliance = std::nanf(""); }, "shear_compliance");
   expectParamRejected([](SimParams& p) { p.bend_compliance = -0.5f; }, "bend_compliance");
