@@ -69,7 +69,7 @@ vec3 shade(uint kind, vec3 base, vec3 n, vec3 v, vec3 l, vec3 light, float rough
   const float a = max(rough * rough, 0.02);
   if (kind == kShadingSkin) {
     // Red light scatters furthest under the skin: wider wrap for red than green and blue.
-    const vec3 wrap = vec3(0.3, 0.15, 0.1);
+    const vec3 wrap = vec3(0.2, 0.09, 0.06);
     const vec3 diffuse = clamp((vec3(n_l) + wrap) / (1.0 + wrap), 0.0, 1.0);
     const vec3 spec = vec3(ggx(n_h, a) * smithVisibility(n_v, cl, a)) * fresnel(v_h, vec3(0.028)) * cl;
     return (base * diffuse + spec) * light;
