@@ -39,8 +39,9 @@ void printHelp() {
       "  --quiet   no table on stdout\n"
       "Person options as in `figurine fill --help`; without --size and --set the default person\n"
       "(women's size 38, men's 50) is built. A value outside what the pool reaches is an error\n"
-      "naming it and the reachable range; a predicted (not entered) width or depth that the pool\n"
-      "cannot reach with its girth is reported as not imposed.\n");
+      "naming it and the reachable range; a width or depth that was not entered with --set (from\n"
+      "the size chart or predicted) and that the pool cannot reach with its girth is reported as\n"
+      "not imposed.\n");
 }
 
 double round3(double v) { return std::round(v * 1000.0) / 1000.0; }
@@ -151,7 +152,7 @@ int cmdBuild(int argc, const char* const* argv) {
   std::array<bool, avatar::kMeasurementCount> required{};
   for (int i = 0; i < avatar::kMeasurementCount; ++i) {
     const avatar::MeasurementSource s = person->filled.source[static_cast<std::size_t>(i)];
-    required[static_cast<std::size_t>(i)] = s == avatar::MeasurementSource::kEntered || s == avatar::MeasurementSource::kSize;
+    required[static_cast<std::size_t>(i)] = s == avatar::MeasurementSource::kEntered;
   }
   core::Result<avatar::Figurine> fig = builder->build(person->filled.value_cm, required);
   if (!fig) {

@@ -34,6 +34,10 @@ constexpr double kHorizontalTolM = 2e-5;
 constexpr double kVerticalTolM = 2e-5;
 constexpr int kMaxCorrectionPasses = 6;
 constexpr int kMaxVerticalIterations = 16;
+// Blend weights per vertex: at most this many planes; smoothing iterations across area borders.
+constexpr int kBlendPlanes = 4;
+constexpr int kBlendSmoothingIterations = 40;
+constexpr double kPinDistanceM = 0.01;
 // Allowed bone scale (new length / pool length): outside this the figurine stops looking human.
 constexpr double kMinBoneScale = 0.5;
 constexpr double kMaxBoneScale = 2.0;
@@ -165,12 +169,16 @@ struct PlanePre {
   std::vector<std::uint32_t> affected;  // vertices whose blend reads this plane
 };
 
-/// A vertical parameter: a log scale of a group of bones, or a lift of their heads along the
-/// parent bone (metres).
+/// A vertical parameter of a group of bones: the log of their length scale; a lift of their
+/// heads along the parent bone (metres); or the log of a height scale across the bone, along the
+/// direction of the first ancestor outside the group (the foot's height below the ankle); or an
+/// angle (radians) turning the bone towards its parent's direction (the shoulder slope), which
+/// its children follow.
+enum class VKind { kScale, kLift, kHeight, kRotate };
 struct VParam {
   std::string name;
   std::vector<int> bones;
-  bool lift = false;
+  VKind kind = VKind::kScale;
 };
 
 }  // namespace
@@ -186,8 +194,8 @@ struct FigurineBuilder::Impl {
   std::array<std::vector<int>, kMeasurementCount> planes_of;  // planes imposing each measurement
   std::array<std::string, kMeasurementCount> not_imposed_note;
   // Per vertex blend (eq. 21): plane pre indices and q.
-  std::vector<int> va, vb;
-  std::vector<float> vq;
+  std::vector<std::array<int, kBlendPlanes>> vp;    // planes each vertex blends
+  std::vector<std::array<float, kBlendPlanes>> vw;  // their weights (sum 1)
   std::vector<glm::vec3> vaxis;    // the area's width axis u (rest)
   // Skin: 4 influences.
   std::vector<glm::u16vec4> joints;
@@ -202,6 +210,7 @@ struct FigurineBuilder::Impl {
   std::vector<int> probe_of_landmark; // landmark -> index into probe
   std::size_t floor_begin = 0;        // probe[floor_begin..] are floor candidates
   std::vector<double> K;              // (JᵀJ + λI)⁻¹ Jᵀ, params x imposed verticals
+  std::vector<double> N;              // I − K J: the directions no vertical measurement fixes
 
   // ---- horizontal -----------------------------------------------------------------------
   double chainAt(const std::vector<std::vector<double>>& a, std::size_t k, double r) const {
@@ -242,11 +251,16 @@ struct FigurineBuilder::Impl {
   /// kept), children's heads carried by their parent's transform, plus lifts.
   std::vector<BoneXf> boneTransforms(const std::vector<double>& p, std::vector<Bone>* out) const {
     const auto& bones = pool.skeleton.bones;
-    std::vector<double> scale(bones.size(), 1.0), lift(bones.size(), 0.0);
+    std::vector<double> scale(bones.size(), 1.0), lift(bones.size(), 0.0), height(bones.size(), 1.0);
+    std::vector<glm::dvec3> height_axis(bones.size(), glm::dvec3(0.0));
+    std::vector<double> turn(bones.size(), 0.0);
+    std::vector<glm::dmat3> rot(bones.size(), glm::dmat3(1.0));  // accumulated rotation
     for (std::size_t j = 0; j < params.size(); ++j)
       for (int b : params[j].bones) {
-        if (params[j].lift) lift[b] = p[j];
-        else scale[b] = std::exp(p[j]);
+        if (params[j].kind == VKind::kLift) lift[b] = p[j];
+        else if (params[j].kind == VKind::kScale) scale[b] = std::exp(p[j]);
+        else if (params[j].kind == VKind::kRotate) turn[b] = p[j];
+        else height[b] = std::exp(p[j]), height_axis[b] = heightAxis(j, b);
       }
     std::vector<BoneXf> xf(bones.size());
     if (out) *out = bones;
@@ -264,18 +278,52 @@ struct FigurineBuilder::Impl {
         if (pl > 0) new_head += lift[b] * (pd / pl);
       }
       const double s = scale[b];
-      // S = I + (s - 1) d dᵀ (scale along the bone only).
+      // S = I + (s - 1) d dᵀ + (h - 1) c cᵀ: scale along the bone, and across it along c ⟂ d.
       glm::dmat3 S(1.0);
+      const glm::dvec3 cax = height_axis[b];
       for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 3; ++k) S[k][i] += (s - 1.0) * d[i] * d[k];
-      xf[b].A = S;
-      xf[b].c = new_head - S * head;
+        for (int k = 0; k < 3; ++k) S[k][i] += (s - 1.0) * d[i] * d[k] + (height[b] - 1.0) * cax[i] * cax[k];
+      // Rotation: the parent's, then this bone's own turn about k = d × u (u: the parent's
+      // direction), which moves d towards u (Rodrigues' formula).
+      glm::dmat3 R = par >= 0 ? rot[par] : glm::dmat3(1.0);
+      if (turn[b] != 0.0 && par >= 0) {
+        glm::dvec3 k = glm::cross(d, glm::dvec3(bones[par].direction()));
+        if (glm::length(k) > 1e-9) {
+          k = glm::normalize(k);
+          const double cs = std::cos(turn[b]), sn = std::sin(turn[b]);
+          glm::dmat3 T(cs);
+          for (int i = 0; i < 3; ++i)
+            for (int q = 0; q < 3; ++q) T[q][i] += (1.0 - cs) * k[i] * k[q];
+          // + sin θ [k]×  (column-major: T[col][row])
+          T[1][0] -= sn * k[2], T[2][0] += sn * k[1];
+          T[0][1] += sn * k[2], T[2][1] -= sn * k[0];
+          T[0][2] -= sn * k[1], T[1][2] += sn * k[0];
+          R = R * T;
+        }
+      }
+      rot[b] = R;
+      xf[b].A = R * S;
+      xf[b].c = new_head - xf[b].A * head;
       if (out) {
         (*out)[b].head_m = glm::vec3(new_head);
-        (*out)[b].tail_m = glm::vec3(new_head + s * len * d);
+        (*out)[b].tail_m = glm::vec3(new_head + xf[b].A * (tail - head));
       }
     }
     return xf;
+  }
+  /// Unit axis of a height parameter for bone b: the direction of its first ancestor outside
+  /// the parameter's group, made orthogonal to b.
+  glm::dvec3 heightAxis(std::size_t j, int b) const {
+    const auto& bones = pool.skeleton.bones;
+    int a = bones[b].parent;
+    while (a >= 0 && std::find(params[j].bones.begin(), params[j].bones.end(), a) != params[j].bones.end())
+      a = bones[a].parent;
+    if (a < 0) return glm::dvec3(0.0);
+    glm::dvec3 d = glm::dvec3(bones[b].direction());
+    d = glm::length(d) > 0 ? glm::normalize(d) : d;
+    glm::dvec3 c = glm::dvec3(bones[a].direction());
+    c -= glm::dot(c, d) * d;
+    return glm::length(c) > 1e-9 ? glm::normalize(c) : glm::dvec3(0.0);
   }
   glm::dvec3 skinOne(const std::vector<BoneXf>& xf, std::size_t i, const glm::vec3& x) const {
     glm::dvec3 r(0.0);
@@ -423,24 +471,82 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool) {
   // distances to the area's two planes (rest pose, base member); one-plane areas take r_a.
   std::vector<int> pre_of_plane(pool.planes.size(), -1);
   for (std::size_t k = 0; k < I.planes.size(); ++k) pre_of_plane[I.planes[k].plane] = static_cast<int>(k);
-  I.va.resize(I.nv), I.vb.resize(I.nv), I.vq.resize(I.nv), I.vaxis.resize(I.nv);
+  // Eq. 21 alone is discontinuous where two areas meet side by side rather than at a shared
+  // plane (the armpit: shoulder_arm next to chest_shoulder), which folds the skin. So the eq. 21
+  // weights (linear in the plane factors) are then smoothed over the mesh by Jacobi iterations
+  // of the umbrella Laplacian, with the vertices lying on a plane's cut pinned to that plane:
+  // a discrete harmonic interpolation between the planes that equals eq. 21 along a limb.
+  const std::size_t P = I.planes.size();
+  I.vaxis.resize(I.nv);
   const auto& base = pool.members[pool.base_member].positions;
+  std::vector<float> W(I.nv * P, 0.0f);
+  std::vector<char> pinned(I.nv, 0);
   for (std::size_t i = 0; i < I.nv; ++i) {
     const BodyArea& a = pool.areas[pool.vertex_area[i]];
     const int pa = pre_of_plane[a.planes[0]];
-    I.va[i] = pa;
     I.vaxis[i] = I.planes[pa].frame.u;
-    I.vb[i] = -1;
-    I.vq[i] = 0.0f;
     if (a.planes.size() == 2) {
       const int pb = pre_of_plane[a.planes[1]];
       const double da = std::abs(I.planes[pa].frame.signedDistance(base[i]));
       const double db = std::abs(I.planes[pb].frame.signedDistance(base[i]));
-      I.vb[i] = pb;
-      I.vq[i] = da + db > 0 ? static_cast<float>(da / (da + db)) : 0.0f;
+      const double q = da + db > 0 ? da / (da + db) : 0.0;
+      W[i * P + pa] += static_cast<float>(1.0 - q);
+      W[i * P + pb] += static_cast<float>(q);
+    } else {
+      W[i * P + pa] = 1.0f;
     }
-    I.planes[pa].affected.push_back(static_cast<std::uint32_t>(i));
-    if (I.vb[i] >= 0) I.planes[I.vb[i]].affected.push_back(static_cast<std::uint32_t>(i));
+  }
+  for (std::size_t k = 0; k < P; ++k)
+    for (std::uint32_t v : pool.planes[I.planes[k].plane].near)
+      if (std::abs(I.planes[k].frame.signedDistance(base[v])) < kPinDistanceM && !pinned[v]) {
+        pinned[v] = 1;
+        std::fill(W.begin() + v * P, W.begin() + (v + 1) * P, 0.0f);
+        W[v * P + k] = 1.0f;
+      }
+  {
+    std::vector<std::vector<std::uint32_t>> adj(I.nv);
+    const auto& ix = pool.mesh.indices;
+    for (std::size_t t = 0; t + 2 < ix.size(); t += 3)
+      for (int e = 0; e < 3; ++e) {
+        const std::uint32_t a = ix[t + e], b = ix[t + (e + 1) % 3];
+        adj[a].push_back(b), adj[b].push_back(a);
+      }
+    for (auto& l : adj) {
+      std::sort(l.begin(), l.end());
+      l.erase(std::unique(l.begin(), l.end()), l.end());
+    }
+    std::vector<float> next(W.size());
+    for (int it = 0; it < kBlendSmoothingIterations; ++it) {
+      for (std::size_t i = 0; i < I.nv; ++i) {
+        float* out = &next[i * P];
+        if (pinned[i] || adj[i].empty()) {
+          std::copy(W.begin() + i * P, W.begin() + (i + 1) * P, out);
+          continue;
+        }
+        std::fill(out, out + P, 0.0f);
+        for (std::uint32_t j : adj[i])
+          for (std::size_t k = 0; k < P; ++k) out[k] += W[j * P + k];
+        const float inv = 1.0f / static_cast<float>(adj[i].size());
+        for (std::size_t k = 0; k < P; ++k) out[k] *= inv;
+      }
+      W.swap(next);
+    }
+  }
+  I.vp.resize(I.nv), I.vw.resize(I.nv);
+  for (std::size_t i = 0; i < I.nv; ++i) {
+    std::vector<std::pair<float, int>> ws;
+    for (std::size_t k = 0; k < P; ++k)
+      if (W[i * P + k] > 1e-4f) ws.push_back({W[i * P + k], static_cast<int>(k)});
+    std::sort(ws.begin(), ws.end(), [](auto& a, auto& b) { return a.first > b.first; });
+    if (ws.size() > kBlendPlanes) ws.resize(kBlendPlanes);
+    float sum = 0.0f;
+    for (auto& w : ws) sum += w.first;
+    for (int k = 0; k < kBlendPlanes; ++k) {
+      const bool has = k < static_cast<int>(ws.size());
+      I.vp[i][k] = has ? ws[k].second : ws[0].second;
+      I.vw[i][k] = has ? ws[k].first / sum : 0.0f;
+      if (has) I.planes[ws[k].second].affected.push_back(static_cast<std::uint32_t>(i));
+    }
   }
   I.joints = pool.mesh.joints;
   I.weights = pool.mesh.weights;
@@ -488,6 +594,14 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool) {
         }
       }
     if (twin) continue;
+    // The acromion hangs on the nearly horizontal clavicle: its height relative to the
+    // cervicale could only change with the shoulder slope (a turn of the clavicles, kRotate),
+    // and that folds the armpit by up to 40-90 degrees on the default pools (measured by the
+    // smooth-transition test), so shoulder_height follows cervicale_height and the pool's shape.
+    if (measurementAt(mi) == MI::kShoulderHeight && I.vertical_of[index(MI::kCervicaleHeight)] >= 0) {
+      I.not_imposed_note[mi] = "follows cervicale_height and the pool's shoulder slope (imposing it folds the armpit)";
+      continue;
+    }
     I.vert_meas.push_back(vi);
   }
   // Parameters: a log scale per bone group (left and right together) and two lifts.
@@ -499,28 +613,28 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool) {
     }
     return b;
   };
-  auto addParam = [&](const std::string& name, std::vector<int> bones, bool lift) {
-    if (!bones.empty()) I.params.push_back({name, std::move(bones), lift});
+  auto addParam = [&](const std::string& name, std::vector<int> bones, VKind kind) {
+    if (!bones.empty()) I.params.push_back({name, std::move(bones), kind});
   };
-  addParam("pelvis", bonesOf({"pelvis"}), false);
-  addParam("spine_01", bonesOf({"spine_01"}), false);
-  addParam("spine_02", bonesOf({"spine_02"}), false);
-  addParam("spine_03", bonesOf({"spine_03"}), false);
-  addParam("neck_01", bonesOf({"neck_01"}), false);
-  addParam("head", bonesOf({"head"}), false);
-  addParam("upperarm", bonesOf({"upperarm_l", "upperarm_r"}), false);
-  addParam("lowerarm", bonesOf({"lowerarm_l", "lowerarm_r"}), false);
-  addParam("hand", bonesOf({"hand_l", "hand_r", "thumb_01_l", "thumb_01_r"}), false);
-  addParam("thigh", bonesOf({"thigh_l", "thigh_r"}), false);
-  addParam("calf", bonesOf({"calf_l", "calf_r"}), false);
-  addParam("foot", bonesOf({"foot_l", "foot_r"}), false);
-  addParam("ball", bonesOf({"ball_l", "ball_r"}), false);
-  // Lifts move a joint along its parent bone: the shoulder (acromion height is otherwise tied to
-  // the nearly horizontal clavicle), the hip joint (trochanter vs crotch height) and the ankle
-  // joint (ankle height above the sole; the foot bone itself runs nearly horizontally).
-  addParam("clavicle_lift", bonesOf({"clavicle_l", "clavicle_r"}), true);
-  addParam("thigh_lift", bonesOf({"thigh_l", "thigh_r"}), true);
-  addParam("foot_lift", bonesOf({"foot_l", "foot_r"}), true);
+  addParam("pelvis", bonesOf({"pelvis"}), VKind::kScale);
+  addParam("spine_01", bonesOf({"spine_01"}), VKind::kScale);
+  addParam("spine_02", bonesOf({"spine_02"}), VKind::kScale);
+  addParam("spine_03", bonesOf({"spine_03"}), VKind::kScale);
+  addParam("neck_01", bonesOf({"neck_01"}), VKind::kScale);
+  addParam("head", bonesOf({"head"}), VKind::kScale);
+  addParam("upperarm", bonesOf({"upperarm_l", "upperarm_r"}), VKind::kScale);
+  addParam("lowerarm", bonesOf({"lowerarm_l", "lowerarm_r"}), VKind::kScale);
+  addParam("hand", bonesOf({"hand_l", "hand_r", "thumb_01_l", "thumb_01_r"}), VKind::kScale);
+  addParam("thigh", bonesOf({"thigh_l", "thigh_r"}), VKind::kScale);
+  addParam("calf", bonesOf({"calf_l", "calf_r"}), VKind::kScale);
+  addParam("foot", bonesOf({"foot_l", "foot_r"}), VKind::kScale);
+  addParam("ball", bonesOf({"ball_l", "ball_r"}), VKind::kScale);
+  // A lift moves the hip joint
+  // along the pelvis (trochanter vs crotch height). The ankle
+  // height above the sole is a height scale of the foot (its bone runs nearly horizontally; a
+  // lift of the ankle joint instead folds the skin between calf and foot).
+  addParam("thigh_lift", bonesOf({"thigh_l", "thigh_r"}), VKind::kLift);
+  addParam("foot_height", bonesOf({"foot_l", "foot_r", "ball_l", "ball_r"}), VKind::kHeight);
 
   // Eq. 7 table: each bone's length from the vertical measurements spanning it; a_sjk is taken
   // from the base member so that the pool's own measurements reproduce its own bones.
@@ -606,6 +720,13 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool) {
       const std::vector<double> col = solveDense(JtJ, rhs, np);
       for (int a = 0; a < np; ++a) I.K[a * nm + k] = col[a];
     }
+    I.N.assign(static_cast<std::size_t>(np) * np, 0.0);
+    for (int a = 0; a < np; ++a)
+      for (int b = 0; b < np; ++b) {
+        double s = a == b ? 1.0 : 0.0;
+        for (int k = 0; k < nm; ++k) s -= I.K[a * nm + k] * J[k * np + b];
+        I.N[a * np + b] = s;
+      }
   }
   return FigurineBuilder(std::move(impl));
 }
@@ -681,12 +802,10 @@ struct Runner {
   /// Eq. 21 blend + member interpolation (eq. 17 per vertex) for the vertices in `verts` (or all).
   void blend(const std::vector<std::uint32_t>* verts) {
     auto one = [&](std::size_t i) {
-      const int a = I.va[i], b = I.vb[i];
-      double ru = st.ru[a], rv = st.rv[a];
-      if (b >= 0) {
-        const double q = I.vq[i];
-        ru += q * (st.ru[b] - ru);
-        rv += q * (st.rv[b] - rv);
+      double ru = 0.0, rv = 0.0;
+      for (int k = 0; k < kBlendPlanes; ++k) {
+        ru += I.vw[i][k] * st.ru[I.vp[i][k]];
+        rv += I.vw[i][k] * st.rv[I.vp[i][k]];
       }
       int seg;
       double f;
@@ -715,8 +834,11 @@ struct Runner {
   core::Status solveVertical(bool fresh) {
     const int np = static_cast<int>(I.params.size());
     const int nm = static_cast<int>(I.vert_meas.size());
-    if (fresh) {
-      st.p.assign(np, 0.0);
+    // The eq. 7 start. It also fixes the directions that no vertical measurement determines
+    // (e.g. how body height splits between neck and head): each Gauss-Newton step pulls them
+    // back to it, so the result does not depend on the path (a slider gives what a build gives).
+    std::vector<double> prior(np, 0.0);
+    {
       for (std::size_t r = 0; r < I.table.size(); ++r) {
         const BoneLengthRule& rule = I.table[r];
         if (rule.terms.empty()) continue;
@@ -724,9 +846,10 @@ struct Runner {
         const double want = (fig.wanted_cm[index(t.upper)] - (t.lower ? fig.wanted_cm[index(*t.lower)] : 0.0)) / 100.0;
         const double len = glm::length(I.pool.skeleton.bones[I.params[I.rule_group[r]].bones[0]].direction());
         const double new_len = t.a * want;  // eq. 7
-        if (new_len > 0 && len > 0) st.p[I.rule_group[r]] = std::log(new_len / len);
+        if (new_len > 0 && len > 0) prior[I.rule_group[r]] = std::log(new_len / len);
       }
     }
+    if (fresh || st.p.size() != prior.size()) st.p = prior;
     if (np == 0 || nm == 0) return core::Status::ok();
     std::vector<double> want(nm);
     for (int k = 0; k < nm; ++k) {
@@ -741,15 +864,36 @@ struct Runner {
         r[k] = want[k] - have[k];
         worst = std::max(worst, std::abs(r[k]));
       }
-      if (worst < kVerticalTolM) break;
+      double drift = 0.0;
+      for (int a = 0; a < np; ++a) drift = std::max(drift, std::abs(st.p[a] - prior[a]));
+      std::vector<double> step(np, 0.0);
       for (int a = 0; a < np; ++a) {
         double d = 0.0;
         for (int k = 0; k < nm; ++k) d += I.K[a * nm + k] * r[k];
-        st.p[a] += d;
+        for (int b = 0; b < np; ++b) d += I.N[a * np + b] * (prior[b] - st.p[b]);
+        step[a] = d;
+      }
+      double size = 0.0;
+      for (double d : step) size = std::max(size, std::abs(d));
+      if (worst < kVerticalTolM && size < 1e-6) break;
+      for (int a = 0; a < np; ++a) st.p[a] += step[a];
+    }
+    // Not converged: the wanted proportions are beyond what bone scaling of this pool reaches.
+    {
+      const std::vector<double> have = I.verticalValues(st.p, st.rest);
+      int worst = -1;
+      double worst_err = 1e-3;  // 1 mm
+      for (int k = 0; k < nm; ++k)
+        if (std::abs(want[k] - have[k]) > worst_err) worst_err = std::abs(want[k] - have[k]), worst = k;
+      if (worst >= 0) {
+        const std::string& mname = I.pool.vertical[I.vert_meas[worst]].measurement;
+        return core::Status::outOfRange(mname + " = " + cm1(want[worst] * 100.0) +
+                                        " cm: the skeleton of this pool does not reach it by bone scaling (" +
+                                        cm1(have[worst] * 100.0) + " cm with the other vertical measurements kept)");
       }
     }
     for (int a = 0; a < np; ++a) {
-      if (I.params[a].lift) continue;
+      if (I.params[a].kind == VKind::kLift || I.params[a].kind == VKind::kRotate) continue;
       const double s = std::exp(st.p[a]);
       if (!(s >= kMinBoneScale && s <= kMaxBoneScale)) {
         // Name the vertical measurement that drives this bone most.
@@ -897,13 +1041,14 @@ static core::Status checkPlane(const FigurineBuilder::Impl& I, const PlanePre& p
                                       " cm: this pool reaches " + cm1(lo) + "–" + cm1(hi) + " cm");
     return core::Status::ok();
   };
+  if (pp.girth >= 0)
+    FIG_RETURN_IF_ERROR(range(pp.girth, [&](double r) { return I.figures(pp, r, r, true, pts, scratch).girth_m; }));
   if (pp.width >= 0 && use_len)
     FIG_RETURN_IF_ERROR(range(pp.width, [&](double r) { return I.figures(pp, r, r, true, pts, scratch).width_m; }));
   if (pp.depth >= 0 && use_len)
     FIG_RETURN_IF_ERROR(range(pp.depth, [&](double r) { return I.figures(pp, r, r, true, pts, scratch).depth_m; }));
   if (pp.girth < 0) return core::Status::ok();
-  if ((pp.width < 0 && pp.depth < 0) || !use_len)
-    return range(pp.girth, [&](double r) { return I.figures(pp, r, r, true, pts, scratch).girth_m; });
+  if ((pp.width < 0 && pp.depth < 0) || !use_len) return core::Status::ok();
   // Eq. 20: with the length fixed (its factor r_l), the girth can only move between the hulls
   // interpolated with r_u = 0 and r_u = members-1 along the other axis.
   const bool by_width = pp.width >= 0;

@@ -15,6 +15,7 @@
 #include <glm/geometric.hpp>
 
 #include "avatar/figurine_builder.hpp"
+#include "avatar/measurement_fit.hpp"
 #include "avatar/measurement_model.hpp"
 #include "avatar/size_chart.hpp"
 
@@ -47,7 +48,7 @@ const FigurineBuilder& builderFor(Sex sex) {
   return sex == Sex::kFemale ? f : m;
 }
 
-/// A completed person: values and which of them the user gave (entered or from the size).
+/// A completed person: values and which of them the user entered.
 struct Person {
   MeasurementValues value_cm{};
   std::array<bool, kMeasurementCount> required{};
@@ -56,7 +57,7 @@ Person personFrom(const FilledMeasurements& f) {
   Person p;
   p.value_cm = f.value_cm;
   for (int i = 0; i < kMeasurementCount; ++i)
-    p.required[i] = f.source[i] == MeasurementSource::kEntered || f.source[i] == MeasurementSource::kSize;
+    p.required[i] = f.source[i] == MeasurementSource::kEntered;
   return p;
 }
 Person sizePerson(Sex sex, const std::string& label) {
@@ -85,8 +86,6 @@ TEST(FigurineBuilder, DefaultPersonMeetsEveryImposedMeasurement) {
   ASSERT_TRUE(fig.isOk()) << fig.status().message();
   int imposed = 0;
   for (const MeasurementOutcome& o : fig->outcomes) {
-    std::printf("%-20s want %7.2f got %7.2f %s %s\n", measurementName(o.id), o.wanted_cm,
-                o.measured_cm ? *o.measured_cm : -1.0, o.imposed ? "imposed" : "free", o.note.c_str());
     if (!o.imposed) continue;
     ++imposed;
     ASSERT_TRUE(o.measured_cm) << measurementName(o.id);
@@ -97,6 +96,356 @@ TEST(FigurineBuilder, DefaultPersonMeetsEveryImposedMeasurement) {
               fig->timings.total_ms, fig->timings.solve_planes_ms, fig->timings.blend_ms,
               fig->timings.skeleton_ms, fig->timings.skin_ms, fig->timings.measure_ms,
               fig->timings.normals_ms, fig->timings.correction_passes);
+}
+
+
+TEST(FigurineBuilder, DefaultMalePersonMeetsEveryImposedMeasurement) {
+  const Person person = sizePerson(Sex::kMale, "50");
+  auto fig = builderFor(Sex::kMale).build(person.value_cm, person.required);
+  ASSERT_TRUE(fig.isOk()) << fig.status().message();
+  const auto [worst, name] = worstImposed(*fig);
+  EXPECT_LT(worst, kAccuracyCm) << name;
+}
+
+TEST(FigurineBuilder, ReportsWhatItDoesNotImpose) {
+  const Person person = sizePerson(Sex::kFemale, "38");
+  auto fig = builderFor(Sex::kFemale).build(person.value_cm, person.required);
+  ASSERT_TRUE(fig.isOk()) << fig.status().message();
+  ASSERT_EQ(fig->outcomes.size(), static_cast<std::size_t>(kMeasurementCount));
+  for (const MeasurementOutcome& o : fig->outcomes) {
+    EXPECT_EQ(o.imposed, o.note.empty()) << measurementName(o.id);
+    EXPECT_DOUBLE_EQ(o.wanted_cm, person.value_cm[index(o.id)]);
+  }
+  // The default pools carry no plane for these (a third measurement on a plane).
+  for (MI id : {MI::kShoulderWidth, MI::kWaistWidth, MI::kChestDepth, MI::kHipDepth}) {
+    EXPECT_FALSE(fig->outcomes[index(id)].imposed) << measurementName(id);
+    EXPECT_FALSE(fig->outcomes[index(id)].measured_cm) << measurementName(id);
+  }
+  // forearm_length is measured but follows arm_length and upper_arm_length; shoulder_height
+  // follows cervicale_height; iliac_crest_height shares the waist ring.
+  for (MI id : {MI::kForearmLength, MI::kShoulderHeight, MI::kIliacCrestHeight}) {
+    EXPECT_FALSE(fig->outcomes[index(id)].imposed) << measurementName(id);
+    EXPECT_TRUE(fig->outcomes[index(id)].measured_cm) << measurementName(id);
+  }
+}
+
+// Issue 5 evidence: people of the ANSUR II training split, the mandatory set entered and the
+// rest predicted (statistical model): every imposed girth, width, depth and vertical within 2 mm.
+TEST(FigurineBuilder, AnsurPeopleWithinTwoMillimetres) {
+  const char* env = std::getenv("FIGURINE_SHARED_DATA");
+  const std::string root = env && *env ? env : FIGURINE_SHARED_DATA;
+  const std::filesystem::path folder = std::filesystem::path(root) / "anthropometry/ansur2";
+  if (root.empty() || !std::filesystem::exists(folder / "ANSUR_II_FEMALE_train.csv"))
+    GTEST_SKIP() << "ANSUR II training split not found under " << folder
+                 << " (set FIGURINE_SHARED_DATA to the shared data folder)";
+  auto subjects = readAnsurTraining(folder);
+  ASSERT_TRUE(subjects.isOk()) << subjects.status().message();
+#if defined(__SANITIZE_ADDRESS__)
+  constexpr int kPerSex = 25;  // ASan+UBSan runs ~20x slower: fewer people, same checks
+#else
+  constexpr int kPerSex = 150;
+#endif
+  std::mt19937 rng(20030521);
+  struct Stat { double max_cm = 0, sum_cm = 0; int n = 0; std::string worst; };
+  std::map<std::string, Stat> stats;  // "girth" / "width/depth" / "vertical"
+  int built = 0, rejected = 0;
+  std::map<std::string, int> reasons;
+  for (Sex sex : {Sex::kFemale, Sex::kMale}) {
+    std::vector<const Subject*> pool_of;
+    for (const Subject& s : *subjects)
+      if (s.sex == sex) pool_of.push_back(&s);
+    std::shuffle(pool_of.begin(), pool_of.end(), rng);
+    for (int k = 0; k < kPerSex && k < static_cast<int>(pool_of.size()); ++k) {
+      const Subject& s = *pool_of[k];
+      FillInput in;
+      in.sex = sex;
+      for (MI id : kMandatoryMeasurements) in.entered[index(id)] = s.value_cm[index(id)];
+      auto filled = fillMeasurements(in);
+      ASSERT_TRUE(filled.isOk()) << filled.status().message();
+      const Person p = personFrom(*filled);
+      auto fig = builderFor(sex).build(p.value_cm, p.required);
+      if (!fig.isOk()) {
+        ASSERT_EQ(fig.status().code(), core::StatusCode::kOutOfRange) << fig.status().message();
+        ++rejected;
+        ++reasons[fig.status().message().substr(0, fig.status().message().find(' '))];
+        continue;
+      }
+      ++built;
+      for (const MeasurementOutcome& o : fig->outcomes) {
+        if (!o.imposed) continue;
+        ASSERT_TRUE(o.measured_cm);
+        const double e = std::abs(*o.measured_cm - o.wanted_cm);
+        const MeasurementShape shape = measurementInfo(o.id).shape;
+        const std::string kind = isVertical(o.id) ? "vertical"
+                                 : shape == MeasurementShape::kGirth ? "girth" : "width/depth";
+        Stat& st = stats[kind];
+        if (e > st.max_cm) st.max_cm = e, st.worst = measurementName(o.id);
+        st.sum_cm += e;
+        ++st.n;
+        EXPECT_LT(e, kAccuracyCm) << "subject " << s.subject_id << " " << measurementName(o.id)
+                                  << " wanted " << o.wanted_cm << " measured " << *o.measured_cm;
+      }
+    }
+  }
+  std::printf("built %d people, %d outside the pool's range:", built, rejected);
+  for (const auto& [name, n] : reasons) std::printf(" %s x%d", name.c_str(), n);
+  std::printf("\n%-12s %10s %10s  %s\n", "kind", "max mm", "mean mm", "worst");
+  for (const auto& [kind, st] : stats)
+    std::printf("%-12s %10.4f %10.4f  %s\n", kind.c_str(), st.max_cm * 10.0, st.sum_cm * 10.0 / std::max(1, st.n),
+                st.worst.c_str());
+  // The default pools span 2nd-98th percentile +-10 %: nearly everyone must be buildable.
+  EXPECT_GE(built, (built + rejected) * 9 / 10);
+}
+
+TEST(FigurineBuilder, RejectsValuesOutsideThePool) {
+  const FigurineBuilder& b = builderFor(Sex::kFemale);
+  Person p = sizePerson(Sex::kFemale, "38");
+  const auto range = b.reachableRange(MI::kHipGirth);
+  ASSERT_TRUE(range);
+  p.value_cm[index(MI::kHipGirth)] = 160.0;
+  auto fig = b.build(p.value_cm, p.required);
+  ASSERT_FALSE(fig.isOk());
+  EXPECT_EQ(fig.status().code(), core::StatusCode::kOutOfRange);
+  char want[128];
+  std::snprintf(want, sizeof want, "hip_girth = 160.0 cm: this pool reaches %.1f–%.1f cm", (*range)[0], (*range)[1]);
+  EXPECT_EQ(fig.status().message(), want);
+  // Below the range too.
+  p.value_cm[index(MI::kHipGirth)] = (*range)[0] - 1.0;
+  EXPECT_EQ(b.build(p.value_cm, p.required).status().code(), core::StatusCode::kOutOfRange);
+}
+
+TEST(FigurineBuilder, RejectsGirthOutsideEq20BoundsForItsWidth) {
+  const FigurineBuilder& b = builderFor(Sex::kFemale);
+  Person p = sizePerson(Sex::kFemale, "38");
+  const auto width = b.reachableRange(MI::kHipWidth);
+  const auto girth = b.reachableRange(MI::kHipGirth);
+  ASSERT_TRUE(width && girth);
+  // The narrowest hips with the largest girth: within each range alone, not together.
+  p.value_cm[index(MI::kHipWidth)] = (*width)[0] + 0.1;
+  p.value_cm[index(MI::kHipGirth)] = (*girth)[1] - 0.1;
+  p.required[index(MI::kHipWidth)] = true;
+  auto fig = b.build(p.value_cm, p.required);
+  ASSERT_FALSE(fig.isOk());
+  EXPECT_EQ(fig.status().code(), core::StatusCode::kOutOfRange);
+  EXPECT_NE(fig.status().message().find("hip_girth = "), std::string::npos) << fig.status().message();
+  EXPECT_NE(fig.status().message().find("with hip_width = "), std::string::npos) << fig.status().message();
+  EXPECT_NE(fig.status().message().find("eq. 20"), std::string::npos) << fig.status().message();
+  // A predicted (not required) width is left off instead, and the girth is still met.
+  p.required[index(MI::kHipWidth)] = false;
+  auto relaxed = b.build(p.value_cm, p.required);
+  ASSERT_TRUE(relaxed.isOk()) << relaxed.status().message();
+  EXPECT_FALSE(relaxed->outcomes[index(MI::kHipWidth)].imposed);
+  EXPECT_NEAR(*relaxed->outcomes[index(MI::kHipGirth)].measured_cm, p.value_cm[index(MI::kHipGirth)], kAccuracyCm);
+}
+
+TEST(FigurineBuilder, RejectsNonFiniteAndNonPositiveValues) {
+  const FigurineBuilder& b = builderFor(Sex::kFemale);
+  for (double bad : {std::nan(""), -5.0, 0.0, double(INFINITY)}) {
+    Person p = sizePerson(Sex::kFemale, "38");
+    p.value_cm[index(MI::kWaistGirth)] = bad;
+    auto fig = b.build(p.value_cm, p.required);
+    ASSERT_FALSE(fig.isOk());
+    EXPECT_EQ(fig.status().code(), core::StatusCode::kInvalidArgument);
+    EXPECT_EQ(fig.status().message().rfind("waist_girth = ", 0), 0u) << fig.status().message();
+  }
+}
+
+TEST(FigurineBuilder, RejectsAnImpossibleSkeleton) {
+  Person p = sizePerson(Sex::kFemale, "38");
+  p.value_cm[index(MI::kHandLength)] = 60.0;  // three times the pool's hand
+  auto fig = builderFor(Sex::kFemale).build(p.value_cm, p.required);
+  ASSERT_FALSE(fig.isOk()) << "hand_length measured " << *fig->outcomes[index(MI::kHandLength)].measured_cm;
+  EXPECT_EQ(fig.status().code(), core::StatusCode::kOutOfRange);
+  EXPECT_NE(fig.status().message().find("hand"), std::string::npos) << fig.status().message();
+}
+
+TEST(FigurineBuilder, CreateRejectsAPoolWithOneMember) {
+  Pool one = femalePool();
+  one.members.resize(1);
+  one.base_member = 0;
+  auto b = FigurineBuilder::create(one);
+  ASSERT_FALSE(b.isOk());
+  EXPECT_NE(b.status().message().find("at least 2"), std::string::npos) << b.status().message();
+  Pool broken = femalePool();
+  broken.planes[0].near.clear();
+  EXPECT_FALSE(FigurineBuilder::create(broken).isOk());
+}
+
+// The paper's Table 1: minimal, built and maximal figures at each plane, monotone in r.
+TEST(FigurineBuilder, Table1FiguresAreMonotoneAndEncloseTheBuiltOnes) {
+  const FigurineBuilder& b = builderFor(Sex::kFemale);
+  const Person p = sizePerson(Sex::kFemale, "38");
+  auto fig = b.build(p.value_cm, p.required);
+  ASSERT_TRUE(fig.isOk());
+  const double rmax = static_cast<double>(b.memberChain().size() - 1);
+  std::printf("%-14s %8s %8s %8s   (girth cm; chain %s)\n", "plane", "min", "built", "max",
+              b.memberChain().front().c_str());
+  for (const PlaneSolution& s : fig->planes) {
+    auto lo = b.planeFiguresAt(s.plane, 0.0, 0.0);
+    auto hi = b.planeFiguresAt(s.plane, rmax, rmax);
+    auto built = b.planeFiguresAt(s.plane, s.r_u, s.r_v);
+    ASSERT_TRUE(lo.isOk() && hi.isOk() && built.isOk());
+    std::printf("%-14s %8.1f %8.1f %8.1f\n", s.plane.c_str(), lo->girth_m, built->girth_m, hi->girth_m);
+    EXPECT_LE(lo->girth_m, built->girth_m + 0.5) << s.plane;  // 5 mm: correction margin at joints
+    EXPECT_LE(built->girth_m, hi->girth_m + 0.5) << s.plane;
+    double prev = -1.0;
+    for (double r = 0.0; r <= rmax + 1e-9; r += 0.05) {
+      const double g = b.planeFiguresAt(s.plane, r, r).value().girth_m;
+      EXPECT_GE(g, prev - 1e-6) << s.plane << " at r = " << r;
+      prev = g;
+    }
+  }
+  EXPECT_FALSE(b.planeFiguresAt("no_such_plane", 0, 0).isOk());
+}
+
+/// Largest angle (degrees) between the normals of the two triangles of each edge.
+std::map<std::pair<std::uint32_t, std::uint32_t>, double> edgeAngles(const std::vector<std::uint32_t>& idx,
+                                                                     const std::vector<glm::vec3>& pos) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, glm::vec3> first;
+  std::map<std::pair<std::uint32_t, std::uint32_t>, double> angle;
+  for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+    const glm::vec3 n = glm::normalize(glm::cross(pos[idx[t + 1]] - pos[idx[t]], pos[idx[t + 2]] - pos[idx[t]]));
+    for (int e = 0; e < 3; ++e) {
+      std::uint32_t a = idx[t + e], c = idx[t + (e + 1) % 3];
+      if (a > c) std::swap(a, c);
+      auto it = first.find({a, c});
+      if (it == first.end()) {
+        first[{a, c}] = n;
+      } else {
+        angle[{a, c}] = glm::degrees(std::acos(std::clamp(glm::dot(n, it->second), -1.0f, 1.0f)));
+      }
+    }
+  }
+  return angle;
+}
+
+// §4.2.6: transitions between areas stay smooth. Every edge's dihedral angle on the built figurine
+// stays within kSmoothDeg of the largest it has on any pool member.
+TEST(FigurineBuilder, TransitionsAreSmooth) {
+  // Measured on the default pool: 22-34 degrees at most, at the buttock crease below the hip plane
+// (its E_ul plane interpolates width and girth with different factors) and at the toes.
+  constexpr double kSmoothDeg = 40.0;
+  const Pool& pool = femalePool();
+  std::vector<std::map<std::pair<std::uint32_t, std::uint32_t>, double>> member_angles;
+  for (const PoolMember& m : pool.members) member_angles.push_back(edgeAngles(pool.mesh.indices, m.positions));
+  for (const char* size : {"34", "38", "46"}) {
+    const Person p = sizePerson(Sex::kFemale, size);
+    auto fig = builderFor(Sex::kFemale).build(p.value_cm, p.required);
+    ASSERT_TRUE(fig.isOk()) << fig.status().message();
+    const auto built = edgeAngles(fig->pool.mesh.indices, fig->pool.mesh.positions);
+    double worst = -1e9;
+    std::pair<std::uint32_t, std::uint32_t> worst_edge{0, 0};
+    for (const auto& [edge, a] : built) {
+      double ref = 0.0;
+      for (const auto& ma : member_angles) ref = std::max(ref, ma.at(edge));
+      if (a - ref > worst) worst = a - ref, worst_edge = edge;
+    }
+    const glm::vec3 at = fig->pool.mesh.positions[worst_edge.first];
+    std::printf("size %s: largest dihedral increase over the members %.2f deg (edge %u-%u, areas %s/%s, at %.3f %.3f %.3f m)\n",
+                size, worst, worst_edge.first, worst_edge.second,
+                pool.areas[pool.vertex_area[worst_edge.first]].name.c_str(),
+                pool.areas[pool.vertex_area[worst_edge.second]].name.c_str(), at.x, at.y, at.z);
+    EXPECT_LT(worst, kSmoothDeg) << "size " << size;
+  }
+}
+
+TEST(FigurineBuilder, OutputKeepsTopologyWeightsAndBoneDirections) {
+  const Pool& pool = femalePool();
+  const Person p = sizePerson(Sex::kFemale, "44");
+  auto fig = builderFor(Sex::kFemale).build(p.value_cm, p.required);
+  ASSERT_TRUE(fig.isOk());
+  const Pool& out = fig->pool;
+  EXPECT_TRUE(out.validate().isOk()) << out.validate().message();
+  ASSERT_EQ(out.members.size(), 1u);
+  EXPECT_EQ(out.members[0].name, "individual");
+  EXPECT_EQ(out.mesh.indices, pool.mesh.indices);
+  EXPECT_EQ(out.mesh.joints, pool.mesh.joints);
+  EXPECT_EQ(out.mesh.weights, pool.mesh.weights);
+  EXPECT_EQ(out.mesh.positions, out.members[0].positions);
+  ASSERT_EQ(out.skeleton.bones.size(), pool.skeleton.bones.size());
+  for (std::size_t b = 0; b < out.skeleton.bones.size(); ++b) {
+    const glm::vec3 d0 = glm::normalize(pool.skeleton.bones[b].direction());
+    const glm::vec3 d1 = glm::normalize(out.skeleton.bones[b].direction());
+    EXPECT_GT(glm::dot(d0, d1), 0.9999f) << pool.skeleton.bones[b].name;  // scale along the bone only
+    EXPECT_NEAR(glm::length(out.skeleton.bones[b].direction()),
+                fig->bone_scale[b] * glm::length(pool.skeleton.bones[b].direction()), 1e-5);
+  }
+  float floor_y = 1e9f;
+  for (const glm::vec3& q : out.mesh.positions) floor_y = std::min(floor_y, q.y);
+  EXPECT_NEAR(floor_y, 0.0f, 1e-6f);
+  for (const glm::vec3& n : out.mesh.normals) ASSERT_NEAR(glm::length(n), 1.0f, 1e-3f);
+}
+
+TEST(FigurineBuilder, FileRoundTripMeasuresTheSame) {
+  const Person p = sizePerson(Sex::kFemale, "36");
+  auto fig = builderFor(Sex::kFemale).build(p.value_cm, p.required);
+  ASSERT_TRUE(fig.isOk());
+  const std::filesystem::path path = std::filesystem::temp_directory_path() / "figurine_builder_roundtrip.glb";
+  ASSERT_TRUE(savePool(fig->pool, path).isOk());
+  auto back = loadPool(path);
+  std::filesystem::remove(path);
+  ASSERT_TRUE(back.isOk()) << back.status().message();
+  const auto a = measureFigurine(fig->pool, 0);
+  const auto b = measureFigurine(*back, 0);
+  for (int i = 0; i < kMeasurementCount; ++i) {
+    ASSERT_EQ(a[i].has_value(), b[i].has_value());
+    if (a[i]) {
+      EXPECT_NEAR(*a[i], *b[i], 1e-3) << measurementName(measurementAt(i));
+    }
+  }
+}
+
+TEST(FigurineBuilder, Eq7TableReproducesThePoolBones) {
+  const FigurineBuilder& b = builderFor(Sex::kFemale);
+  const Pool& pool = femalePool();
+  const auto base = measureFigurine(pool, pool.base_member);
+  ASSERT_FALSE(b.boneLengthTable().empty());
+  for (const BoneLengthRule& r : b.boneLengthTable()) {
+    const int bone = pool.skeleton.find(r.bone);
+    ASSERT_GE(bone, 0) << r.bone;
+    if (r.terms.empty()) continue;
+    double len_cm = 0.0;
+    for (const BoneLengthTerm& t : r.terms)
+      len_cm += t.a * (*base[index(t.upper)] - (t.lower ? *base[index(*t.lower)] : 0.0));
+    EXPECT_NEAR(len_cm, 100.0 * glm::length(pool.skeleton.bones[bone].direction()), 1e-3) << r.bone;
+  }
+}
+
+TEST(FigurineBuilder, SliderUpdateMatchesAFullBuild) {
+  const FigurineBuilder& b = builderFor(Sex::kFemale);
+  const Person p = sizePerson(Sex::kFemale, "38");
+  auto fig = b.build(p.value_cm, p.required);
+  ASSERT_TRUE(fig.isOk());
+  struct Change { MI id; double value_cm; };
+  for (const Change c : {Change{MI::kWaistGirth, 84.0}, Change{MI::kThighGirth, 63.0},
+                         Change{MI::kBodyHeight, 172.0}, Change{MI::kHipWidth, 36.0}}) {
+    ASSERT_TRUE(b.update(*fig, c.id, c.value_cm).isOk()) << measurementName(c.id);
+    EXPECT_NEAR(*fig->outcomes[index(c.id)].measured_cm, c.value_cm, kAccuracyCm) << measurementName(c.id);
+    const auto [worst, name] = worstImposed(*fig);
+    EXPECT_LT(worst, kAccuracyCm) << "after " << measurementName(c.id) << ": " << name;
+  }
+  MeasurementValues again = fig->wanted_cm;
+  auto full = b.build(again, p.required);
+  ASSERT_TRUE(full.isOk());
+  double max_d = 0.0;
+  for (std::size_t i = 0; i < full->pool.mesh.positions.size(); ++i)
+    max_d = std::max(max_d, double(glm::length(full->pool.mesh.positions[i] - fig->pool.mesh.positions[i])));
+  EXPECT_LT(max_d, 0.002) << "updated and rebuilt figurines differ by " << max_d * 1000 << " mm";
+}
+
+TEST(FigurineBuilder, FailedUpdateLeavesTheFigurineUnchanged) {
+  const FigurineBuilder& b = builderFor(Sex::kFemale);
+  const Person p = sizePerson(Sex::kFemale, "38");
+  auto fig = b.build(p.value_cm, p.required);
+  ASSERT_TRUE(fig.isOk());
+  const std::vector<glm::vec3> before = fig->pool.mesh.positions;
+  const core::Status s = b.update(*fig, MI::kHipGirth, 300.0);
+  EXPECT_EQ(s.code(), core::StatusCode::kOutOfRange);
+  EXPECT_EQ(fig->pool.mesh.positions, before);
+  EXPECT_DOUBLE_EQ(fig->wanted_cm[index(MI::kHipGirth)], p.value_cm[index(MI::kHipGirth)]);
+  EXPECT_EQ(b.update(*fig, MI::kHipGirth, std::nan("")).code(), core::StatusCode::kInvalidArgument);
+  Figurine empty;
+  EXPECT_FALSE(b.update(empty, MI::kHipGirth, 100.0).isOk());
 }
 
 }  // namespace

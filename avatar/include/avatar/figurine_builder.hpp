@@ -108,8 +108,8 @@ class FigurineBuilder {
   /// `hip_girth = 160.0 cm: this pool reaches 78.4–142.1 cm`; kInvalidArgument for non-finite
   /// or non-positive values.
   core::Result<Figurine> build(const MeasurementValues& person_cm) const;
-  /// As above; a width or depth whose `required` flag is false (a predicted value, not one the
-  /// user gave) that the pool cannot reach together with its plane's girth (§4.2.5, eq. 20) is
+  /// As above; a width or depth whose `required` flag is false (not entered by the user: from a
+  /// size chart or predicted) that the pool cannot reach together with its plane's girth (§4.2.5, eq. 20) is
   /// left off the mesh and reported as not imposed instead of failing the build.
   core::Result<Figurine> build(const MeasurementValues& person_cm,
                                const std::array<bool, kMeasurementCount>& required) const;
