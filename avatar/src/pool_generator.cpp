@@ -222,6 +222,12 @@ struct Tube {
     }
     phi0 = mean;
   }
+  /// Fixes the even spacing independently of the member's geometry, so that every member gets
+  /// the same topology (which quad opens for the thumb, where caps start).
+  void fix(double phi0_deg, double direction) {
+    phi0 = phi0_deg * kPi / 180.0;
+    dir = direction;
+  }
   double angle(std::size_t j, int ring, int settle) const {
     const double step = 2.0 * kPi / double(last.size());
     const double uniform = phi0 + dir * step * double(j);
@@ -316,8 +322,8 @@ Dims makeDims(Sex sex, Build build) {
   return d;
 }
 
-/// The A-pose arm direction: 50 degrees below the horizontal, in the frontal plane.
-constexpr double kArmDownDeg = 50.0;
+/// The A-pose arm direction: 46 degrees below the horizontal, in the frontal plane.
+constexpr double kArmDownDeg = 46.0;
 
 Skeleton makeSkeleton(const Dims& d) {
   Skeleton s;
@@ -582,6 +588,7 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
     lf.center = onBoneAtY(thigh, d.crotch_y);
     const double step14 = 360.0 / 14.0;
     Tube leg(cage, loop, lf, step14, 90.0);
+    leg.fix(90.0 - 6.0 * step14, 1.0);  // vertex 6 lateral, 13 medial (the crotch)
     struct LegRing { double y, r, front, back, lat, med, exponent; std::vector<Section::Bump> bumps; Weights w; const char* key; };
     const int th = side(kThighL, right), ca = side(kCalfL, right), fo = side(kFootL, right), ba = side(kBallL, right);
     const double lt_r = (d.knee_r * 2 + 0.0) * 0.5;  // knee radius
@@ -613,7 +620,10 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
       f.center.y = L.y;
       const double rr = radius[i];
       Section sec{rr * L.front, rr * L.back, rr * L.lat, rr * L.med, L.exponent, L.bumps};
-      ring = leg.grow(cage, f, sec, interpAnchors(L.y, leg_anchors), L.w);
+      const double ls = interpAnchors(L.y, leg_anchors);
+      // Heavy thighs would cross the midline: flatten their inner side where they touch.
+      sec.b_neg = std::min(sec.b_neg, (std::abs(f.center.x) - 0.008) / ls);
+      ring = leg.grow(cage, f, sec, ls, L.w);
       if (i == 3) marks.knee[ri] = ring[leg.nearest(0.0 + step14 * 0.5)];
       if (i == 8) marks.ankle[ri] = ring[leg.nearest(90.0)];
     }
@@ -656,20 +666,27 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
     const Bone& fa = skel.bones[side(kLowerArmL, right)];
     const Bone& hb = skel.bones[side(kHandL, right)];
     // Narrower or broader shoulders move the whole arm sideways (the shared skeleton stays).
-    const glm::dvec3 shift(sx * (sc.get("shoulder") - 1.0) * 0.5 * d.shoulder_w, 0, 0);
+    // A heavy chest pushes the hanging arm outwards, so that it does not sink into the side.
+    // The arm moves perpendicular to its own axis (towards its top side), so the planes along
+    // the arm bones keep cutting the same rings.
+    const double side_chest = std::abs(cage.pos[rings[6][right ? 18 : 6]].x);
+    const double push = 1.6 * std::max(0.0, side_chest - 0.5 * ansur(d.sex, "chestbreadth"));
+    const glm::dvec3 arm_top(sx * std::sin(arm_down), std::cos(arm_down), 0.0);
+    const glm::dvec3 shift = arm_top * ((sc.get("shoulder") - 1.0) * 0.5 * d.shoulder_w + push);
     const glm::dvec3 J = d3(ua.head_m) + shift, dir = glm::normalize(d3(ua.direction()));
     Frame af;
     af.center = J;
     af.a = {0, 0, 1};
     af.b = {sx * std::sin(arm_down), std::cos(arm_down), 0};  // the top of the arm
     Tube arm(cage, aloop, af, 30.0, 15.0);
+    arm.fix(-45.0, -1.0);  // loop vertex 0 is the front of the armpit; the loop runs backwards
     const int uab = side(kUpperArmL, right), fab = side(kLowerArmL, right), hab = side(kHandL, right),
               thb = side(kThumbL, right), clb = side(kClavicleL, right);
     const double L1 = d.upper_arm_len, L2 = d.forearm_len;
     struct ArmRing { double t, r, front, back, top, under, exponent; std::vector<Section::Bump> bumps; Weights w; };
     const double ur = d.upper_arm_r, fr_ = d.forearm_r, wr = d.wrist_r;
     std::vector<ArmRing> ar = {
-        {0.06, 1.08 * ur, 1.0, 1.0, 1.12, 0.92, 2.0, {}, mix(clb, uab, 0.85f)},
+        {0.06, 1.06 * ur, 1.0, 1.0, 1.10, 0.72, 2.0, {}, mix(clb, uab, 0.85f)},
         {0.50 * L1, ur, 1.05, 1.0, 1.0, 0.95, 2.0, {}, one(uab)},
         {L1 - 0.045, 0.86 * ur, 1.0, 1.0, 1.0, 0.95, 2.0, {}, one(uab)},
         {L1, lerp(0.86 * ur, fr_, 0.5), 1.0, 1.05, 1.0, 1.0, 2.0, {{180, 25, 0.005}}, mix(uab, fab, 0.5f)},
@@ -679,10 +696,14 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
     };
     const std::vector<std::pair<double, double>> arm_anchors = {
         {0.5 * L1, sc.get("upper_arm")}, {L1 + 0.055, sc.get("forearm")}, {L1 + L2, sc.get("wrist")}};
+    // The first ring leaves the torso opening along the arm, wherever the torso's size put it.
+    glm::dvec3 hole_center(0.0);
+    for (std::uint32_t v : aloop) hole_center += cage.pos[v] / double(aloop.size());
     for (std::size_t i = 0; i < ar.size(); ++i) {
       const ArmRing& A = ar[i];
       Frame f = af;
       f.center = J + dir * A.t;
+      if (i == 0) f.center = glm::dvec3(hole_center.x + sx * (0.012 + push), J.y, J.z) + dir * 0.055 + af.b * 0.008;
       Section sec{A.r * A.front, A.r * A.back, A.r * A.top, A.r * A.under, A.exponent, A.bumps};
       ring = arm.grow(cage, f, sec, interpAnchors(A.t, arm_anchors), A.w);
       if (i == 3) marks.elbow[ri] = ring[arm.nearest(180.0 + 15.0)];

@@ -9,6 +9,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
+#include "avatar/mesh_ops.hpp"
 #include "avatar/pool.hpp"
 #include "avatar/pool_generator.hpp"
 
@@ -62,6 +63,23 @@ TEST_P(PoolGen, ClosedOrientedTwoManifold) {
     vol += glm::dot(p.mesh.positions[ix[t]], glm::cross(p.mesh.positions[ix[t + 1]], p.mesh.positions[ix[t + 2]])) / 6.0;
   EXPECT_GT(vol, 0.035);
   EXPECT_LT(vol, 0.12);
+}
+
+TEST_P(PoolGen, NoMemberIntersectsItself) {
+  const Pool& p = pool(GetParam());
+  for (const PoolMember& m : p.members) {
+    const std::vector<TrianglePair> hits = findSelfIntersections(m.positions, p.mesh.indices);
+    EXPECT_TRUE(hits.empty()) << m.name << ": " << hits.size() << " intersecting triangle pairs, first "
+                              << (hits.empty() ? 0 : hits[0].a) << "/" << (hits.empty() ? 0 : hits[0].b);
+  }
+}
+
+TEST(MeshOps, FindsTwoCrossingTriangles) {
+  const std::vector<glm::vec3> pos = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2f, 0.2f, -0.5f}, {0.2f, 0.2f, 0.5f}, {0.9f, 0.9f, 0}};
+  const std::vector<std::uint32_t> crossing = {0, 1, 2, 3, 4, 5};
+  EXPECT_EQ(findSelfIntersections(pos, crossing, 0.5f).size(), 1u);
+  const std::vector<glm::vec3> apart = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
+  EXPECT_TRUE(findSelfIntersections(apart, crossing, 0.5f).empty());
 }
 
 TEST_P(PoolGen, SkinWeightsNormalisedAtMostFour) {

@@ -15,7 +15,7 @@ namespace figurine::avatar {
 struct PoolGeneratorOptions {
   Sex sex = Sex::kFemale;
   int subdivision_levels = 2;    ///< 1..3; 2 gives ~25k vertices
-  int calibration_iterations = 10;
+  int calibration_iterations = 16;
 };
 
 /// Builds the female or male default pool (members thin, average, thick).
