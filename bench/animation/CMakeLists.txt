@@ -1,0 +1,8 @@
+# bench_animation: clip sampling, blending, local-to-model, CPU skinning (LBS vs DQS, 1 vs 2
+# threads) on the default female pool figurine, BVH parsing and retargeting of a CMU file.
+add_executable(bench_animation bench_animation.cpp)
+target_link_libraries(bench_animation PRIVATE figurine::avatar benchmark::benchmark Threads::Threads)
+target_compile_definitions(bench_animation PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  FIGURINE_SHARED_DATA="${FIGURINE_SHARED_DATA}")
+add_executable(anim_export anim_export.cpp)
+target_link_libraries(anim_export PRIVATE figurine::avatar)
