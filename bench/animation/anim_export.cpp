@@ -106,8 +106,7 @@ int main(int argc, char** argv) {
     if (auto st = job.run(); !st.isOk()) return fail(1, st.message());
     mesh.positions = p;
     mesh.normals = nrm;
-    posed.meshes[mesh_index].targets.clear();
-    posed.meshes[mesh_index].default_weights.clear();
+    // Member morph targets stay (weights 0: no effect) because pool readers expect them.
     char name[32];
     std::snprintf(name, sizeof name, "frame_%03d.glb", f);
     if (auto st = gl::save(posed, out / name); !st.isOk()) return fail(1, st.message());

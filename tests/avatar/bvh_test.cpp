@@ -94,7 +94,13 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"short_frame.bvh", "has 11 values"},
                       BadCase{"zero_frame_time.bvh", "must be above 0"},
                       BadCase{"unbalanced.bvh", "missing '}'"},
-                      BadCase{"duplicate_joint.bvh", "used twice"}));
+                      BadCase{"duplicate_joint.bvh", "used twice"}),
+    [](const ::testing::TestParamInfo<BadCase>& info) {
+      std::string n = info.param.file;
+      for (char& c : n)
+        if (c == '.') c = '_';
+      return n;
+    });
 
 TEST(Bvh, RejectsEmptyAndOtherText) {
   EXPECT_FALSE(parseBvh("").isOk());
