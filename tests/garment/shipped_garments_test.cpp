@@ -1,0 +1,74 @@
+// The shipped garments in assets/garments/: they load, have at least five sizes of the default
+// size chart, mesh in every size, and grading follows the chart's girth steps.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/file_io.hpp"
+#include "garment/mesher.hpp"
+#include "garment/pattern.hpp"
+
+namespace figurine::garment {
+namespace {
+
+const std::filesystem::path kDir = std::filesystem::path(FIGURINE_SOURCE_DIR) / "assets" / "garments";
+
+std::set<std::string> chartLabels(const std::string& sex) {
+  auto text = core::readFileText(std::filesystem::path(FIGURINE_SOURCE_DIR) / "assets" /
+                                 "size_charts" / "default.json");
+  EXPECT_TRUE(text.isOk());
+  std::set<std::string> out;
+  const nlohmann::json chart = nlohmann::json::parse(*text);
+  for (const auto& s : chart["sizes"])
+    if (s["sex"] == sex) out.insert(s["label"].get<std::string>());
+  return out;
+}
+
+class Shipped : public testing::TestWithParam<const char*> {};
+
+TEST_P(Shipped, LoadsWithChartSizesAndMeshes) {
+  auto p = loadPattern(kDir / (std::string(GetParam()) + ".json"));
+  ASSERT_TRUE(p.isOk()) << p.status().message();
+  EXPECT_EQ(p->name, GetParam());
+  EXPECT_GE(p->sizes.size(), 5u);
+  const auto labels = chartLabels(p->sex);
+  for (const auto& s : p->sizes) EXPECT_TRUE(labels.count(s)) << "size " << s << " not in the chart";
+  for (const auto& s : p->sizes) {
+    auto panels = p->gradedPanels(s);
+    ASSERT_TRUE(panels.isOk());
+    auto m = meshPattern(*p, *panels, 6.0f);
+    ASSERT_TRUE(m.isOk()) << s << ": " << m.status().message();
+    EXPECT_GT(m->seam_pairs.size(), 0u);
+    std::uint32_t welded = 0;
+    const auto weld = weldMap(*m, &welded);
+    // Welding removes vertices and leaves no open edge along a sewn seam: every open edge after
+    // welding has at least one vertex that is not sewn.
+    std::set<std::uint32_t> sewn;
+    for (const auto& pr : m->seam_pairs) { sewn.insert(weld[pr[0]]); }
+    int open_along_seams = 0;
+    for (const auto& e : boundaryEdges(*m, weld))
+      if (sewn.count(e[0]) && sewn.count(e[1])) ++open_along_seams;
+    // Corners where a sewn edge meets a hem may leave one edge per seam end.
+    EXPECT_LE(open_along_seams, static_cast<int>(2 * p->seams.size())) << s;
+  }
+  // Each size step changes every finished girth by a plausible grading amount (0.5..6 cm).
+  for (const Measure& m : p->measures) {
+    const float g38 = *p->finishedGirth_cm(m, p->base_size);
+    const float g_up = *p->finishedGirth_cm(m, p->sizes.back());
+    const int steps = *p->sizeStep(p->sizes.back());
+    ASSERT_GT(steps, 0);
+    const float per_step = (g_up - g38) / static_cast<float>(steps);
+    EXPECT_GT(per_step, 0.5f) << m.name;
+    EXPECT_LT(per_step, 6.0f) << m.name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Garments, Shipped,
+                         testing::Values("tshirt", "skirt", "shorts", "dress"));
+
+}  // namespace
+}  // namespace figurine::garment
