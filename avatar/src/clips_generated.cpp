@@ -175,7 +175,10 @@ Pose walkPose(float t) {
   o.q[kNeck] = ry(0.1f * yaw) * rx(-1.0f);
   o.q[kHead] = rz(0.2f * roll) * rx(-1.0f);
   // Legs (relative to the pelvis, whose yaw/roll we undo in the thigh so the feet point ahead).
-  const glm::quat undo = glm::inverse(o.q[kPelvis]);
+  // The lateral sway is taken by the legs leaning against it (as in idle), so the stance foot
+  // does not slide sideways.
+  const float lean = std::atan(o.root.x / kClipReferenceLegLengthM) * 180.0f / kPi;
+  const glm::quat undo = glm::inverse(o.q[kPelvis]) * rz(-lean);
   o.q[kThighL] = undo * rx(-hipFlex(p)) * rz(-1.5f);
   o.q[kCalfL] = rx(kneeFlex(p));
   o.q[kFootL] = rx(-ankleDorsi(p));

@@ -95,8 +95,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"zero_frame_time.bvh", "must be above 0"},
                       BadCase{"unbalanced.bvh", "missing '}'"},
                       BadCase{"duplicate_joint.bvh", "used twice"}),
-    [](const ::testing::TestParamInfo<BadCase>& info) {
-      std::string n = info.param.file;
+    [](const ::testing::TestParamInfo<BadCase>& p) {
+      std::string n = p.param.file;
       for (char& c : n)
         if (c == '.') c = '_';
       return n;

@@ -1,6 +1,7 @@
 // Generated clips: they build on both pools, never stretch a bone, loop seamlessly, and do what
 // their names say (the walk's stance foot stays put, arms go overhead, the turn ends at 90 deg).
 #include <filesystem>
+#include <cstdio>
 #include <map>
 
 #include <gtest/gtest.h>
@@ -115,9 +116,13 @@ TEST(ClipLibrary, WalkStanceFootDoesNotSlide) {
       min_y = std::min(min_y, pos(m0, f).y);
       max_y = std::max(max_y, pos(m0, f).y);
     }
+    std::printf("[ figures  ] %s walk: stance ankle slide %.1f mm over %.0f mm of travel (%.1f %%), "
+                "stance ankle height %.1f..%.1f mm (rest %.1f)\n",
+                sex, 1000 * slide, 1000 * travel, 100 * slide / travel, 1000 * min_y, 1000 * max_y,
+                1000 * sk.bones[fl].head_m.y);
     // Two strides; the body must move forward about 1.3 leg lengths per cycle.
     EXPECT_GT(travel, 2.0 * 1.0 * legLengthM(sk)) << sex;
-    EXPECT_LT(slide, 0.1 * travel) << sex << ": stance ankle slid " << slide << " m over " << travel;
+    EXPECT_LT(slide, 0.06 * travel) << sex << ": stance ankle slid " << slide << " m over " << travel;
     // The supporting ankle stays near its rest height (no sinking into the floor, no floating).
     const float rest_y = sk.bones[fl].head_m.y;
     EXPECT_GT(min_y, rest_y - 0.03f) << sex;
