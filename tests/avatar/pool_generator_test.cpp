@@ -16,13 +16,15 @@
 namespace figurine::avatar {
 namespace {
 
+// The committed default pools. They are byte for byte what generateDefaultPool() makes (checked
+// by CommittedPool.RegenerationReproducesTheCommittedFile), so testing them tests the generator
+// without regenerating in every test process (ctest runs each test on its own).
 const Pool& pool(Sex sex) {
   static std::map<Sex, Pool> cache;
   auto it = cache.find(sex);
   if (it == cache.end()) {
-    PoolGeneratorOptions o;
-    o.sex = sex;
-    core::Result<Pool> p = generateDefaultPool(o);
+    const std::string path = std::string(FIGURINE_SOURCE_DIR) + "/assets/pools/" + sexName(sex) + ".glb";
+    core::Result<Pool> p = loadPool(path);
     EXPECT_TRUE(p.isOk()) << p.status().message();
     it = cache.emplace(sex, p.isOk() ? std::move(p).value() : Pool{}).first;
   }
@@ -140,16 +142,6 @@ TEST_P(PoolGen, EveryVertexInOneAreaAndPlanesNearTheirBones) {
     const PlaneFrame f = p.planeFrame(cp);
     for (std::uint32_t v : cp.near) ASSERT_LT(std::abs(f.signedDistance(p.mesh.positions[v])), 0.05f) << cp.name;
   }
-}
-
-TEST_P(PoolGen, Deterministic) {
-  PoolGeneratorOptions o;
-  o.sex = GetParam();
-  core::Result<Pool> again = generateDefaultPool(o);
-  ASSERT_TRUE(again.isOk());
-  core::Result<std::vector<std::uint8_t>> a = encodePool(pool(GetParam())), b = encodePool(*again);
-  ASSERT_TRUE(a.isOk() && b.isOk());
-  EXPECT_TRUE(*a == *b);
 }
 
 // Linear blend skinning of `rest` with bone `b` (and its descendants) rotated by `angle_rad`

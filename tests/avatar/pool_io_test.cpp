@@ -25,6 +25,17 @@ fs::path scratch(const std::string& name) {
   return d / name;
 }
 
+const Pool& committed(Sex sex) {
+  static std::map<Sex, Pool> cache;
+  auto it = cache.find(sex);
+  if (it == cache.end()) {
+    core::Result<Pool> p = loadPool(sourceDir() / "assets" / "pools" / (std::string(sexName(sex)) + ".glb"));
+    EXPECT_TRUE(p.isOk()) << p.status().message();
+    it = cache.emplace(sex, p.isOk() ? std::move(p).value() : Pool{}).first;
+  }
+  return it->second;
+}
+
 const Pool& generated(Sex sex) {
   static std::map<Sex, Pool> cache;
   auto it = cache.find(sex);
@@ -39,7 +50,7 @@ const Pool& generated(Sex sex) {
 }
 
 TEST(PoolFile, RoundTripKeepsEverything) {
-  const Pool& p = generated(Sex::kFemale);
+  const Pool& p = committed(Sex::kFemale);
   const fs::path f = scratch("roundtrip.glb");
   ASSERT_TRUE(savePool(p, f).isOk());
   core::Result<Pool> q = loadPool(f);
@@ -132,7 +143,7 @@ TEST(PoolFile, RejectsMalformedFiles) {
     EXPECT_FALSE(loadPool(f).isOk());
   }
   const fs::path good = scratch("good.glb");
-  ASSERT_TRUE(savePool(generated(Sex::kFemale), good).isOk());
+  ASSERT_TRUE(savePool(committed(Sex::kFemale), good).isOk());
   core::Result<core::gltf::Document> doc = core::gltf::load(good);
   ASSERT_TRUE(doc.isOk());
   {
@@ -163,16 +174,16 @@ TEST(PoolFile, RejectsMalformedFiles) {
 }
 
 TEST(PoolValidate, NamesTheBrokenField) {
-  Pool p = generated(Sex::kMale);
+  Pool p = committed(Sex::kMale);
   p.planes[0].cut = 1.5f;
   EXPECT_NE(p.validate().message().find("cut = 1.5"), std::string::npos);
-  p = generated(Sex::kMale);
+  p = committed(Sex::kMale);
   p.vertex_area.pop_back();
   EXPECT_NE(p.validate().message().find("vertex_area"), std::string::npos);
-  p = generated(Sex::kMale);
+  p = committed(Sex::kMale);
   p.members[2].positions.pop_back();
   EXPECT_NE(p.validate().message().find("'thick'"), std::string::npos);
-  p = generated(Sex::kMale);
+  p = committed(Sex::kMale);
   p.areas[0].planes = {0, 1, 2};
   EXPECT_NE(p.validate().message().find("must have one or two"), std::string::npos);
   EXPECT_FALSE(Pool{}.validate().isOk());
