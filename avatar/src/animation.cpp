@@ -10,6 +10,10 @@
 namespace figurine::avatar {
 namespace {
 
+// Beyond this float time loses sub-millisecond resolution and accumulated root motion could
+// overflow; 1e6 s is over 11 days of continuous playback.
+constexpr float kMaxSampleTimeS = 1.0e6f;
+
 bool finite3(const glm::vec3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
@@ -243,9 +247,9 @@ core::Result<Animation> buildAnimation(const Clip& clip, const Skeleton& skeleto
 
 core::Status SamplingJob::run() const {
   if (animation == nullptr) return core::Status::invalidArgument("sampling: animation is null");
-  if (!std::isfinite(time_s))
+  if (!std::isfinite(time_s) || std::fabs(time_s) > kMaxSampleTimeS)
     return core::Status::invalidArgument("sampling: time_s = " + fmt(time_s) +
-                                         " must be finite");
+                                         " s must be finite and within +-1e6 s");
   const Animation& a = *animation;
   if (output.size() != a.boneCount())
     return core::Status::invalidArgument("sampling: output has " +

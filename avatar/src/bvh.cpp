@@ -304,6 +304,7 @@ std::vector<glm::vec3> BvhMotion::restPositions() const {
 }
 
 core::Result<BvhMotion> parseBvh(std::string_view text, const BvhLimits& limits) {
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 byte order mark
   BvhMotion m;
   const std::size_t motion = findMotion(text);
   const std::size_t hier_end = motion == std::string_view::npos ? text.size() : motion;

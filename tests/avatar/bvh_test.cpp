@@ -114,6 +114,20 @@ TEST(Bvh, RejectsEmptyAndOtherText) {
   EXPECT_EQ(missing.status().code(), core::StatusCode::kNotFound);
 }
 
+TEST(Bvh, AcceptsAByteOrderMarkAndCrlf) {
+  auto text = core::readFileText(fixture("valid_small.bvh"));
+  ASSERT_TRUE(text.isOk());
+  std::string crlf = "\xEF\xBB\xBF";
+  for (char c : *text) {
+    if (c == '\n') crlf += '\r';
+    crlf += c;
+  }
+  auto m = parseBvh(crlf);
+  ASSERT_TRUE(m.isOk()) << m.status().message();
+  EXPECT_EQ(m->frame_count, 3);
+  EXPECT_FLOAT_EQ(m->value(2, 11), 0.5f);
+}
+
 TEST(Bvh, LimitsBoundMemory) {
   auto text = core::readFileText(fixture("valid_small.bvh"));
   ASSERT_TRUE(text.isOk());

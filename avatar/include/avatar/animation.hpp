@@ -133,10 +133,11 @@ core::Status restLocalPose(const Skeleton& skeleton, std::span<Transform> out);
 /// Samples an Animation at one time into local transforms (one per bone). No allocation.
 struct SamplingJob {
   const Animation* animation = nullptr;
-  float time_s = 0.0f;  ///< any finite value; wrapped into [0, duration) when looping, else clamped
+  float time_s = 0.0f;  ///< finite, |t| <= 1e6 s; wrapped into [0, duration) when looping, else clamped
   bool loop = true;
   std::span<Transform> output;  ///< boneCount() entries
-  /// Fails (kInvalidArgument) on a null animation, a non-finite time or a wrong output size.
+  /// Fails (kInvalidArgument) on a null animation, a non-finite or too large time or a wrong
+  /// output size.
   core::Status run() const;
 };
 
