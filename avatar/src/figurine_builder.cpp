@@ -171,10 +171,8 @@ struct PlanePre {
 
 /// A vertical parameter of a group of bones: the log of their length scale; a lift of their
 /// heads along the parent bone (metres); or the log of a height scale across the bone, along the
-/// direction of the first ancestor outside the group (the foot's height below the ankle); or an
-/// angle (radians) turning the bone towards its parent's direction (the shoulder slope), which
-/// its children follow.
-enum class VKind { kScale, kLift, kHeight, kRotate };
+/// direction of the first ancestor outside the group (the foot's height below the ankle).
+enum class VKind { kScale, kLift, kHeight };
 struct VParam {
   std::string name;
   std::vector<int> bones;
@@ -253,13 +251,10 @@ struct FigurineBuilder::Impl {
     const auto& bones = pool.skeleton.bones;
     std::vector<double> scale(bones.size(), 1.0), lift(bones.size(), 0.0), height(bones.size(), 1.0);
     std::vector<glm::dvec3> height_axis(bones.size(), glm::dvec3(0.0));
-    std::vector<double> turn(bones.size(), 0.0);
-    std::vector<glm::dmat3> rot(bones.size(), glm::dmat3(1.0));  // accumulated rotation
     for (std::size_t j = 0; j < params.size(); ++j)
       for (int b : params[j].bones) {
         if (params[j].kind == VKind::kLift) lift[b] = p[j];
         else if (params[j].kind == VKind::kScale) scale[b] = std::exp(p[j]);
-        else if (params[j].kind == VKind::kRotate) turn[b] = p[j];
         else height[b] = std::exp(p[j]), height_axis[b] = heightAxis(j, b);
       }
     std::vector<BoneXf> xf(bones.size());
@@ -283,26 +278,7 @@ struct FigurineBuilder::Impl {
       const glm::dvec3 cax = height_axis[b];
       for (int i = 0; i < 3; ++i)
         for (int k = 0; k < 3; ++k) S[k][i] += (s - 1.0) * d[i] * d[k] + (height[b] - 1.0) * cax[i] * cax[k];
-      // Rotation: the parent's, then this bone's own turn about k = d × u (u: the parent's
-      // direction), which moves d towards u (Rodrigues' formula).
-      glm::dmat3 R = par >= 0 ? rot[par] : glm::dmat3(1.0);
-      if (turn[b] != 0.0 && par >= 0) {
-        glm::dvec3 k = glm::cross(d, glm::dvec3(bones[par].direction()));
-        if (glm::length(k) > 1e-9) {
-          k = glm::normalize(k);
-          const double cs = std::cos(turn[b]), sn = std::sin(turn[b]);
-          glm::dmat3 T(cs);
-          for (int i = 0; i < 3; ++i)
-            for (int q = 0; q < 3; ++q) T[q][i] += (1.0 - cs) * k[i] * k[q];
-          // + sin θ [k]×  (column-major: T[col][row])
-          T[1][0] -= sn * k[2], T[2][0] += sn * k[1];
-          T[0][1] += sn * k[2], T[2][1] -= sn * k[0];
-          T[0][2] -= sn * k[1], T[1][2] += sn * k[0];
-          R = R * T;
-        }
-      }
-      rot[b] = R;
-      xf[b].A = R * S;
+      xf[b].A = S;
       xf[b].c = new_head - xf[b].A * head;
       if (out) {
         (*out)[b].head_m = glm::vec3(new_head);
@@ -595,9 +571,9 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool) {
       }
     if (twin) continue;
     // The acromion hangs on the nearly horizontal clavicle: its height relative to the
-    // cervicale could only change with the shoulder slope (a turn of the clavicles, kRotate),
-    // and that folds the armpit by up to 40-90 degrees on the default pools (measured by the
-    // smooth-transition test), so shoulder_height follows cervicale_height and the pool's shape.
+    // cervicale could only change with the shoulder slope (a turn of the clavicles, which their
+    // children follow) or a lift of the arms, and both fold the armpit by 40-130 degrees on the
+    // default pools (measured with the smooth-transition test while developing this), so shoulder_height follows cervicale_height and the pool's shape.
     if (measurementAt(mi) == MI::kShoulderHeight && I.vertical_of[index(MI::kCervicaleHeight)] >= 0) {
       I.not_imposed_note[mi] = "follows cervicale_height and the pool's shoulder slope (imposing it folds the armpit)";
       continue;
@@ -893,7 +869,7 @@ struct Runner {
       }
     }
     for (int a = 0; a < np; ++a) {
-      if (I.params[a].kind == VKind::kLift || I.params[a].kind == VKind::kRotate) continue;
+      if (I.params[a].kind == VKind::kLift) continue;
       const double s = std::exp(st.p[a]);
       if (!(s >= kMinBoneScale && s <= kMaxBoneScale)) {
         // Name the vertical measurement that drives this bone most.
