@@ -281,7 +281,8 @@ std::string formatMeasurementTables(const MeasurementTables& t) {
   for (int sx = 0; sx < kSexCount; ++sx) {
     o += std::string("//   ") + sexName(static_cast<Sex>(sx)) + ":";
     for (int c = 0; c < kAgeClassCount; ++c) {
-      o += " " + std::to_string(t.subject_count[static_cast<size_t>(sx)][static_cast<size_t>(c)]);
+      o += ' ';
+      o += std::to_string(t.subject_count[static_cast<size_t>(sx)][static_cast<size_t>(c)]);
     }
     o += "\n";
   }

@@ -98,7 +98,16 @@ std::string generateDefaultSizeChartJson(const MeasurementTables& tables) {
     };
     o += "    {\"sex\": \"" + std::string(sexName(r.sex)) + "\", \"label\": \"" + r.label +
          "\", \"system\": \"" + r.system + "\", ";
-    o += "\"chest_girth\": " + (r.lo == r.hi ? num(r.lo) : "[" + num(r.lo) + ", " + num(r.hi) + "]");
+    o += "\"chest_girth\": ";
+    if (r.lo == r.hi) {
+      o += num(r.lo);
+    } else {
+      o += '[';
+      o += num(r.lo);
+      o += ", ";
+      o += num(r.hi);
+      o += ']';
+    }
     o += ", \"body_height\": " + num(women ? 168.0 : value(M::kBodyHeight));
     o += ", \"waist_girth\": " + num(value(M::kWaistGirth));
     o += ", \"hip_girth\": " + num(value(M::kHipGirth));
