@@ -1,9 +1,17 @@
 #!/usr/bin/env bash
-# The main job on the embedded default person (women's size 38). Later issues extend it to build,
-# dress and render the figurine. Usage: tools/main_job.sh BUILD_DIR
+# The main job on the embedded default person (a woman of size 38): complete her measurements,
+# build her individual figurine from the default pool, and render it.
+# Usage: tools/main_job.sh BUILD_DIR   (outputs go to $FIGURINE_OUT, default ./out)
 set -euo pipefail
-BUILD="$1"
-OUT="${FIGURINE_OUT:-$(dirname "$BUILD")/../out}"
+BUILD="$(cd "$1" && pwd)"
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+OUT="${FIGURINE_OUT:-$ROOT/out}"
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
-"$BUILD/apps/figurine" fill --sex female --size 38
+FIG="$BUILD/apps/figurine"
+
+"$FIG" fill --sex female --size 38
+echo
+"$FIG" build --sex female --size 38 --out "$OUT/figurine.glb" --report "$OUT/figurine_report.json"
+"$FIG" render "$OUT/figurine.glb" --out "$OUT/figurine_front.png" --view front
+"$FIG" render "$OUT/figurine.glb" --out "$OUT/figurine_three_quarter.png" --view three-quarter --planes
