@@ -215,7 +215,7 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
     ++g.frames;
     if (options.progress) options.progress(g.frames, planned);
   }
-  params.gravity_m_s2 = gravity;
+  params.gravity_m_s2 = options.gravity ? gravity : glm::vec3(0.0f);
   FIG_RETURN_IF_ERROR(inst.setParams(params));
   const auto t1 = std::chrono::steady_clock::now();
   int settle = 0;
@@ -239,7 +239,15 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
   std::vector<int> cnt(g.positions_m.size(), 0);
   for (std::size_t v = 0; v < g.positions_m.size(); ++v) { sum[g.weld[v]] += g.positions_m[v]; ++cnt[g.weld[v]]; }
   for (std::size_t v = 0; v < g.positions_m.size(); ++v) g.positions_m[v] = sum[g.weld[v]] / static_cast<float>(cnt[g.weld[v]]);
-  g.strain = cloth::vertexStrain(*g.fabric, g.positions_m);
+  // Per-vertex stretch: the largest elongation max(0, len/rest − 1) over the vertex's stretch
+  // edges. Compression (wrinkles) is not tightness, so it does not count.
+  g.strain.assign(g.positions_m.size(), 0.0f);
+  for (const cloth::DistanceConstraint& c : g.fabric->constraints(cloth::Phase::kStretch)) {
+    if (c.rest_length_m <= 0.0f) continue;
+    const float e = glm::length(g.positions_m[c.i] - g.positions_m[c.j]) / c.rest_length_m - 1.0f;
+    g.strain[c.i] = std::max(g.strain[c.i], e);
+    g.strain[c.j] = std::max(g.strain[c.j], e);
+  }
   return g;
 }
 
@@ -285,6 +293,7 @@ FitReport measureFit(const DrapedGarment& draped, const Pattern& pattern, const 
     const glm::vec3 w = glm::cross(n, u);
     std::vector<glm::vec2> cut;
     float max_strain = 0.0f;
+    std::vector<float> near_strain;
     bool covered = false;
     for (std::size_t t = 0; t + 2 < tri.size(); t += 3) {
       const std::uint32_t v[3] = {tri[t], tri[t + 1], tri[t + 2]};
@@ -301,7 +310,10 @@ FitReport measureFit(const DrapedGarment& draped, const Pattern& pattern, const 
         }
       }
       for (int e = 0; e < 3; ++e)
-        if (std::abs(d[e]) < 0.03f) max_strain = std::max(max_strain, draped.strain[v[e]]);
+        if (std::abs(d[e]) < 0.03f) {
+          max_strain = std::max(max_strain, draped.strain[v[e]]);
+          near_strain.push_back(draped.strain[v[e]]);
+        }
     }
     if (!covered) continue;
     RegionFit rf;
@@ -313,7 +325,15 @@ FitReport measureFit(const DrapedGarment& draped, const Pattern& pattern, const 
     const bool torso = std::find(ring.regions.begin(), ring.regions.end(), "torso") != ring.regions.end() ||
                        std::find(ring.regions.begin(), ring.regions.end(), "pelvis") != ring.regions.end();
     const float loose = torso ? th.loose_ease_torso_cm : th.loose_ease_limb_cm;
-    rf.verdict = (max_strain > th.tight_strain || rf.ease_cm < th.tight_ease_cm) ? "too_tight"
+    // The verdict uses the 90th percentile of the strain near the ring: single spikes at seam
+    // ends and welded corners do not make a garment tight, a stretched band does.
+    float p90 = 0.0f;
+    if (!near_strain.empty()) {
+      const std::size_t k = near_strain.size() * 9 / 10;
+      std::nth_element(near_strain.begin(), near_strain.begin() + static_cast<std::ptrdiff_t>(k), near_strain.end());
+      p90 = near_strain[k];
+    }
+    rf.verdict = (p90 > th.tight_strain || rf.ease_cm < th.tight_ease_cm) ? "too_tight"
                  : rf.ease_cm > loose                                            ? "loose"
                                                                                  : "fits";
     rep.regions.push_back(rf);
@@ -321,7 +341,7 @@ FitReport measureFit(const DrapedGarment& draped, const Pattern& pattern, const 
   const std::vector<float> sd = signedDistanceToBody(body, X);
   float deepest = 0.0f;
   for (float s : sd) deepest = std::min(deepest, s);
-  rep.max_penetration_mm = -deepest * 1000.0f;
+  rep.max_penetration_mm = deepest < 0.0f ? -deepest * 1000.0f : 0.0f;
   return rep;
 }
 

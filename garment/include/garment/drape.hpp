@@ -55,6 +55,9 @@ struct DrapeOptions {
   float dt_s = 1.0f / 60.0f;      ///< frame time (s)
   int substeps = 10;              ///< solver substeps per frame (1..256)
   int threads = 1;                ///< solver threads (1..16)
+  /// Gravity during the drape phase (off: the garment keeps the shape sewing gave it; for tests
+  /// of the fit measurement that must not depend on how a garment hangs).
+  bool gravity = true;
   /// Called after every frame with (frame, total frames planned); may be empty.
   std::function<void(int, int)> progress;
 
@@ -70,7 +73,7 @@ struct DrapedGarment {
   std::uint32_t welded_count = 0;       ///< distinct vertices after welding
   std::shared_ptr<const cloth::Fabric> fabric;
   std::vector<glm::vec3> positions_m;   ///< draped particle positions (one per mesh vertex)
-  std::vector<float> strain;            ///< per vertex: largest |len/rest − 1| of its edges
+  std::vector<float> strain;            ///< per vertex: largest max(0, len/rest − 1) of its edges
   int frames = 0;                       ///< frames simulated (sewing + settling)
   bool settled = false;                 ///< reached rest before max_settle_frames
   double wall_s = 0.0;                  ///< wall time of the simulation
@@ -105,8 +108,8 @@ struct RegionFit {
 
 /// Thresholds of the verdicts (documented in assets/garments/README.md).
 struct FitThresholds {
-  float tight_strain = 0.03f;   ///< max_strain above this: too_tight
-  float tight_ease_cm = 0.0f;   ///< ease below this: too_tight
+  float tight_strain = 0.10f;   ///< 90th-percentile stretch near the ring above this: too_tight
+  float tight_ease_cm = 2.0f;   ///< ease below this: too_tight
   float loose_ease_torso_cm = 16.0f;  ///< chest, waist, hip: ease above this is loose
   float loose_ease_limb_cm = 10.0f;   ///< arm and leg rings: ease above this is loose
 };

@@ -1,0 +1,7 @@
+# bench_garment: each shipped garment draped on a figurine (default: the female pool's base member,
+# or the FIGURINE.glb given as first argument): wall time and frames to rest, ms per frame once
+# draped, penetration statistics. Uses the app's figurine → body glue (apps/figurine/garment_glue.cpp).
+add_executable(bench_garment bench_garment.cpp ${CMAKE_SOURCE_DIR}/apps/figurine/garment_glue.cpp)
+target_include_directories(bench_garment PRIVATE ${CMAKE_SOURCE_DIR}/apps/figurine)
+target_compile_definitions(bench_garment PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(bench_garment PRIVATE figurine::garment figurine::avatar figurine::core nlohmann_json::nlohmann_json)

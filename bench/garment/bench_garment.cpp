@@ -1,0 +1,49 @@
+// Drape timing of the shipped garments: `bench_garment [FIGURINE.glb] [--threads N] [--edge-cm CM]`
+// prints one row per garment (size 38): particles, frames to rest, wall time, ms per frame once
+// draped, particles/s, and the penetration statistics (exact signed distances to the body).
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "avatar/pool.hpp"
+#include "garment_glue.hpp"
+
+using namespace figurine;
+
+int main(int argc, char** argv) {
+  std::string fig = std::string(FIGURINE_SOURCE_DIR) + "/assets/pools/female.glb";
+  int threads = 2;
+  float edge = 2.0f;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
+    else if (a == "--edge-cm" && i + 1 < argc) edge = static_cast<float>(std::atof(argv[++i]));
+    else fig = a;
+  }
+  auto pool = avatar::loadPool(fig);
+  if (!pool) { std::fprintf(stderr, "%s\n", pool.status().message().c_str()); return 2; }
+  auto body = app::bodyFromFigurine(*pool, pool->base_member);
+  if (!body) { std::fprintf(stderr, "%s\n", body.status().message().c_str()); return 2; }
+  std::printf("figurine %s (%zu body triangles), edge %.1f cm, %d threads\n", fig.c_str(),
+              body->triangles.size() / 3, edge, threads);
+  std::printf("%-8s %9s %7s %6s %8s %10s %12s %10s %10s\n", "garment", "particles", "frames", "rest",
+              "wall_s", "ms/frame", "particles/s", "max_pen_mm", "inside_%");
+  for (const char* name : {"tshirt", "skirt", "shorts", "dress"}) {
+    auto rq = app::resolveGarment(std::string(name) + ":38");
+    if (!rq) { std::fprintf(stderr, "%s\n", rq.status().message().c_str()); return 2; }
+    garment::DrapeOptions o;
+    o.edge_cm = edge;
+    o.threads = threads;
+    auto g = garment::drape(rq->pattern, rq->size, *body, o);
+    if (!g) { std::printf("%-8s failed: %s\n", name, g.status().message().c_str()); continue; }
+    const auto sd = garment::signedDistanceToBody(*body, g->positions_m);
+    float worst = 0.0f;
+    int inside = 0;
+    for (float s : sd) { worst = std::min(worst, s); inside += s < 0.0f; }
+    const double pps = g->ms_per_frame_draped > 0 ? g->positions_m.size() / (g->ms_per_frame_draped * 1e-3) : 0.0;
+    std::printf("%-8s %9zu %7d %6s %8.2f %10.2f %12.3g %10.1f %10.2f\n", name, g->positions_m.size(), g->frames,
+                g->settled ? "yes" : "no", g->wall_s, g->ms_per_frame_draped, pps, -worst * 1000.0f,
+                100.0 * inside / static_cast<double>(sd.size()));
+  }
+  return 0;
+}

@@ -1,0 +1,164 @@
+// Placement, sewing, draping and fit on a synthetic body: a closed cylinder (girth 94.2 cm) with
+// a cone widening above it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
+#include "garment/drape.hpp"
+
+namespace figurine::garment {
+namespace {
+
+using Json = nlohmann::json;
+constexpr float kBodyRadius_m = 0.15f;
+
+// Surface of revolution around +y through profile (radius, height) pairs, bottom to top, with
+// both ends closed at the axis; triangles counter-clockwise seen from outside.
+Body revolvedBody() {
+  const std::vector<glm::vec2> profile = {{0.0f, 0.30f}, {0.15f, 0.30f}, {0.15f, 0.50f},
+                                          {0.15f, 0.70f}, {0.15f, 0.85f}, {0.15f, 1.00f},
+                                          {0.20f, 1.05f}, {0.25f, 1.10f}, {0.0f, 1.10f}};
+  const int seg = 40;
+  Body b;
+  for (const glm::vec2 pr : profile)
+    for (int s = 0; s < seg; ++s) {
+      const float a = 2.0f * 3.14159265f * s / seg;
+      b.positions_m.emplace_back(pr.x * std::sin(a), pr.y, pr.x * std::cos(a));
+    }
+  for (std::uint32_t r = 0; r + 1 < profile.size(); ++r)
+    for (std::uint32_t s = 0; s < static_cast<std::uint32_t>(seg); ++s) {
+      const std::uint32_t s1 = (s + 1) % seg;
+      const std::uint32_t a = r * seg + s, b1 = r * seg + s1, c = (r + 1) * seg + s, d = (r + 1) * seg + s1;
+      b.triangles.insert(b.triangles.end(), {a, b1, d, a, d, c});
+    }
+  b.regions.push_back({"torso", {0.0f, 1.1f, 0.0f}, {0, 1, 0}, {0, 0, 1}, 0.25f});
+  b.rings.push_back({"chest", {"torso"}, {0.0f, 0.9f, 0.0f}, {0, 1, 0},
+                     2.0f * 3.14159265f * kBodyRadius_m});
+  return b;
+}
+
+// A tube top of the given girth, 30 cm long.
+Pattern tube(float girth_cm) {
+  const float w = girth_cm / 4.0f;
+  Json j = Json::parse(R"({
+    "format": "figurine-garment", "version": 1, "name": "tube", "sizes": ["S"], "base_size": "S",
+    "fabric": {"areal_density_g_m2": 150, "bend_compliance": 0.05},
+    "seams": [
+      {"name": "left", "a": {"panel": "front", "from": 1, "to": 2},
+                       "b": {"panel": "back", "from": 0, "to": 3, "reversed": true}},
+      {"name": "right", "a": {"panel": "front", "from": 0, "to": 3, "reversed": true},
+                        "b": {"panel": "back", "from": 1, "to": 2}}
+    ]})");
+  for (const char* side : {"front", "back"}) {
+    Json p;
+    p["name"] = side;
+    p["points"] = Json::array({Json::array({-w, 0}), Json::array({w, 0}), Json::array({w, 30}),
+                               Json::array({-w, 30})});
+    p["placement"] = {{"region", "torso"}, {"side", side}, {"anchor_y_cm", 30}};
+    j["panels"].push_back(p);
+  }
+  auto r = parsePattern(j.dump(), "tube");
+  EXPECT_TRUE(r.isOk()) << r.status().message();
+  return *r;
+}
+
+DrapeOptions fastOptions() {
+  DrapeOptions o;
+  o.edge_cm = 4.0f;
+  o.sew_frames = 60;
+  o.max_settle_frames = 90;
+  return o;
+}
+
+TEST(Drape, PlacementIsOutsideTheBody) {
+  const Body body = revolvedBody();
+  const Pattern p = tube(100.0f);
+  auto mesh = meshPattern(p, *p.gradedPanels("S"), 4.0f);
+  ASSERT_TRUE(mesh.isOk());
+  auto placed = placePanels(p, "S", *mesh, body, 3.0f);
+  ASSERT_TRUE(placed.isOk()) << placed.status().message();
+  for (const glm::vec3& x : *placed)
+    EXPECT_GT(std::hypot(x.x, x.z), 0.25f + 0.02f);
+}
+
+TEST(Drape, MissingRegionCannotBePlaced) {
+  Body body = revolvedBody();
+  body.regions[0].name = "pelvis";
+  auto r = drape(tube(100.0f), "S", body, fastOptions());
+  ASSERT_FALSE(r.isOk());
+  EXPECT_NE(r.status().message().find("cannot be placed"), std::string::npos) << r.status().message();
+}
+
+TEST(Drape, TightTubeIsTooTightLooseTubeIsLoose) {
+  const Body body = revolvedBody();
+  // The tight tube starts around the cylinder just below the cone; the loose one above the cone,
+  // from where it falls onto it.
+  Body below = body;
+  below.regions[0].anchor_m.y = 1.0f;
+  below.regions[0].radius_m = kBodyRadius_m;
+  const DrapeOptions o = fastOptions();
+  const Pattern tight_p = tube(84.0f), loose_p = tube(140.0f);
+  auto tight = drape(tight_p, "S", below, o);
+  ASSERT_TRUE(tight.isOk()) << tight.status().message();
+  // Without gravity the loose tube stays where sewing closed it (on a straight cylinder nothing
+  // could hold it up).
+  DrapeOptions no_gravity = o;
+  no_gravity.gravity = false;
+  auto loose = drape(loose_p, "S", below, no_gravity);
+  ASSERT_TRUE(loose.isOk()) << loose.status().message();
+  const FitReport ft = measureFit(*tight, tight_p, body);
+  const FitReport fl = measureFit(*loose, loose_p, body);
+  ASSERT_EQ(ft.regions.size(), 1u);
+  ASSERT_EQ(fl.regions.size(), 1u);
+  EXPECT_EQ(ft.regions[0].verdict, "too_tight") << fitReportJson({ft});
+  EXPECT_EQ(fl.regions[0].verdict, "loose") << fitReportJson({fl});
+  EXPECT_GT(ft.regions[0].max_strain, fl.regions[0].max_strain + 0.02f);
+  EXPECT_NEAR(ft.regions[0].body_girth_cm, 94.25f, 0.1f);
+
+  // Independent of the solver: exact signed distances of every draped vertex to the body.
+  for (const DrapedGarment* g : {&*tight, &*loose}) {
+    const std::vector<float> sd = signedDistanceToBody(body, g->positions_m);
+    float worst = 0.0f;
+    for (float s : sd) worst = std::min(worst, s);
+    EXPECT_GT(worst, -0.003f) << g->garment << ": a vertex lies " << -worst * 1000 << " mm inside";
+  }
+}
+
+TEST(Drape, SeamsAreClosedAfterSewing) {
+  const Body body = revolvedBody();
+  const Pattern p = tube(110.0f);
+  auto g = drape(p, "S", body, fastOptions());
+  ASSERT_TRUE(g.isOk()) << g.status().message();
+  for (const auto& pr : g->mesh.seam_pairs)
+    EXPECT_LT(glm::length(g->positions_m[pr[0]] - g->positions_m[pr[1]]), 1e-6f);
+  EXPECT_LT(g->welded_count, g->mesh.points_cm.size());
+}
+
+TEST(Drape, FitReportJsonHasTheDocumentedShape) {
+  FitReport r;
+  r.garment = "tshirt";
+  r.size = "38";
+  r.regions.push_back({"chest", 96.04f, 88.0f, 8.04f, 0.0123f, "fits"});
+  r.max_penetration_mm = 1.26f;
+  const Json j = Json::parse(fitReportJson({r}));
+  ASSERT_TRUE(j.is_array());
+  EXPECT_EQ(j[0]["garment"], "tshirt");
+  EXPECT_EQ(j[0]["size"], "38");
+  EXPECT_DOUBLE_EQ(j[0]["regions"][0]["ease_cm"].get<double>(), 8.0);
+  EXPECT_EQ(j[0]["regions"][0]["verdict"], "fits");
+  EXPECT_DOUBLE_EQ(j[0]["max_penetration_mm"].get<double>(), 1.3);
+}
+
+TEST(Drape, RejectsBadOptions) {
+  DrapeOptions o = fastOptions();
+  o.dt_s = 0.0f;
+  EXPECT_FALSE(drape(tube(100.0f), "S", revolvedBody(), o).isOk());
+  o = fastOptions();
+  EXPECT_FALSE(drape(tube(100.0f), "XL", revolvedBody(), o).isOk());
+}
+
+}  // namespace
+}  // namespace figurine::garment
