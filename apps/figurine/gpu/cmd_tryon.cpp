@@ -8,6 +8,7 @@
 
 #include "../args.hpp"
 #include "../commands.hpp"
+#include "../garment_glue.hpp"
 #include "../person_options.hpp"
 
 namespace figurine::app {
@@ -58,7 +59,11 @@ int cmdTryon(int argc, const char* const* argv) {
     return failUsage(kCommand, core::Status::invalidArgument("missing --garment NAME:SIZE"));
   const auto out = args->value("out");
   if (!out) return failUsage(kCommand, core::Status::invalidArgument("missing --out DIR"));
-  // Check the person before creating anything.
+  // Check the garments and the person before creating anything.
+  for (const std::string& g : args->values("garment")) {
+    auto r = resolveGarment(g);
+    if (!r) return failUsage(kCommand, r.status());
+  }
   auto person = parsePerson(*args);
   if (!person) return failUsage(kCommand, person.status());
   std::error_code ec;
