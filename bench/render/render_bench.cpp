@@ -73,6 +73,9 @@ void runFrames(benchmark::State& state, bool tuned, bool skinned, int msaa) {
   desc.width = kWidth;
   desc.height = kHeight;
   desc.msaa_samples = msaa;
+  // Experiment knobs (unset for the reported runs): shadow map size and ground plane on/off, to
+  // see where a frame's time goes.
+  if (const char* v = std::getenv("FIGURINE_BENCH_SHADOW_MAP")) desc.shadow_map_size = std::atoi(v);
   auto renderer = engine::Renderer::create(desc);
   if (!renderer) {
     state.SkipWithError(renderer.status().message().c_str());
@@ -109,6 +112,7 @@ void runFrames(benchmark::State& state, bool tuned, bool skinned, int msaa) {
   frame.eye = cam.eye();
   frame.shadow_center = b.center();
   frame.shadow_radius_m = 1.2f;
+  if (std::getenv("FIGURINE_BENCH_NO_GROUND")) frame.ground = false;
   std::vector<glm::mat4> joints(kJoints, glm::mat4(1.0f));
   engine::DrawItem item;
   item.mesh = *mesh;
