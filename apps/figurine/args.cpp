@@ -73,8 +73,12 @@ core::Result<Args> Args::parse(const ArgSpec& spec, int argc, const char* const*
     args.m_values[name].push_back(value);
   }
   const int n = static_cast<int>(args.m_positional.size());
-  if (n < spec.min_positional) {
-    return core::Status::invalidArgument("missing " + spec.positional_name + " argument");
+  // --help needs no positional arguments: the command prints its usage instead of running.
+  const bool help = std::find(spec.flags.begin(), spec.flags.end(), "help") != spec.flags.end() &&
+                    args.has("help");
+  if (n < spec.min_positional && !help) {
+    return core::Status::invalidArgument("missing " + spec.positional_name + " (see figurine " +
+                                         spec.command + " --help)");
   }
   if (n > spec.max_positional) {
     return core::Status::invalidArgument("unexpected argument '" +

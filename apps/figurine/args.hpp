@@ -17,7 +17,7 @@ struct ArgSpec {
   std::vector<std::string> value_options; ///< options taking one value, at most once
   std::vector<std::string> multi_options; ///< options taking one value, repeatable
   std::vector<std::string> flags;         ///< boolean options
-  int min_positional = 0;
+  int min_positional = 0;                 ///< not enforced when the "help" flag is given
   int max_positional = 0;
   std::string positional_name = "FILE";   ///< for messages
 };

@@ -47,7 +47,7 @@ int cmdDrape(int argc, const char* const* argv) {
   spec.value_options = {"out", "report", "render", "edge-cm", "threads"};
   spec.multi_options = {"garment"};
   spec.flags = {"fit-map", "quiet", "help"};
-  spec.min_positional = 0;
+  spec.min_positional = 1;
   spec.max_positional = 1;
   spec.positional_name = "FIGURINE.glb";
   auto args = Args::parse(spec, argc, argv, 2);
@@ -56,8 +56,6 @@ int cmdDrape(int argc, const char* const* argv) {
     printHelp();
     return 0;
   }
-  if (args->positional().empty())
-    return failUsage(kCommand, core::Status::invalidArgument("missing FIGURINE.glb (see figurine drape --help)"));
   const std::vector<std::string> specs = args->values("garment");
   if (specs.empty())
     return failUsage(kCommand, core::Status::invalidArgument("missing --garment NAME:SIZE"));

@@ -30,7 +30,7 @@ int cmdImportMakehuman(int argc, const char* const* argv) {
   spec.command = kCommand;
   spec.value_options = {"sex", "out"};
   spec.flags = {"help"};
-  spec.min_positional = 0;
+  spec.min_positional = 1;
   spec.max_positional = 1;
   spec.positional_name = "DIR";
   auto args = Args::parse(spec, argc, argv, 2);
@@ -39,8 +39,6 @@ int cmdImportMakehuman(int argc, const char* const* argv) {
     printHelp();
     return 0;
   }
-  if (args->positional().empty())
-    return failUsage(kCommand, core::Status::invalidArgument("missing DIR (see figurine import-makehuman --help)"));
   auto out = args->value("out");
   if (!out) return failUsage(kCommand, core::Status::invalidArgument("--out POOL.glb is required"));
   auto sex_text = args->value("sex");

@@ -36,7 +36,7 @@ int cmdMeasure(int argc, const char* const* argv) {
   spec.command = kCommand;
   spec.value_options = {"member"};
   spec.flags = {"json", "help"};
-  spec.min_positional = 0;
+  spec.min_positional = 1;
   spec.max_positional = 1;
   spec.positional_name = "FIGURINE.glb";
   auto args = Args::parse(spec, argc, argv, 2);
@@ -45,8 +45,6 @@ int cmdMeasure(int argc, const char* const* argv) {
     printHelp();
     return 0;
   }
-  if (args->positional().empty())
-    return failUsage(kCommand, core::Status::invalidArgument("missing FIGURINE.glb (see figurine measure --help)"));
   const std::string file = args->positional()[0];
   core::Result<avatar::Pool> pool = avatar::loadPool(file);
   if (!pool) return failUsage(kCommand, pool.status());

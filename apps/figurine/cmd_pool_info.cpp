@@ -39,7 +39,7 @@ int cmdPoolInfo(int argc, const char* const* argv) {
   ArgSpec spec;
   spec.command = kCommand;
   spec.flags = {"json", "help"};
-  spec.min_positional = 0;
+  spec.min_positional = 1;
   spec.max_positional = 1;
   spec.positional_name = "POOL.glb";
   auto args = Args::parse(spec, argc, argv, 2);
@@ -48,8 +48,6 @@ int cmdPoolInfo(int argc, const char* const* argv) {
     printHelp();
     return 0;
   }
-  if (args->positional().empty())
-    return failUsage(kCommand, core::Status::invalidArgument("missing POOL.glb (see figurine pool-info --help)"));
   core::Result<avatar::Pool> loaded = avatar::loadPool(args->positional()[0]);
   if (!loaded) return failUsage(kCommand, loaded.status());
   const avatar::Pool& pool = *loaded;
