@@ -501,22 +501,22 @@ core::Result<Pool> importMakehuman(const MakehumanImportOptions& options) {
     return best;
   };
   const glm::vec3 ua_head = pool.skeleton.bones[B("upperarm_l")].head_m;
-  const int top = lm("top_of_head", pick([](std::size_t) { return true; }, [](glm::vec3 q) { return q.y; }));
-  const int cerv = lm("cervicale", pickNear("neck", {0, 0, -1}));
-  const int acr = lm("acromion_l", pick([&](std::size_t i) { return glm::length(P[i] - ua_head) < 0.07f; },
-                                        [](glm::vec3 q) { return q.y + 0.3f * q.x; }));
-  const int chest = lm("chest_front", pickNear("chest", {0, 0, 1}));
-  const int waist = lm("omphalion", pickNear("waist", {0, 0, 1}));
-  const int iliac = lm("iliac_crest_l", pickNear("waist", {1, 0, 0}));
-  const int hip = lm("trochanter_l", pickNear("hip", {1, 0, 0}));
+  lm("top_of_head", pick([](std::size_t) { return true; }, [](glm::vec3 q) { return q.y; }));
+  lm("cervicale", pickNear("neck", {0, 0, -1}));
+  lm("acromion_l", pick([&](std::size_t i) { return glm::length(P[i] - ua_head) < 0.07f; },
+                        [](glm::vec3 q) { return q.y + 0.3f * q.x; }));
+  lm("chest_front", pickNear("chest", {0, 0, 1}));
+  lm("omphalion", pickNear("waist", {0, 0, 1}));
+  lm("iliac_crest_l", pickNear("waist", {1, 0, 0}));
+  lm("trochanter_l", pickNear("hip", {1, 0, 0}));
   const float knee_y = pool.skeleton.bones[B("calf_l")].head_m.y;
-  const int crotch = lm("crotch", pick([&](std::size_t i) { return std::abs(P[i].x) < 0.012f && P[i].y > knee_y + 0.1f; },
-                                       [](glm::vec3 q) { return -q.y; }));
-  const int knee = lm("knee_l", pick([&](std::size_t i) { return in(legs_l, dom[i]) && std::abs(P[i].y - knee_y) < 0.02f; },
-                                     [](glm::vec3 q) { return q.z; }));
+  lm("crotch", pick([&](std::size_t i) { return std::abs(P[i].x) < 0.012f && P[i].y > knee_y + 0.1f; },
+                    [](glm::vec3 q) { return -q.y; }));
+  lm("knee_l", pick([&](std::size_t i) { return in(legs_l, dom[i]) && std::abs(P[i].y - knee_y) < 0.02f; },
+                    [](glm::vec3 q) { return q.z; }));
   const float ankle_y = pool.skeleton.bones[B("foot_l")].head_m.y;
-  const int ankle = lm("ankle_l", pick([&](std::size_t i) { return in(legs_l, dom[i]) && std::abs(P[i].y - ankle_y) < 0.015f; },
-                                       [](glm::vec3 q) { return q.x; }));
+  lm("ankle_l", pick([&](std::size_t i) { return in(legs_l, dom[i]) && std::abs(P[i].y - ankle_y) < 0.015f; },
+                     [](glm::vec3 q) { return q.x; }));
   auto ringBack = [&](const std::string& bone, const std::vector<int>& allowed) {
     const Bone& b = pool.skeleton.bones[B(bone)];
     const PlaneFrame f = PlaneFrame::make(b.head_m, b.direction(), {0, 0, 1});
@@ -524,31 +524,16 @@ core::Result<Pool> importMakehuman(const MakehumanImportOptions& options) {
                                             glm::length(f.project(P[i])) < 0.08f; },
                 [](glm::vec3 q) { return -q.z; });
   };
-  const int elbow = lm("elbow_l", ringBack("lowerarm_l", {B("upperarm_l"), B("lowerarm_l")}));
-  const int wrist = lm("wrist_l", ringBack("hand_l", {B("lowerarm_l"), B("hand_l")}));
+  lm("elbow_l", ringBack("lowerarm_l", {B("upperarm_l"), B("lowerarm_l")}));
+  lm("wrist_l", ringBack("hand_l", {B("lowerarm_l"), B("hand_l")}));
   const std::vector<int> hand_l = descendants("hand_l");
   const glm::vec3 hdir = glm::normalize(pool.skeleton.bones[B("hand_l")].direction());
-  const int tip = lm("hand_tip_l", pick([&](std::size_t i) { return in(hand_l, dom[i]); }, [&](glm::vec3 q) { return glm::dot(q, hdir); }));
+  lm("hand_tip_l", pick([&](std::size_t i) { return in(hand_l, dom[i]); }, [&](glm::vec3 q) { return glm::dot(q, hdir); }));
   const std::vector<int> foot_l = descendants("foot_l");
-  const int heel = lm("heel_l", pick([&](std::size_t i) { return in(foot_l, dom[i]) || (in(legs_l, dom[i]) && P[i].y < 0.06f); },
-                                     [](glm::vec3 q) { return -q.z; }));
-  const int toe = lm("toe_tip_l", pick([&](std::size_t i) { return in(foot_l, dom[i]); }, [](glm::vec3 q) { return q.z; }));
-  auto vm = [&](MI id, int from, int to) { pool.vertical.push_back({measurementName(id), from, to}); };
-  vm(MI::kBodyHeight, top, -1);
-  vm(MI::kCervicaleHeight, cerv, -1);
-  vm(MI::kShoulderHeight, acr, -1);
-  vm(MI::kChestHeight, chest, -1);
-  vm(MI::kWaistHeight, waist, -1);
-  vm(MI::kIliacCrestHeight, iliac, -1);
-  vm(MI::kHipHeight, hip, -1);
-  vm(MI::kCrotchHeight, crotch, -1);
-  vm(MI::kKneeHeight, knee, -1);
-  vm(MI::kAnkleHeight, ankle, -1);
-  vm(MI::kArmLength, acr, wrist);
-  vm(MI::kUpperArmLength, acr, elbow);
-  vm(MI::kForearmLength, elbow, wrist);
-  vm(MI::kHandLength, wrist, tip);
-  vm(MI::kFootLength, heel, toe);
+  lm("heel_l", pick([&](std::size_t i) { return in(foot_l, dom[i]) || (in(legs_l, dom[i]) && P[i].y < 0.06f); },
+                    [](glm::vec3 q) { return -q.z; }));
+  lm("toe_tip_l", pick([&](std::size_t i) { return in(foot_l, dom[i]); }, [](glm::vec3 q) { return q.z; }));
+  FIG_RETURN_IF_ERROR(addStandardVerticalMeasures(pool));
 
   // Keep `muscular` only where it widens the range of some plane measurement.
   bool widens = false;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <set>
+#include <string>
 
 #include <glm/geometric.hpp>
 
@@ -184,6 +185,47 @@ core::Status Pool::validate() const {
                                      "': landmark index out of range");
   }
   return Status::ok();
+}
+
+core::Status addStandardVerticalMeasures(Pool& pool) {
+  using MI = MeasurementId;
+  struct Row {
+    MI id;
+    const char* from;
+    const char* to;  // nullptr: height above the floor
+  };
+  static constexpr Row kRows[] = {
+      {MI::kBodyHeight, "top_of_head", nullptr},
+      {MI::kCervicaleHeight, "cervicale", nullptr},
+      {MI::kShoulderHeight, "acromion_l", nullptr},
+      {MI::kChestHeight, "chest_front", nullptr},
+      {MI::kWaistHeight, "omphalion", nullptr},
+      {MI::kIliacCrestHeight, "iliac_crest_l", nullptr},
+      {MI::kHipHeight, "trochanter_l", nullptr},
+      {MI::kCrotchHeight, "crotch", nullptr},
+      {MI::kKneeHeight, "knee_l", nullptr},
+      {MI::kAnkleHeight, "ankle_l", nullptr},
+      {MI::kArmLength, "acromion_l", "wrist_l"},
+      {MI::kUpperArmLength, "acromion_l", "elbow_l"},
+      {MI::kForearmLength, "elbow_l", "wrist_l"},
+      {MI::kHandLength, "wrist_l", "hand_tip_l"},
+      {MI::kFootLength, "heel_l", "toe_tip_l"},
+  };
+  auto find = [&](const char* name, int& index) -> core::Status {
+    index = pool.findLandmark(name);
+    if (index < 0) {
+      return core::Status::notFound(std::string("landmark '") + name + "' (needed for " +
+                                    "the vertical measurements) is missing from the pool");
+    }
+    return core::Status::ok();
+  };
+  for (const Row& r : kRows) {
+    int from = -1, to = -1;
+    FIG_RETURN_IF_ERROR(find(r.from, from));
+    if (r.to) FIG_RETURN_IF_ERROR(find(r.to, to));
+    pool.vertical.push_back({measurementName(r.id), from, to});
+  }
+  return core::Status::ok();
 }
 
 }  // namespace figurine::avatar

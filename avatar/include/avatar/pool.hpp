@@ -112,6 +112,12 @@ struct Pool {
   core::Status validate() const;
 };
 
+/// Appends the 15 vertical measurements, taken between the standard landmarks both pool sources
+/// name (top_of_head, cervicale, acromion_l, chest_front, omphalion, iliac_crest_l, trochanter_l,
+/// crotch, knee_l, ankle_l, elbow_l, wrist_l, hand_tip_l, heel_l, toe_tip_l), to
+/// `pool.vertical`. Fails naming the first landmark the pool lacks.
+core::Status addStandardVerticalMeasures(Pool& pool);
+
 /// Writes `pool` as a .glb (see assets/README.md), atomically.
 core::Status savePool(const Pool& pool, const std::filesystem::path& path);
 /// Encodes `pool` as .glb bytes (what savePool writes).
