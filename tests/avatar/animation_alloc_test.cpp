@@ -32,12 +32,16 @@ void* operator new[](std::size_t n) { return ::operator new(n); }
 void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept {
   return ::operator new(n, t);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+// One out-of-line release for every delete form: when GCC inlines a replaced delete that calls
+// free() next to a `new` expression it warns (-Wmismatched-new-delete), not knowing that the
+// replaced new above allocates with malloc.
+[[gnu::noinline]] static void releaseCounted(void* p) noexcept { std::free(p); }
+void operator delete(void* p) noexcept { releaseCounted(p); }
+void operator delete(void* p, std::size_t) noexcept { releaseCounted(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { releaseCounted(p); }
+void operator delete[](void* p) noexcept { releaseCounted(p); }
+void operator delete[](void* p, std::size_t) noexcept { releaseCounted(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { releaseCounted(p); }
 
 namespace figurine::avatar {
 namespace {
