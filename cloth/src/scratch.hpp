@@ -33,7 +33,11 @@ struct Instance::Scratch {
   std::vector<std::uint32_t> cluster_members;
   std::vector<std::uint32_t> cluster_tri_first, cluster_tris;  // triangles per cluster (CSR)
   std::vector<glm::ivec3> cluster_cell;      // rest-shape cell of each cluster
-  std::vector<glm::vec3> cluster_lo, cluster_hi;
+  std::vector<glm::vec3> cluster_lo, cluster_hi;    // union of the two boxes below
+  std::vector<glm::vec3> cluster_plo, cluster_phi;  // swept boxes of the cluster's particles
+  std::vector<glm::vec3> cluster_tlo, cluster_thi;  // swept boxes of the cluster's triangles
+  std::vector<glm::vec3> particle_lo, particle_hi;  // per particle: swept box of this step
+  std::vector<glm::vec3> tri_lo, tri_hi, tri_v;     // per triangle: box and mean velocity
   std::vector<std::uint32_t> cluster_order;
   // Self-collision candidate pairs of this step.
   struct SelfPair {
@@ -50,7 +54,7 @@ struct Instance::Scratch {
     std::vector<float> rest, inv_den;
   };
   PhaseSoa phase[kPhaseCount];
-  std::vector<std::vector<float>> batch_tmp;  // per thread, 4 floats per constraint of a colour        // per particle: touched a collider this substep
+  std::vector<std::vector<float>> batch_tmp;  // per thread, 4 floats per constraint of a colour
 };
 
 }  // namespace figurine::cloth

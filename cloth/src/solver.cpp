@@ -194,6 +194,12 @@ void buildClusters(const Fabric& fabric, Instance::Scratch& s) {
   for (std::uint32_t t = 0; t < nt; ++t) s.cluster_tris[tcur[of[tris[3 * t]]]++] = t;
 }
 
+inline bool boxesOverlap(const glm::vec3& alo, const glm::vec3& ahi, const glm::vec3& blo,
+                         const glm::vec3& bhi) {
+  return alo.x <= bhi.x && blo.x <= ahi.x && alo.y <= bhi.y && blo.y <= ahi.y && alo.z <= bhi.z &&
+         blo.z <= ahi.z;
+}
+
 bool isSeam(const Instance::Scratch& s, std::uint32_t a, std::uint32_t b) {
   const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
   return std::binary_search(s.seam_keys.begin(), s.seam_keys.end(), key);
@@ -253,23 +259,57 @@ Status Solver::step(Instance& inst, float dt_s) {
   if (prm.self_collision) {
     if (s.cluster_first.empty()) buildClusters(fabric, s);
     const std::size_t nc = s.cluster_first.size() - 1;
+    // Per-step bounds, computed once and shared by all cluster pairs: each particle's swept box
+    // (where it may go this step, grown by the contact reach) and each triangle's box at the
+    // start of the step with its mean velocity.
+    const auto tris = fabric.triangles();
+    const std::size_t nt = tris.size() / 3;
+    const float grow_p = 0.75f * self_h;
+    s.particle_lo.resize(n);
+    s.particle_hi.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const glm::vec3 xe = x[k] + v[k] * dt_s + prm.gravity_m_s2 * (dt_s * dt_s);
+      s.particle_lo[k] = glm::min(x[k], xe) - glm::vec3(grow_p);
+      s.particle_hi[k] = glm::max(x[k], xe) + glm::vec3(grow_p);
+    }
+    s.tri_lo.resize(nt);
+    s.tri_hi.resize(nt);
+    s.tri_v.resize(nt);
+    for (std::size_t t = 0; t < nt; ++t) {
+      const glm::vec3 &a = x[tris[3 * t]], &b = x[tris[3 * t + 1]], &c = x[tris[3 * t + 2]];
+      s.tri_lo[t] = glm::min(a, glm::min(b, c));
+      s.tri_hi[t] = glm::max(a, glm::max(b, c));
+      s.tri_v[t] = (v[tris[3 * t]] + v[tris[3 * t + 1]] + v[tris[3 * t + 2]]) * (1.0f / 3.0f);
+    }
+    // Two boxes per cluster: its particles' swept boxes, and its triangles swept over the step
+    // (a triangle belongs to the cluster of its first corner but reaches into the neighbouring
+    // ones). A pair of clusters is searched one way when the particle box of one meets the
+    // triangle box of the other; `cluster_lo/hi` is the union of both, for the sweep.
     s.cluster_lo.resize(nc);
     s.cluster_hi.resize(nc);
+    s.cluster_plo.resize(nc);
+    s.cluster_phi.resize(nc);
+    s.cluster_tlo.resize(nc);
+    s.cluster_thi.resize(nc);
     for (std::size_t c = 0; c < nc; ++c) {
-      Box b;
-      // The bounds cover the cluster's particles and all corners of its triangles (a triangle
-      // belongs to the cluster of its first corner but reaches into the neighbouring ones).
-      auto add = [&](std::uint32_t k) {
-        b.add(x[k]);
-        b.add(x[k] + v[k] * dt_s + prm.gravity_m_s2 * (dt_s * dt_s));
-      };
-      for (std::uint32_t q = s.cluster_first[c]; q < s.cluster_first[c + 1]; ++q)
-        add(s.cluster_members[q]);
+      Box bp, bt;
+      for (std::uint32_t q = s.cluster_first[c]; q < s.cluster_first[c + 1]; ++q) {
+        const std::uint32_t k = s.cluster_members[q];
+        bp.lo = glm::min(bp.lo, s.particle_lo[k]);
+        bp.hi = glm::max(bp.hi, s.particle_hi[k]);
+      }
       for (std::uint32_t q = s.cluster_tri_first[c]; q < s.cluster_tri_first[c + 1]; ++q)
-        for (int e = 0; e < 3; ++e) add(fabric.triangles()[3 * s.cluster_tris[q] + e]);
-      b.grow(0.75f * self_h);
-      s.cluster_lo[c] = b.lo;
-      s.cluster_hi[c] = b.hi;
+        for (int e = 0; e < 3; ++e) {
+          const std::uint32_t k = tris[3 * s.cluster_tris[q] + e];
+          bt.lo = glm::min(bt.lo, s.particle_lo[k]);
+          bt.hi = glm::max(bt.hi, s.particle_hi[k]);
+        }
+      s.cluster_plo[c] = bp.lo;
+      s.cluster_phi[c] = bp.hi;
+      s.cluster_tlo[c] = bt.lo;
+      s.cluster_thi[c] = bt.hi;
+      s.cluster_lo[c] = glm::min(bp.lo, bt.lo);
+      s.cluster_hi[c] = glm::max(bp.hi, bt.hi);
     }
     // Sweep along the axis where the cluster centres spread most (a cloth hanging in the YZ
     // plane would make an x sweep quadratic).
@@ -288,7 +328,6 @@ Status Solver::step(Instance& inst, float dt_s) {
       return s.cluster_lo[l][ax] < s.cluster_lo[r][ax];
     });
     const auto rest = fabric.restPositions();
-    const auto tris = fabric.triangles();
     const bool seams = !s.seam_keys.empty();
     const float self_h2 = self_h * self_h;
     for (std::size_t oa = 0; oa < nc; ++oa) {
@@ -304,38 +343,32 @@ Status Solver::step(Instance& inst, float dt_s) {
         // Particles of one cluster against the triangles of the other, both ways.
         for (int dir = 0; dir < 2; ++dir) {
           const std::uint32_t cp = dir == 0 ? ca : cb, ctri = dir == 0 ? cb : ca;
+          const glm::vec3& clo = s.cluster_tlo[ctri];
+          const glm::vec3& chi = s.cluster_thi[ctri];
+          if (!boxesOverlap(s.cluster_plo[cp], s.cluster_phi[cp], clo, chi)) continue;
           for (std::uint32_t qa = s.cluster_first[cp]; qa < s.cluster_first[cp + 1]; ++qa) {
             const std::uint32_t i = s.cluster_members[qa];
+            // The particle's swept bounds against the other cluster's triangles.
+            if (!boxesOverlap(s.particle_lo[i], s.particle_hi[i], clo, chi)) continue;
             // Only the nearest triangle of the other cluster: neighbouring triangles of a curved
             // layer would otherwise disagree about which side the particle is on.
             const glm::vec3 xi = x[i];
-            {  // the particle's swept bounds against the other cluster's
-              const glm::vec3 xe = xi + v[i] * dt_s + prm.gravity_m_s2 * (dt_s * dt_s);
-              const glm::vec3 plo = glm::min(xi, xe) - glm::vec3(0.75f * self_h);
-              const glm::vec3 phi = glm::max(xi, xe) + glm::vec3(0.75f * self_h);
-              const glm::vec3& clo = s.cluster_lo[ctri];
-              const glm::vec3& chi = s.cluster_hi[ctri];
-              if (plo.x > chi.x || plo.y > chi.y || plo.z > chi.z || clo.x > phi.x ||
-                  clo.y > phi.y || clo.z > phi.z)
-                continue;
-            }
             float best = std::numeric_limits<float>::max();
             Instance::Scratch::SelfPair pick{0, 0, 0.0f};
             for (std::uint32_t qt = s.cluster_tri_first[ctri]; qt < s.cluster_tri_first[ctri + 1];
                  ++qt) {
               const std::uint32_t t = s.cluster_tris[qt];
-              const std::uint32_t ia = tris[3 * t], ib = tris[3 * t + 1], ic = tris[3 * t + 2];
-              if (i == ia || i == ib || i == ic) continue;
-              if (w[i] == 0.0f && w[ia] == 0.0f && w[ib] == 0.0f && w[ic] == 0.0f) continue;
-              // Pair-local bound on the approach within the step: relative motion + thickness.
-              const glm::vec3 vt = (v[ia] + v[ib] + v[ic]) * (1.0f / 3.0f);
-              const float reach = 1.5f * self_h + glm::length(v[i] - vt) * dt_s;
-              // Cheap rejection by the triangle's bounding box first.
-              const glm::vec3 lo = glm::min(x[ia], glm::min(x[ib], x[ic])) - glm::vec3(reach);
-              const glm::vec3 hi = glm::max(x[ia], glm::max(x[ib], x[ic])) + glm::vec3(reach);
+              // Pair-local bound on the approach within the step: relative motion + thickness;
+              // cheap rejection by the triangle's bounding box first.
+              const float reach = 1.5f * self_h + glm::length(v[i] - s.tri_v[t]) * dt_s;
+              const glm::vec3 lo = s.tri_lo[t] - glm::vec3(reach);
+              const glm::vec3 hi = s.tri_hi[t] + glm::vec3(reach);
               if (xi.x < lo.x || xi.y < lo.y || xi.z < lo.z || xi.x > hi.x || xi.y > hi.y ||
                   xi.z > hi.z)
                 continue;
+              const std::uint32_t ia = tris[3 * t], ib = tris[3 * t + 1], ic = tris[3 * t + 2];
+              if (i == ia || i == ib || i == ic) continue;
+              if (w[i] == 0.0f && w[ia] == 0.0f && w[ib] == 0.0f && w[ic] == 0.0f) continue;
               const glm::vec3 q = closestPointOnTriangle(xi, x[ia], x[ib], x[ic]);
               const float dq2 = glm::dot(xi - q, xi - q);
               if (dq2 > reach * reach || dq2 >= best) continue;
