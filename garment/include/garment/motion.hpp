@@ -1,0 +1,155 @@
+// Garments on a moving body: a garment draped at rest keeps being simulated while the body moves
+// (the caller poses and skins the body; garment knows nothing of skeletons or clips), and a
+// solver-independent check of every frame (penetration, tunnelling through a limb, explosion).
+//
+// Per frame the caller passes the skinned body positions (same vertex order and triangles as the
+// rest body the garment was draped on). GarmentMotion splits the frame into cloth steps of at most
+// MotionOptions::max_step_s, moves the body collider linearly between the last and the new
+// positions across those steps (Instance::updateBodyPositions; inside a step the solver sweeps
+// every body triangle over the substeps, so a fast limb cannot jump over a particle), then steps.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "cloth/fabric.hpp"
+#include "core/status.hpp"
+#include "garment/drape.hpp"
+#include "garment/pattern.hpp"
+
+namespace figurine::garment {
+
+/// How a garment is simulated on a moving body.
+struct MotionOptions {
+  /// Longest cloth step (s, 0.001..0.05): a frame longer than this is split into equal steps
+  /// with the body interpolated linearly between frames. 1/60 s is the solver's shipped frame.
+  float max_step_s = 1.0f / 60.0f;
+  int substeps = 10;              ///< solver substeps per cloth step (1..256)
+  int threads = 1;                ///< solver threads (1..16)
+  /// Velocity damping (1/s, 0..100). Lower than the drape's 6/s so garments swing with the body.
+  float damping_per_s = 4.0f;
+
+  /// Checks every field; the message names the field, the value and the rule.
+  core::Status validate() const;
+};
+
+/// Timings of the last advance() (milliseconds of wall time).
+struct MotionTimings {
+  double collider_ms = 0.0;  ///< interpolating the body and Instance::updateBodyPositions
+  double cloth_ms = 0.0;     ///< Solver::step (includes the solver's per-step body hash rebuild)
+  int steps = 0;             ///< cloth steps taken
+};
+
+/// One garment simulated on a moving body. Move-only.
+class GarmentMotion {
+ public:
+  /// Starts from `draped` (positions as draped on `rest_body`): the same fabric, the welded seam
+  /// pairs held by rigid zero-length seams, the fabric parameters of `pattern` (as drape() uses
+  /// them) with gravity, and `rest_body` as the collider. Fails on bad options, a body without
+  /// triangles or indices out of range, or a draped garment that does not match its fabric.
+  static core::Result<GarmentMotion> create(const DrapedGarment& draped, const Pattern& pattern,
+                                            const Body& rest_body, const MotionOptions& options = {});
+
+  GarmentMotion(GarmentMotion&&) noexcept;
+  GarmentMotion& operator=(GarmentMotion&&) noexcept;
+  ~GarmentMotion();
+
+  /// Advances by `dt_s` (0 < dt_s <= 1 s) while the body moves from its last positions to
+  /// `body_positions_m` (one finite position per rest body vertex). No allocation. Fails
+  /// (kInvalidArgument) on a wrong size, a non-finite position or a bad dt_s, and (kNumerical,
+  /// naming the particle) when the cloth explodes; the garment then keeps its state before the
+  /// failing cloth step.
+  core::Status advance(std::span<const glm::vec3> body_positions_m, float dt_s);
+
+  /// Particle positions, one per garment mesh vertex (unwelded order, as DrapedGarment).
+  std::span<const glm::vec3> positions() const;
+  /// The body positions of the last advance() (the rest body before the first).
+  std::span<const glm::vec3> bodyPositions() const;
+  /// Skin offset the solver keeps the cloth above the body (metres).
+  float skinOffsetM() const;
+  const MotionTimings& lastTimings() const;
+
+ private:
+  GarmentMotion();
+  struct State;
+  std::unique_ptr<State> m;
+};
+
+/// What MotionCheck looks for.
+struct MotionCheckOptions {
+  /// A garment vertex deeper inside the body than this counts as penetrating (metres, >= 0):
+  /// the solver's skin offset (cloth kept this far outside) is the natural bound.
+  float allowed_depth_m = 0.003f;
+  /// Garment vertices farther than this from the body get no anchor and no tunnelling test
+  /// (metres, 0.01..1).
+  float anchor_search_m = 0.2f;
+  /// Stretch beyond this ratio of an edge's rest length counts as an explosion (> 1).
+  float max_edge_ratio = 2.0f;
+
+  core::Status validate() const;
+};
+
+/// The check of one frame.
+struct FrameCheck {
+  float max_penetration_m = 0.0f;  ///< deepest garment vertex inside the body (0 if none)
+  int penetrating = 0;             ///< vertices deeper than allowed_depth_m
+  /// Vertices whose straight path from their anchor (the closest body point of the previous
+  /// frame, carried along with the body) to their new position crosses the body surface twice or
+  /// more: the vertex went through a body part (e.g. an arm) between the two frames.
+  int tunnelled = 0;
+  float max_edge_ratio = 1.0f;     ///< longest stretch edge / its rest length
+  bool finite = true;              ///< every garment position finite
+  bool exploded = false;           ///< !finite or max_edge_ratio above the option's bound
+
+  bool ok() const { return penetrating == 0 && tunnelled == 0 && !exploded; }
+};
+
+/// Solver-independent checks of a garment against a moving body, frame by frame. Penetration is
+/// signedDistanceToBody() on the posed body (exact closest triangle, Ericson 2005 §5.1.5);
+/// tunnelling is a parity test: a segment from a point on the surface to a point outside that
+/// crosses the surface an even, non-zero number of times passed through the body (Jordan curve
+/// theorem for closed surfaces), Möller & Trumbore 1997 segment-triangle tests over a uniform grid.
+class MotionCheck {
+ public:
+  /// `triangles` index the body positions given to every call (counter-clockwise from outside);
+  /// `fabric` (may be null) supplies the stretch edges for the explosion test.
+  static core::Result<MotionCheck> create(std::vector<std::uint32_t> triangles,
+                                          std::shared_ptr<const cloth::Fabric> fabric,
+                                          const MotionCheckOptions& options = {});
+
+  /// Anchors every garment vertex on the body (no check). Call once before the first check().
+  core::Status begin(std::span<const glm::vec3> body_positions_m,
+                     std::span<const glm::vec3> garment_positions_m);
+  /// Checks one frame against the anchors of the previous one, then re-anchors.
+  core::Result<FrameCheck> check(std::span<const glm::vec3> body_positions_m,
+                                 std::span<const glm::vec3> garment_positions_m);
+
+ private:
+  MotionCheck() = default;
+  core::Status validateInput(std::span<const glm::vec3> body, std::span<const glm::vec3> garment) const;
+  void buildGrid(std::span<const glm::vec3> body);
+  void anchor(std::span<const glm::vec3> body, std::span<const glm::vec3> garment);
+  int crossings(std::span<const glm::vec3> body, const glm::vec3& a, const glm::vec3& b);
+
+  std::vector<std::uint32_t> m_triangles;
+  std::shared_ptr<const cloth::Fabric> m_fabric;
+  MotionCheckOptions m_options;
+  std::uint32_t m_vertex_count = 0;
+  // Uniform grid over the body triangles (CSR: cell -> triangle ids), rebuilt per frame.
+  glm::vec3 m_grid_min{0.0f};
+  float m_cell_m = 0.03f;
+  int m_nx = 0, m_ny = 0, m_nz = 0;
+  std::vector<std::uint32_t> m_cell_start, m_cell_tris, m_cursor;
+  std::vector<std::uint32_t> m_stamp;  // per triangle: last query that tested it
+  std::uint32_t m_query = 0;
+  // Anchor per garment vertex: triangle (or UINT32_MAX for none) and barycentrics.
+  std::vector<std::uint32_t> m_anchor_tri;
+  std::vector<glm::vec3> m_anchor_bary;
+  std::vector<float> m_hits;
+};
+
+}  // namespace figurine::garment

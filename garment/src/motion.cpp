@@ -1,0 +1,413 @@
+// Garments on a moving body (GarmentMotion) and the solver-independent frame checks
+// (MotionCheck). See garment/motion.hpp.
+#include "garment/motion.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include "cloth/constraints.hpp"
+#include "cloth/instance.hpp"
+#include "cloth/solver.hpp"
+
+namespace figurine::garment {
+
+using core::Status;
+
+namespace {
+
+template <class T>
+Status bad(const char* field, T value, const char* rule) {
+  return Status::invalidArgument(std::string(field) + " = " + std::to_string(value) + " must be " + rule);
+}
+
+bool finite(const glm::vec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
+Status checkPositions(std::span<const glm::vec3> p, std::size_t expected, const char* what) {
+  if (p.size() != expected)
+    return Status::invalidArgument(std::string(what) + ": " + std::to_string(p.size()) + " positions given, " +
+                                   std::to_string(expected) + " expected (one per vertex)");
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!finite(p[i]))
+      return Status::invalidArgument(std::string(what) + ": position " + std::to_string(i) + " is not finite");
+  return Status::ok();
+}
+
+Status checkTriangles(std::span<const std::uint32_t> tris, std::size_t vertex_count, const char* what) {
+  if (tris.empty() || tris.size() % 3 != 0)
+    return Status::invalidArgument(std::string(what) + ": triangle index count " + std::to_string(tris.size()) +
+                                   " must be a positive multiple of 3");
+  for (std::uint32_t i : tris)
+    if (i >= vertex_count)
+      return Status::invalidArgument(std::string(what) + ": triangle index " + std::to_string(i) +
+                                     " is out of range (" + std::to_string(vertex_count) + " vertices)");
+  return Status::ok();
+}
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// GarmentMotion
+
+Status MotionOptions::validate() const {
+  if (!(max_step_s >= 0.001f && max_step_s <= 0.05f)) return bad("max_step_s", max_step_s, "in 0.001..0.05");
+  if (substeps < 1 || substeps > 256) return bad("substeps", substeps, "in 1..256");
+  if (threads < 1 || threads > 16) return bad("threads", threads, "in 1..16");
+  if (!(damping_per_s >= 0.0f && damping_per_s <= 100.0f)) return bad("damping_per_s", damping_per_s, "in 0..100");
+  return Status::ok();
+}
+
+struct GarmentMotion::State {
+  MotionOptions options;
+  cloth::Instance instance;
+  cloth::Solver solver;
+  std::vector<glm::vec3> body_prev, body_now, body_step;
+  MotionTimings timings;
+};
+
+GarmentMotion::GarmentMotion() = default;
+GarmentMotion::GarmentMotion(GarmentMotion&&) noexcept = default;
+GarmentMotion& GarmentMotion::operator=(GarmentMotion&&) noexcept = default;
+GarmentMotion::~GarmentMotion() = default;
+
+core::Result<GarmentMotion> GarmentMotion::create(const DrapedGarment& draped, const Pattern& pattern,
+                                                  const Body& rest_body, const MotionOptions& options) {
+  FIG_RETURN_IF_ERROR(options.validate());
+  FIG_RETURN_IF_ERROR(checkTriangles(rest_body.triangles, rest_body.positions_m.size(), "body"));
+  FIG_RETURN_IF_ERROR(checkPositions(rest_body.positions_m, rest_body.positions_m.size(), "body"));
+  if (!draped.fabric) return Status::invalidArgument("draped garment '" + draped.garment + "' has no fabric");
+  FIG_RETURN_IF_ERROR(checkPositions(draped.positions_m, draped.fabric->particleCount(), "draped garment"));
+  if (draped.weld.size() != draped.positions_m.size())
+    return Status::invalidArgument("draped garment '" + draped.garment + "': weld map has " +
+                                   std::to_string(draped.weld.size()) + " entries, " +
+                                   std::to_string(draped.positions_m.size()) + " expected");
+  for (std::uint32_t w : draped.weld)
+    if (w >= draped.positions_m.size())
+      return Status::invalidArgument("draped garment '" + draped.garment + "': weld target " + std::to_string(w) +
+                                     " is out of range");
+
+  FIG_ASSIGN_OR_RETURN(cloth::Instance inst, cloth::Instance::create(draped.fabric, draped.positions_m));
+  // The fabric parameters drape() uses (garment/src/drape.cpp), with gravity on from the start:
+  // the garment is already sewn and at rest.
+  cloth::SimParams params;
+  params.substeps = options.substeps;
+  params.stretch_compliance = pattern.fabric.stretch_compliance;
+  params.shear_compliance = pattern.fabric.shear_compliance;
+  params.bend_compliance = pattern.fabric.bend_compliance;
+  params.static_friction = pattern.fabric.friction;
+  params.dynamic_friction = pattern.fabric.friction * 0.8f;
+  params.skin_offset_m = std::clamp(pattern.fabric.thickness_mm * 1e-3f + 0.002f, 0.0f, 0.05f);
+  params.tethers = false;
+  params.damping_per_s = options.damping_per_s;
+  FIG_RETURN_IF_ERROR(inst.setParams(params).withContext("garment '" + draped.garment + "'"));
+  FIG_RETURN_IF_ERROR(inst.setBodyMesh(rest_body.positions_m, rest_body.triangles));
+  // Welded seam vertices stay welded: a rigid zero-length seam to their representative.
+  for (std::uint32_t v = 0; v < draped.weld.size(); ++v)
+    if (draped.weld[v] != v) FIG_RETURN_IF_ERROR(inst.addSeam(v, draped.weld[v], 0.0f, 0.0f).status());
+  FIG_ASSIGN_OR_RETURN(cloth::Solver solver, cloth::Solver::create({options.threads}));
+
+  GarmentMotion gm;
+  gm.m = std::unique_ptr<State>(new State{options, std::move(inst), std::move(solver), {}, {}, {}, {}});
+  gm.m->body_prev = rest_body.positions_m;
+  gm.m->body_now = rest_body.positions_m;
+  gm.m->body_step.resize(rest_body.positions_m.size());
+  return gm;
+}
+
+Status GarmentMotion::advance(std::span<const glm::vec3> body_positions_m, float dt_s) {
+  if (!(dt_s > 0.0f && dt_s <= 1.0f)) return bad("dt_s", dt_s, "in (0, 1] s");
+  FIG_RETURN_IF_ERROR(checkPositions(body_positions_m, m->body_now.size(), "body"));
+  State& s = *m;
+  s.timings = {};
+  std::copy(s.body_now.begin(), s.body_now.end(), s.body_prev.begin());
+  std::copy(body_positions_m.begin(), body_positions_m.end(), s.body_now.begin());
+  const int steps = std::max(1, static_cast<int>(std::ceil(dt_s / s.options.max_step_s - 1e-4f)));
+  const float h = dt_s / static_cast<float>(steps);
+  for (int k = 1; k <= steps; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    // The body between two frames, linearly (its triangles are then swept over the substeps).
+    const float a = static_cast<float>(k) / static_cast<float>(steps);
+    std::span<const glm::vec3> target = s.body_now;
+    if (k < steps) {
+      for (std::size_t i = 0; i < s.body_step.size(); ++i) s.body_step[i] = s.body_prev[i] + (s.body_now[i] - s.body_prev[i]) * a;
+      target = s.body_step;
+    }
+    FIG_RETURN_IF_ERROR(s.instance.updateBodyPositions(target));
+    s.timings.collider_ms += msSince(t0);
+    const auto t1 = std::chrono::steady_clock::now();
+    const Status st = s.solver.step(s.instance, h);
+    s.timings.cloth_ms += msSince(t1);
+    if (!st) return st;
+    ++s.timings.steps;
+  }
+  return Status::ok();
+}
+
+std::span<const glm::vec3> GarmentMotion::positions() const { return m->instance.positions(); }
+std::span<const glm::vec3> GarmentMotion::bodyPositions() const { return m->body_now; }
+float GarmentMotion::skinOffsetM() const { return m->instance.params().skin_offset_m; }
+const MotionTimings& GarmentMotion::lastTimings() const { return m->timings; }
+
+// ---------------------------------------------------------------------------------------------
+// MotionCheck
+
+namespace {
+
+constexpr std::uint32_t kNoAnchor = std::numeric_limits<std::uint32_t>::max();
+constexpr float kAnchorLiftM = 0.001f;
+
+// Barycentric coordinates of p (on or near the plane of a, b, c), Ericson 2005 §3.4.
+glm::vec3 barycentric(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  const glm::vec3 v0 = b - a, v1 = c - a, v2 = p - a;
+  const float d00 = glm::dot(v0, v0), d01 = glm::dot(v0, v1), d11 = glm::dot(v1, v1);
+  const float d20 = glm::dot(v2, v0), d21 = glm::dot(v2, v1);
+  const float den = d00 * d11 - d01 * d01;
+  if (!(std::fabs(den) > 1e-30f)) return {1.0f, 0.0f, 0.0f};  // degenerate triangle: its first corner
+  const float v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
+  return {1.0f - v - w, v, w};
+}
+
+// Segment p + t (q - p), t in [0, 1], against triangle (a, b, c), both sides: Möller & Trumbore
+// 1997, "Fast, minimum storage ray-triangle intersection". Returns t or a negative value.
+float segmentTriangle(const glm::vec3& p, const glm::vec3& d, const glm::vec3& a, const glm::vec3& b,
+                      const glm::vec3& c) {
+  const glm::vec3 e1 = b - a, e2 = c - a;
+  const glm::vec3 pv = glm::cross(d, e2);
+  const float det = glm::dot(e1, pv);
+  if (std::fabs(det) < 1e-20f) return -1.0f;
+  const float inv = 1.0f / det;
+  const glm::vec3 tv = p - a;
+  const float u = glm::dot(tv, pv) * inv;
+  if (u < 0.0f || u > 1.0f) return -1.0f;
+  const glm::vec3 qv = glm::cross(tv, e1);
+  const float v = glm::dot(d, qv) * inv;
+  if (v < 0.0f || u + v > 1.0f) return -1.0f;
+  const float t = glm::dot(e2, qv) * inv;
+  return (t >= 0.0f && t <= 1.0f) ? t : -1.0f;
+}
+
+}  // namespace
+
+Status MotionCheckOptions::validate() const {
+  if (!(allowed_depth_m >= 0.0f && allowed_depth_m <= 0.1f)) return bad("allowed_depth_m", allowed_depth_m, "in 0..0.1");
+  if (!(anchor_search_m >= 0.01f && anchor_search_m <= 1.0f)) return bad("anchor_search_m", anchor_search_m, "in 0.01..1");
+  if (!(max_edge_ratio > 1.0f && std::isfinite(max_edge_ratio))) return bad("max_edge_ratio", max_edge_ratio, "finite and > 1");
+  return Status::ok();
+}
+
+core::Result<MotionCheck> MotionCheck::create(std::vector<std::uint32_t> triangles,
+                                              std::shared_ptr<const cloth::Fabric> fabric,
+                                              const MotionCheckOptions& options) {
+  FIG_RETURN_IF_ERROR(options.validate());
+  std::uint32_t max_index = 0;
+  for (std::uint32_t i : triangles) max_index = std::max(max_index, i);
+  FIG_RETURN_IF_ERROR(checkTriangles(triangles, std::size_t(max_index) + 1, "body"));
+  MotionCheck c;
+  c.m_vertex_count = max_index + 1;
+  c.m_triangles = std::move(triangles);
+  c.m_fabric = std::move(fabric);
+  c.m_options = options;
+  c.m_stamp.assign(c.m_triangles.size() / 3, 0);
+  return c;
+}
+
+Status MotionCheck::validateInput(std::span<const glm::vec3> body, std::span<const glm::vec3> garment) const {
+  if (body.size() < m_vertex_count)
+    return Status::invalidArgument("body: " + std::to_string(body.size()) + " positions given, the triangles need " +
+                                   std::to_string(m_vertex_count));
+  FIG_RETURN_IF_ERROR(checkPositions(body, body.size(), "body"));
+  if (m_fabric && garment.size() != m_fabric->particleCount())
+    return Status::invalidArgument("garment: " + std::to_string(garment.size()) + " positions given, the fabric has " +
+                                   std::to_string(m_fabric->particleCount()) + " particles");
+  if (!m_anchor_tri.empty() && garment.size() != m_anchor_tri.size())
+    return Status::invalidArgument("garment: " + std::to_string(garment.size()) + " positions given, begin() had " +
+                                   std::to_string(m_anchor_tri.size()));
+  return Status::ok();
+}
+
+void MotionCheck::buildGrid(std::span<const glm::vec3> body) {
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (std::uint32_t v = 0; v < m_vertex_count; ++v) { lo = glm::min(lo, body[v]); hi = glm::max(hi, body[v]); }
+  // About 3 cm cells, fewer for a huge body so the grid stays at most ~2M cells.
+  const glm::vec3 ext = hi - lo;
+  m_cell_m = std::max(0.03f, std::cbrt(std::max(ext.x, 1e-3f) * std::max(ext.y, 1e-3f) * std::max(ext.z, 1e-3f) / 2e6f));
+  m_grid_min = lo - glm::vec3(m_cell_m * 0.5f);
+  auto dim = [&](float e) { return std::max(1, static_cast<int>(std::ceil((e + m_cell_m) / m_cell_m))); };
+  m_nx = dim(ext.x);
+  m_ny = dim(ext.y);
+  m_nz = dim(ext.z);
+  const std::size_t cells = std::size_t(m_nx) * m_ny * m_nz;
+  m_cell_start.assign(cells + 1, 0);
+  const std::size_t tri_count = m_triangles.size() / 3;
+  auto range = [&](std::size_t t, glm::ivec3& a, glm::ivec3& b) {
+    const glm::vec3& p0 = body[m_triangles[3 * t]];
+    const glm::vec3& p1 = body[m_triangles[3 * t + 1]];
+    const glm::vec3& p2 = body[m_triangles[3 * t + 2]];
+    const glm::vec3 mn = (glm::min(p0, glm::min(p1, p2)) - m_grid_min) / m_cell_m;
+    const glm::vec3 mx = (glm::max(p0, glm::max(p1, p2)) - m_grid_min) / m_cell_m;
+    a = glm::clamp(glm::ivec3(glm::floor(mn)), glm::ivec3(0), glm::ivec3(m_nx - 1, m_ny - 1, m_nz - 1));
+    b = glm::clamp(glm::ivec3(glm::floor(mx)), glm::ivec3(0), glm::ivec3(m_nx - 1, m_ny - 1, m_nz - 1));
+  };
+  auto cellIndex = [&](int x, int y, int z) { return (std::size_t(z) * m_ny + y) * m_nx + x; };
+  // Counting sort of (cell, triangle) pairs into CSR: count, prefix sum, fill.
+  for (std::size_t t = 0; t < tri_count; ++t) {
+    glm::ivec3 a, b;
+    range(t, a, b);
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) ++m_cell_start[cellIndex(x, y, z) + 1];
+  }
+  for (std::size_t c = 1; c <= cells; ++c) m_cell_start[c] += m_cell_start[c - 1];
+  m_cell_tris.resize(m_cell_start[cells]);
+  m_cursor.assign(m_cell_start.begin(), m_cell_start.end() - 1);
+  for (std::size_t t = 0; t < tri_count; ++t) {
+    glm::ivec3 a, b;
+    range(t, a, b);
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) m_cell_tris[m_cursor[cellIndex(x, y, z)]++] = static_cast<std::uint32_t>(t);
+  }
+}
+
+void MotionCheck::anchor(std::span<const glm::vec3> body, std::span<const glm::vec3> garment) {
+  m_anchor_tri.assign(garment.size(), kNoAnchor);
+  m_anchor_bary.assign(garment.size(), glm::vec3(0.0f));
+  const int max_ring = static_cast<int>(std::ceil(m_options.anchor_search_m / m_cell_m));
+  for (std::size_t g = 0; g < garment.size(); ++g) {
+    const glm::vec3 p = garment[g];
+    if (!finite(p)) continue;
+    const glm::ivec3 c(glm::floor((p - m_grid_min) / m_cell_m));
+    float best = m_options.anchor_search_m * m_options.anchor_search_m;
+    std::uint32_t best_t = kNoAnchor;
+    glm::vec3 best_q(0.0f);
+    ++m_query;
+    // Shells of cells at Chebyshev distance r; stop once the best point is closer than the
+    // nearest cell the next shell could hold.
+    for (int r = 0; r <= max_ring; ++r) {
+      const float reach = (static_cast<float>(r) - 1.0f) * m_cell_m;
+      if (best_t != kNoAnchor && reach > 0.0f && reach * reach > best) break;
+      for (int z = c.z - r; z <= c.z + r; ++z)
+        for (int y = c.y - r; y <= c.y + r; ++y)
+          for (int x = c.x - r; x <= c.x + r; ++x) {
+            if (std::max({std::abs(x - c.x), std::abs(y - c.y), std::abs(z - c.z)}) != r) continue;
+            if (x < 0 || y < 0 || z < 0 || x >= m_nx || y >= m_ny || z >= m_nz) continue;
+            const std::size_t cell = (std::size_t(z) * m_ny + y) * m_nx + x;
+            for (std::uint32_t k = m_cell_start[cell]; k < m_cell_start[cell + 1]; ++k) {
+              const std::uint32_t t = m_cell_tris[k];
+              if (m_stamp[t] == m_query) continue;
+              m_stamp[t] = m_query;
+              const glm::vec3& a = body[m_triangles[3 * t]];
+              const glm::vec3& b = body[m_triangles[3 * t + 1]];
+              const glm::vec3& cc = body[m_triangles[3 * t + 2]];
+              const glm::vec3 q = cloth::closestPointOnTriangle(p, a, b, cc);
+              const float d2 = glm::dot(q - p, q - p);
+              if (d2 < best) { best = d2; best_t = t; best_q = q; }
+            }
+          }
+    }
+    if (best_t == kNoAnchor) continue;
+    m_anchor_tri[g] = best_t;
+    m_anchor_bary[g] = barycentric(best_q, body[m_triangles[3 * best_t]], body[m_triangles[3 * best_t + 1]],
+                                   body[m_triangles[3 * best_t + 2]]);
+  }
+}
+
+int MotionCheck::crossings(std::span<const glm::vec3> body, const glm::vec3& a, const glm::vec3& b) {
+  const glm::vec3 d = b - a;
+  const float len = glm::length(d);
+  if (!(len > 1e-6f)) return 0;
+  const glm::ivec3 lo = glm::clamp(glm::ivec3(glm::floor((glm::min(a, b) - m_grid_min) / m_cell_m)), glm::ivec3(0),
+                                   glm::ivec3(m_nx - 1, m_ny - 1, m_nz - 1));
+  const glm::ivec3 hi = glm::clamp(glm::ivec3(glm::floor((glm::max(a, b) - m_grid_min) / m_cell_m)), glm::ivec3(0),
+                                   glm::ivec3(m_nx - 1, m_ny - 1, m_nz - 1));
+  m_hits.clear();
+  ++m_query;
+  for (int z = lo.z; z <= hi.z; ++z)
+    for (int y = lo.y; y <= hi.y; ++y)
+      for (int x = lo.x; x <= hi.x; ++x) {
+        const std::size_t cell = (std::size_t(z) * m_ny + y) * m_nx + x;
+        for (std::uint32_t k = m_cell_start[cell]; k < m_cell_start[cell + 1]; ++k) {
+          const std::uint32_t t = m_cell_tris[k];
+          if (m_stamp[t] == m_query) continue;
+          m_stamp[t] = m_query;
+          const float th = segmentTriangle(a, d, body[m_triangles[3 * t]], body[m_triangles[3 * t + 1]],
+                                           body[m_triangles[3 * t + 2]]);
+          if (th >= 0.0f) m_hits.push_back(th);
+        }
+      }
+  // A segment through a shared edge or vertex hits several triangles at the same point: count it
+  // once (hits closer than 0.05 mm along the segment merge).
+  std::sort(m_hits.begin(), m_hits.end());
+  int n = 0;
+  float last = -1.0f;
+  for (float t : m_hits) {
+    if (n == 0 || (t - last) * len > 5e-5f) ++n;
+    last = t;
+  }
+  return n;
+}
+
+Status MotionCheck::begin(std::span<const glm::vec3> body_positions_m, std::span<const glm::vec3> garment_positions_m) {
+  m_anchor_tri.clear();
+  FIG_RETURN_IF_ERROR(validateInput(body_positions_m, garment_positions_m));
+  buildGrid(body_positions_m);
+  anchor(body_positions_m, garment_positions_m);
+  return Status::ok();
+}
+
+core::Result<FrameCheck> MotionCheck::check(std::span<const glm::vec3> body_positions_m,
+                                            std::span<const glm::vec3> garment_positions_m) {
+  if (m_anchor_tri.empty() && !garment_positions_m.empty())
+    return Status::invalidArgument("MotionCheck::check before begin()");
+  FIG_RETURN_IF_ERROR(validateInput(body_positions_m, garment_positions_m));
+  FrameCheck fc;
+  for (const glm::vec3& p : garment_positions_m)
+    if (!finite(p)) fc.finite = false;
+  if (m_fabric && fc.finite)
+    for (const cloth::DistanceConstraint& c : m_fabric->constraints(cloth::Phase::kStretch))
+      if (c.rest_length_m > 0.0f)
+        fc.max_edge_ratio = std::max(
+            fc.max_edge_ratio, glm::length(garment_positions_m[c.i] - garment_positions_m[c.j]) / c.rest_length_m);
+  fc.exploded = !fc.finite || fc.max_edge_ratio > m_options.max_edge_ratio;
+  if (!fc.finite) return fc;
+
+  // Penetration: exact signed distance on the posed body.
+  Body posed;
+  posed.positions_m.assign(body_positions_m.begin(), body_positions_m.end());
+  posed.triangles = m_triangles;
+  const std::vector<float> sd = signedDistanceToBody(
+      posed, std::vector<glm::vec3>(garment_positions_m.begin(), garment_positions_m.end()), 0.1f);
+  for (float d : sd) {
+    fc.max_penetration_m = std::max(fc.max_penetration_m, -d);
+    if (-d > m_options.allowed_depth_m) ++fc.penetrating;
+  }
+
+  // Tunnelling: from each anchor, carried along with the body, to the vertex's new position.
+  buildGrid(body_positions_m);
+  for (std::size_t g = 0; g < garment_positions_m.size(); ++g) {
+    const std::uint32_t t = m_anchor_tri[g];
+    if (t == kNoAnchor) continue;
+    const glm::vec3 w = m_anchor_bary[g];
+    const glm::vec3& p0 = body_positions_m[m_triangles[3 * t]];
+    const glm::vec3& p1 = body_positions_m[m_triangles[3 * t + 1]];
+    const glm::vec3& p2 = body_positions_m[m_triangles[3 * t + 2]];
+    // The anchor lifted 1 mm off the surface along its triangle's outward normal, so the segment
+    // starts outside: an even, non-zero number of crossings means it passed through the body.
+    const glm::vec3 nrm = glm::cross(p1 - p0, p2 - p0);
+    const float nl = glm::length(nrm);
+    const glm::vec3 a = p0 * w.x + p1 * w.y + p2 * w.z + (nl > 1e-20f ? nrm * (kAnchorLiftM / nl) : glm::vec3(0.0f));
+    if (crossings(body_positions_m, a, garment_positions_m[g]) >= 2) ++fc.tunnelled;
+  }
+  anchor(body_positions_m, garment_positions_m);
+  return fc;
+}
+
+}  // namespace figurine::garment

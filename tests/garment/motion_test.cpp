@@ -1,0 +1,301 @@
+// Garments on a moving body (garment/motion.hpp) on synthetic bodies: the frame checks find
+// penetration, tunnelling and explosions they are shown; a tight tube stays on a torso that sways
+// and turns, and on a thin limb that swings fast; every bad input is rejected with a clear message.
+// (The shipped T-shirt and skirt on the default female figurine through the generated clips are
+// tested end to end in tests/apps/animate_test.cpp, where avatar skinning is available.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+#include "cloth/fabric.hpp"
+#include "garment/motion.hpp"
+
+namespace figurine::garment {
+namespace {
+
+using Json = nlohmann::json;
+constexpr float kPi = 3.14159265f;
+
+// Closed surface of revolution around +y through (radius, height) pairs, bottom to top (both
+// ends at the axis), counter-clockwise seen from outside.
+Body revolved(const std::vector<glm::vec2>& profile, int seg, const char* region, float anchor_y, float radius) {
+  Body b;
+  for (const glm::vec2 pr : profile)
+    for (int s = 0; s < seg; ++s) {
+      const float a = 2.0f * kPi * static_cast<float>(s) / static_cast<float>(seg);
+      b.positions_m.emplace_back(pr.x * std::sin(a), pr.y, pr.x * std::cos(a));
+    }
+  const auto n = static_cast<std::uint32_t>(seg);
+  for (std::uint32_t r = 0; r + 1 < profile.size(); ++r)
+    for (std::uint32_t s = 0; s < n; ++s) {
+      const std::uint32_t s1 = (s + 1) % n;
+      const std::uint32_t a = r * n + s, b1 = r * n + s1, c = (r + 1) * n + s, d = (r + 1) * n + s1;
+      b.triangles.insert(b.triangles.end(), {a, b1, d, a, d, c});
+    }
+  b.regions.push_back({region, {0.0f, anchor_y, 0.0f}, {0, 1, 0}, {0, 0, 1}, radius});
+  return b;
+}
+
+// A torso: a cylinder of radius 15 cm widening into shoulders at the top.
+Body torso() {
+  return revolved({{0.0f, 0.30f}, {0.15f, 0.30f}, {0.15f, 0.50f}, {0.15f, 0.70f}, {0.15f, 0.85f},
+                   {0.15f, 1.00f}, {0.20f, 1.05f}, {0.25f, 1.10f}, {0.0f, 1.10f}},
+                  40, "torso", 1.0f, 0.15f);
+}
+
+// A limb: a vertical cylinder of radius 5 cm, 40 cm long.
+Body limb() {
+  std::vector<glm::vec2> profile = {{0.0f, 0.60f}};
+  for (int i = 0; i <= 8; ++i) profile.push_back({0.05f, 0.60f + 0.05f * static_cast<float>(i)});
+  profile.push_back({0.0f, 1.00f});
+  return revolved(profile, 24, "torso", 0.92f, 0.05f);
+}
+
+// A tube of the given girth and length (two panels sewn at both sides).
+Pattern tube(float girth_cm, float length_cm) {
+  const float w = girth_cm / 4.0f;
+  Json j = Json::parse(R"({
+    "format": "figurine-garment", "version": 1, "name": "tube", "sizes": ["S"], "base_size": "S",
+    "fabric": {"areal_density_g_m2": 150, "bend_compliance": 0.05},
+    "seams": [
+      {"name": "left", "a": {"panel": "front", "from": 1, "to": 2},
+                       "b": {"panel": "back", "from": 0, "to": 3, "reversed": true}},
+      {"name": "right", "a": {"panel": "front", "from": 0, "to": 3, "reversed": true},
+                        "b": {"panel": "back", "from": 1, "to": 2}}
+    ]})");
+  for (const char* side : {"front", "back"}) {
+    Json p;
+    p["name"] = side;
+    p["points"] = Json::array({Json::array({-w, 0}), Json::array({w, 0}), Json::array({w, length_cm}),
+                               Json::array({-w, length_cm})});
+    p["placement"] = {{"region", "torso"}, {"side", side}, {"anchor_y_cm", length_cm}};
+    j["panels"].push_back(p);
+  }
+  auto r = parsePattern(j.dump(), "tube");
+  EXPECT_TRUE(r.isOk()) << r.status().message();
+  return *r;
+}
+
+DrapedGarment drapeTube(const Pattern& p, const Body& body, float edge_cm) {
+  DrapeOptions o;
+  o.edge_cm = edge_cm;
+  o.sew_frames = 60;
+  o.max_settle_frames = 60;
+  auto g = drape(p, "S", body, o);
+  EXPECT_TRUE(g.isOk()) << g.status().message();
+  return std::move(*g);
+}
+
+std::vector<glm::vec3> transformed(const std::vector<glm::vec3>& p, const glm::mat4& m) {
+  std::vector<glm::vec3> out;
+  out.reserve(p.size());
+  for (const glm::vec3& x : p) out.emplace_back(m * glm::vec4(x, 1.0f));
+  return out;
+}
+
+struct RunFigures {
+  int frames = 0;
+  float max_penetration_m = 0.0f;
+  int penetrating = 0, tunnelled = 0;
+  bool exploded = false;
+  float max_axis_distance_m = 0.0f;  // garment centroid from the moving body axis, horizontally
+};
+
+// Plays the rigid body motion `pose(t)` for `seconds` at 30 fps, checking every frame.
+template <class Pose>
+RunFigures play(const DrapedGarment& g, const Pattern& p, const Body& body, float seconds, Pose pose) {
+  RunFigures f;
+  auto motion = GarmentMotion::create(g, p, body);
+  EXPECT_TRUE(motion.isOk()) << motion.status().message();
+  MotionCheckOptions co;
+  co.allowed_depth_m = motion->skinOffsetM();
+  auto check = MotionCheck::create(body.triangles, g.fabric, co);
+  EXPECT_TRUE(check.isOk()) << check.status().message();
+  EXPECT_TRUE(check->begin(body.positions_m, motion->positions()).isOk());
+  const float dt = 1.0f / 30.0f;
+  for (int k = 1; k * dt <= seconds + 1e-4f; ++k) {
+    const glm::mat4 m = pose(static_cast<float>(k) * dt);
+    const std::vector<glm::vec3> x = transformed(body.positions_m, m);
+    const core::Status s = motion->advance(x, dt);
+    EXPECT_TRUE(s.isOk()) << "frame " << k << ": " << s.message();
+    if (!s) break;
+    auto fc = check->check(x, motion->positions());
+    EXPECT_TRUE(fc.isOk()) << fc.status().message();
+    f.max_penetration_m = std::max(f.max_penetration_m, fc->max_penetration_m);
+    f.penetrating += fc->penetrating;
+    f.tunnelled += fc->tunnelled;
+    f.exploded = f.exploded || fc->exploded;
+    glm::vec3 c(0.0f);
+    for (const glm::vec3& q : motion->positions()) c += q;
+    c /= static_cast<float>(motion->positions().size());
+    const glm::vec3 axis_point = m * glm::vec4(0.0f, c.y, 0.0f, 1.0f);
+    f.max_axis_distance_m = std::max(f.max_axis_distance_m, glm::length(glm::vec2(c.x - axis_point.x, c.z - axis_point.z)));
+    ++f.frames;
+  }
+  return f;
+}
+
+// ---- MotionCheck on hand-placed points ------------------------------------------------------
+
+TEST(MotionCheck, OutsidePointsPassInsidePointsPenetrate) {
+  const Body body = limb();
+  auto check = MotionCheck::create(body.triangles, nullptr);
+  ASSERT_TRUE(check.isOk()) << check.status().message();
+  const std::vector<glm::vec3> outside = {{0.07f, 0.8f, 0.0f}, {0.0f, 0.75f, -0.06f}};
+  ASSERT_TRUE(check->begin(body.positions_m, outside).isOk());
+  auto a = check->check(body.positions_m, outside);
+  ASSERT_TRUE(a.isOk());
+  EXPECT_EQ(a->penetrating, 0);
+  EXPECT_EQ(a->tunnelled, 0);
+  EXPECT_FLOAT_EQ(a->max_penetration_m, 0.0f);
+  EXPECT_TRUE(a->ok());
+  // One point 1 cm inside, towards a corner of the 24-sided section (radius 5 cm): its depth is
+  // 1 cm times cos(7.5 deg) to the two faces meeting there.
+  const std::vector<glm::vec3> inside = {{0.07f, 0.8f, 0.0f}, {0.0f, 0.75f, -0.04f}};
+  auto b = check->check(body.positions_m, inside);
+  ASSERT_TRUE(b.isOk());
+  EXPECT_EQ(b->penetrating, 1);
+  EXPECT_NEAR(b->max_penetration_m, 0.01f * std::cos(kPi / 24.0f), 0.0005f);
+  EXPECT_FALSE(b->ok());
+}
+
+TEST(MotionCheck, FindsAPointTheLimbPassedThrough) {
+  const Body body = limb();
+  auto check = MotionCheck::create(body.triangles, nullptr);
+  ASSERT_TRUE(check.isOk());
+  // Two points 3 cm left of the limb (-x).
+  const std::vector<glm::vec3> start = {{-0.08f, 0.8f, 0.0f}, {-0.08f, 0.7f, 0.0f}};
+  ASSERT_TRUE(check->begin(body.positions_m, start).isOk());
+  // The limb moves 16 cm to the left: the first point stays (the limb went through it, now it is
+  // 3 cm right of the limb); the second moves with the limb.
+  const auto moved = transformed(body.positions_m, glm::translate(glm::mat4(1.0f), {-0.16f, 0.0f, 0.0f}));
+  const std::vector<glm::vec3> after = {{-0.08f, 0.8f, 0.0f}, {-0.24f, 0.7f, 0.0f}};
+  auto fc = check->check(moved, after);
+  ASSERT_TRUE(fc.isOk()) << fc.status().message();
+  EXPECT_EQ(fc->tunnelled, 1);
+  EXPECT_EQ(fc->penetrating, 0);
+  // The next frame starts from the new anchors: nothing moves, nothing tunnels.
+  auto again = check->check(moved, after);
+  ASSERT_TRUE(again.isOk());
+  EXPECT_EQ(again->tunnelled, 0);
+}
+
+TEST(MotionCheck, FindsAnExplodedGarment) {
+  auto fabric = cloth::Fabric::build(cloth::gridFabricDesc(4, 4, 0.3f, 0.3f, 0.15f));
+  ASSERT_TRUE(fabric.isOk()) << fabric.status().message();
+  auto shared = std::make_shared<const cloth::Fabric>(std::move(*fabric));
+  const Body body = limb();
+  auto check = MotionCheck::create(body.triangles, shared);
+  ASSERT_TRUE(check.isOk());
+  std::vector<glm::vec3> x(shared->restPositions().begin(), shared->restPositions().end());
+  for (glm::vec3& p : x) p += glm::vec3(0.5f, 0.0f, 0.0f);  // well away from the limb
+  ASSERT_TRUE(check->begin(body.positions_m, x).isOk());
+  auto rest = check->check(body.positions_m, x);
+  ASSERT_TRUE(rest.isOk());
+  EXPECT_NEAR(rest->max_edge_ratio, 1.0f, 1e-4f);
+  EXPECT_FALSE(rest->exploded);
+  x[0] += glm::vec3(0.0f, 1.0f, 0.0f);  // one particle flung 1 m away
+  auto blown = check->check(body.positions_m, x);
+  ASSERT_TRUE(blown.isOk());
+  EXPECT_GT(blown->max_edge_ratio, 2.0f);
+  EXPECT_TRUE(blown->exploded);
+  x[1].x = std::nanf("");
+  auto nan = check->check(body.positions_m, x);
+  ASSERT_TRUE(nan.isOk());
+  EXPECT_FALSE(nan->finite);
+  EXPECT_TRUE(nan->exploded);
+}
+
+TEST(MotionCheck, RejectsBadInput) {
+  const Body body = limb();
+  MotionCheckOptions o;
+  o.max_edge_ratio = 1.0f;
+  auto r = MotionCheck::create(body.triangles, nullptr, o);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_NE(r.status().message().find("max_edge_ratio = 1"), std::string::npos) << r.status().message();
+  auto empty = MotionCheck::create({}, nullptr);
+  ASSERT_FALSE(empty.isOk());
+  EXPECT_NE(empty.status().message().find("multiple of 3"), std::string::npos) << empty.status().message();
+  auto check = MotionCheck::create(body.triangles, nullptr);
+  ASSERT_TRUE(check.isOk());
+  const std::vector<glm::vec3> pts = {{0.2f, 0.8f, 0.0f}};
+  auto early = check->check(body.positions_m, pts);
+  ASSERT_FALSE(early.isOk());
+  EXPECT_NE(early.status().message().find("before begin"), std::string::npos);
+  const std::vector<glm::vec3> few(body.positions_m.begin(), body.positions_m.begin() + 10);
+  const core::Status s = check->begin(few, pts);
+  ASSERT_FALSE(s.isOk());
+  EXPECT_NE(s.message().find("10 positions given"), std::string::npos) << s.message();
+}
+
+// ---- GarmentMotion on moving synthetic bodies ------------------------------------------------
+
+TEST(GarmentMotion, TightTubeStaysOnASwayingTurningTorso) {
+  Body body = torso();
+  body.regions[0].anchor_m.y = 1.0f;
+  const Pattern p = tube(84.0f, 30.0f);
+  const DrapedGarment g = drapeTube(p, body, 4.0f);
+  // Sway 8 cm sideways at 1 Hz while turning 90 degrees over the second.
+  const RunFigures f = play(g, p, body, 1.0f, [](float t) {
+    glm::mat4 m = glm::translate(glm::mat4(1.0f), {0.08f * std::sin(2.0f * kPi * t), 0.0f, 0.0f});
+    return glm::rotate(m, 0.5f * kPi * std::min(t, 1.0f), glm::vec3(0.0f, 1.0f, 0.0f));
+  });
+  EXPECT_EQ(f.frames, 30);
+  EXPECT_EQ(f.penetrating, 0) << "deepest " << f.max_penetration_m * 1e3f << " mm";
+  EXPECT_EQ(f.tunnelled, 0);
+  EXPECT_FALSE(f.exploded);
+  EXPECT_LT(f.max_axis_distance_m, 0.02f);  // the tube went with the torso
+}
+
+TEST(GarmentMotion, SleeveStaysOnAFastLimb) {
+  const Body body = limb();
+  const Pattern p = tube(28.0f, 20.0f);
+  const DrapedGarment g = drapeTube(p, body, 2.5f);
+  // The limb swings 12 cm sideways at 2.5 Hz: up to 1.9 m/s, 6 cm per 30 fps frame, more than
+  // its radius, so only the swept collider keeps the sleeve on.
+  const RunFigures f = play(g, p, body, 0.8f, [](float t) {
+    return glm::translate(glm::mat4(1.0f), {0.12f * std::sin(2.0f * kPi * 2.5f * t), 0.0f, 0.0f});
+  });
+  EXPECT_EQ(f.frames, 24);
+  EXPECT_EQ(f.penetrating, 0) << "deepest " << f.max_penetration_m * 1e3f << " mm";
+  EXPECT_EQ(f.tunnelled, 0);
+  EXPECT_FALSE(f.exploded);
+  EXPECT_LT(f.max_axis_distance_m, 0.02f);
+}
+
+TEST(GarmentMotion, RejectsBadInput) {
+  Body body = limb();
+  const Pattern p = tube(28.0f, 20.0f);
+  const DrapedGarment g = drapeTube(p, body, 4.0f);
+  MotionOptions o;
+  o.max_step_s = 0.5f;
+  auto bad_opt = GarmentMotion::create(g, p, body, o);
+  ASSERT_FALSE(bad_opt.isOk());
+  EXPECT_NE(bad_opt.status().message().find("max_step_s = 0.5"), std::string::npos) << bad_opt.status().message();
+  DrapedGarment no_fabric = g;
+  no_fabric.fabric.reset();
+  EXPECT_FALSE(GarmentMotion::create(no_fabric, p, body).isOk());
+  auto m = GarmentMotion::create(g, p, body);
+  ASSERT_TRUE(m.isOk()) << m.status().message();
+  const core::Status dt = m->advance(body.positions_m, 0.0f);
+  ASSERT_FALSE(dt.isOk());
+  EXPECT_NE(dt.message().find("dt_s = 0"), std::string::npos) << dt.message();
+  std::vector<glm::vec3> few(body.positions_m.begin(), body.positions_m.end() - 1);
+  const core::Status sz = m->advance(few, 1.0f / 30.0f);
+  ASSERT_FALSE(sz.isOk());
+  EXPECT_NE(sz.message().find("expected"), std::string::npos) << sz.message();
+  std::vector<glm::vec3> nan = body.positions_m;
+  nan[3].y = std::nanf("");
+  const core::Status nf = m->advance(nan, 1.0f / 30.0f);
+  ASSERT_FALSE(nf.isOk());
+  EXPECT_NE(nf.message().find("position 3 is not finite"), std::string::npos) << nf.message();
+  // Nothing moved: the garment is where it was draped.
+  for (std::size_t i = 0; i < g.positions_m.size(); ++i) EXPECT_EQ(m->positions()[i], g.positions_m[i]);
+}
+
+}  // namespace
+}  // namespace figurine::garment
