@@ -54,6 +54,7 @@ struct Instance::Scratch {
     std::vector<float> rest, inv_den;
   };
   PhaseSoa phase[kPhaseCount];
+  std::vector<float> stretch_rigid_inv_den;  // 1/(w_i + w_j) per stretch constraint
   std::vector<std::vector<float>> batch_tmp;  // per thread, 4 floats per constraint of a colour
 };
 

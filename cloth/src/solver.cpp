@@ -517,6 +517,14 @@ Status Solver::step(Instance& inst, float dt_s) {
     for (std::size_t c = 0; c + 1 < off.size(); ++c)
       largest_colour = std::max<std::size_t>(largest_colour, off[c + 1] - off[c]);
   }
+  {  // rigid (α̃ = 0) stretch denominators for the strain-limiting sweeps
+    const auto& soa = s.phase[static_cast<int>(Phase::kStretch)];
+    s.stretch_rigid_inv_den.resize(soa.i.size());
+    for (std::size_t k = 0; k < soa.i.size(); ++k) {
+      const float den = w[soa.i[k]] + w[soa.j[k]];
+      s.stretch_rigid_inv_den[k] = den > 0.0f ? 1.0f / den : 0.0f;
+    }
+  }
   s.batch_tmp.resize(static_cast<std::size_t>(pool.threads));
   for (auto& t : s.batch_tmp) t.resize(4 * largest_colour);
 
@@ -555,7 +563,7 @@ Status Solver::step(Instance& inst, float dt_s) {
     // Bend and shear go first and stretch last, so that each substep ends with the stiff stretch
     // constraints satisfied: the cross-edge bend constraints also push along the cloth, and
     // projecting them last would leave that in-plane push (stretch) in the result.
-    for (const Phase phase : {Phase::kBend, Phase::kShear, Phase::kStretch}) {
+    auto projectPhase = [&](Phase phase, const std::vector<float>& inv_den) {
       const int p = static_cast<int>(phase);
       const auto off = fabric.colourOffsets(phase);
       const auto& soa = s.phase[p];
@@ -566,12 +574,22 @@ Status Solver::step(Instance& inst, float dt_s) {
           batch.i = soa.i.data() + b0 + b;
           batch.j = soa.j.data() + b0 + b;
           batch.rest_length_m = soa.rest.data() + b0 + b;
-          batch.inv_denominator = soa.inv_den.data() + b0 + b;
+          batch.inv_denominator = inv_den.data() + b0 + b;
           batch.count = e - b;
           projectDistanceBatch(batch, x.data(), w.data(), s.batch_tmp[t].data());
         });
       }
-    }
+    };
+    for (const Phase phase : {Phase::kBend, Phase::kShear, Phase::kStretch})
+      projectPhase(phase, s.phase[static_cast<int>(phase)].inv_den);
+    // Strain limiting (Provot 1995, "Deformation Constraints in a Mass-Spring Model to Describe
+    // Rigid Cloth Behavior", §5): extra rigid Gauss-Seidel sweeps over the stretch constraints in
+    // the last substep of the step, before the colliders and the velocity update, so that friction
+    // and velocities see the corrected positions (sweeps applied after the step as a position-only
+    // teleport were fought by the next step's substeps and kept the drape from coming to rest).
+    if (sub == substeps - 1)
+      for (int it = 0; it < prm.strain_limit_iterations; ++it)
+        projectPhase(Phase::kStretch, s.stretch_rigid_inv_den);
 
     // Tethers, seams and attachments (few; serial).
     if (prm.tethers) {
@@ -643,47 +661,6 @@ Status Solver::step(Instance& inst, float dt_s) {
     // Velocities from positions, with damping ([Small] Alg. 1 line 10).
     pool.run(n, [&](int, std::size_t b, std::size_t e) {
       for (std::size_t k = b; k < e; ++k) v[k] = (x[k] - s.x_prev[k]) * (inv_h * damp);
-    });
-  }
-
-  // --- Strain limiting -------------------------------------------------------------------
-  // Extra Gauss-Seidel sweeps over the stretch constraints alone, rigid, at the end of the step
-  // (Provot 1995, "Deformation Constraints in a Mass-Spring Model to Describe Rigid Cloth
-  // Behavior", §5: correct over-stretched springs by moving positions only), then the colliders
-  // once more so the result stays outside them. Velocities are left as the substeps made them, so
-  // the pass removes stretch without adding energy.
-  if (prm.strain_limit_iterations > 0) {
-    const auto off = fabric.colourOffsets(Phase::kStretch);
-    auto& soa = s.phase[static_cast<int>(Phase::kStretch)];
-    for (std::size_t k = 0; k < soa.inv_den.size(); ++k) {
-      const float den = w[soa.i[k]] + w[soa.j[k]];
-      soa.inv_den[k] = den > 0.0f ? 1.0f / den : 0.0f;
-    }
-    for (int it = 0; it < prm.strain_limit_iterations; ++it)
-      for (std::size_t c = 0; c + 1 < off.size(); ++c) {
-        const std::size_t b0 = off[c], count = off[c + 1] - off[c];
-        pool.run(count, [&](int t, std::size_t b, std::size_t e) {
-          DistanceBatch batch;
-          batch.i = soa.i.data() + b0 + b;
-          batch.j = soa.j.data() + b0 + b;
-          batch.rest_length_m = soa.rest.data() + b0 + b;
-          batch.inv_denominator = soa.inv_den.data() + b0 + b;
-          batch.count = e - b;
-          projectDistanceBatch(batch, x.data(), w.data(), s.batch_tmp[t].data());
-        });
-      }
-    pool.run(n, [&](int, std::size_t b, std::size_t e) {
-      for (std::size_t k = b; k < e; ++k) {
-        if (w[k] == 0.0f) continue;
-        for (const Sphere& sp : inst.m_spheres) projectSphere(x[k], sp.center, sp.radius_m, offset);
-        for (const Capsule& cp : inst.m_capsules)
-          projectCapsule(x[k], cp.a, cp.b, cp.radius_m, offset);
-        for (std::uint32_t q = s.cand_first[k]; body && q < s.cand_first[k + 1]; ++q) {
-          const std::uint32_t t = s.cand_tris[q];
-          projectTriangle(x[k], x[k], s.body_sub[tri[3 * t]], s.body_sub[tri[3 * t + 1]],
-                          s.body_sub[tri[3 * t + 2]], offset, prm.max_body_depth_m);
-        }
-      }
     });
   }
 

@@ -42,7 +42,8 @@ struct SimParams {
   /// (fraction, 0..1).
   bool tethers = true;
   float tether_slack = 0.02f;
-  /// Rigid stretch-only sweeps at the end of each step (strain limiting, Provot 1995), 0..16.
+  /// Rigid stretch-only sweeps in the last substep of each step (strain limiting, Provot 1995),
+  /// 0..16.
   int strain_limit_iterations = 2;
   /// Linear velocity damping (1/s, ≥ 0): v ← v · max(0, 1 − damping·Δt) each substep. Lumps
   /// the fabric's internal friction and the viscous part of air resistance; 3/s settles a draped
