@@ -41,6 +41,11 @@ constexpr double kPinDistanceM = 0.01;
 // Allowed bone scale (new length / pool length): outside this the figurine stops looking human.
 constexpr double kMinBoneScale = 0.5;
 constexpr double kMaxBoneScale = 2.0;
+// An update re-skins the vertices of a bone whose transform moved a point within
+// kBodyExtentM of its origin by more than kReskinTolM (well below float resolution of a mesh
+// position in metres × 10).
+constexpr double kBodyExtentM = 2.5;
+constexpr double kReskinTolM = 1e-7;
 
 /// Andrew's monotone chain (Andrew 1979) perimeter of `pts` (reordered in place); `hull` is
 /// scratch. Own implementation so the solver's inner loop does not allocate.
@@ -198,6 +203,8 @@ struct FigurineBuilder::Impl {
   // Skin: 4 influences.
   std::vector<glm::u16vec4> joints;
   std::vector<glm::vec4> weights;
+  std::vector<std::vector<std::uint32_t>> bone_verts;  // vertices with a weight on each bone
+  std::vector<std::uint32_t> vf_begin, vf;             // vertex → triangles (CSR)
   // Vertical.
   std::vector<BoneLengthRule> table;
   std::vector<int> rule_group;     // table row -> parameter index
@@ -340,6 +347,10 @@ struct Figurine::State {
   std::vector<double> ru, rv;
   std::vector<double> p;                 // vertical parameters
   std::vector<glm::vec3> rest;           // blended rest positions
+  // What the output mesh was skinned with, so that an update re-skins only what changed.
+  std::vector<FigurineBuilder::Impl::BoneXf> xf;  // per bone, as used for its vertices
+  float floor_y = 0.0f;                  // lowest skinned point before the shift to y = 0
+  std::vector<glm::vec3> face_n;         // per triangle: cross product (twice the area)
 };
 
 FigurineBuilder::FigurineBuilder(std::unique_ptr<Impl> impl) : m_impl(std::move(impl)) {}
@@ -526,6 +537,22 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool) {
   }
   I.joints = pool.mesh.joints;
   I.weights = pool.mesh.weights;
+  I.bone_verts.resize(pool.skeleton.bones.size());
+  for (std::size_t i = 0; i < I.nv; ++i)
+    for (int k = 0; k < 4; ++k)
+      if (I.weights[i][k] > 0.0f && I.joints[i][k] < I.bone_verts.size()) {
+        auto& list = I.bone_verts[I.joints[i][k]];
+        if (list.empty() || list.back() != i) list.push_back(static_cast<std::uint32_t>(i));
+      }
+  {
+    const auto& ix = pool.mesh.indices;
+    I.vf_begin.assign(I.nv + 1, 0);
+    for (std::uint32_t v : ix) ++I.vf_begin[v + 1];
+    for (std::size_t i = 0; i < I.nv; ++i) I.vf_begin[i + 1] += I.vf_begin[i];
+    I.vf.resize(ix.size());
+    std::vector<std::uint32_t> fill(I.vf_begin.begin(), I.vf_begin.end() - 1);
+    for (std::size_t t = 0; t < ix.size(); ++t) I.vf[fill[ix[t]]++] = static_cast<std::uint32_t>(t / 3);
+  }
 
   // ---- vertical (§4.1) --------------------------------------------------------------------
   I.vertical_of.fill(-1);
@@ -570,14 +597,6 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool) {
         }
       }
     if (twin) continue;
-    // The acromion hangs on the nearly horizontal clavicle: its height relative to the
-    // cervicale could only change with the shoulder slope (a turn of the clavicles, which their
-    // children follow) or a lift of the arms, and both fold the armpit by 40-130 degrees on the
-    // default pools (measured with the smooth-transition test while developing this), so shoulder_height follows cervicale_height and the pool's shape.
-    if (measurementAt(mi) == MI::kShoulderHeight && I.vertical_of[index(MI::kCervicaleHeight)] >= 0) {
-      I.not_imposed_note[mi] = "follows cervicale_height and the pool's shoulder slope (imposing it folds the armpit)";
-      continue;
-    }
     I.vert_meas.push_back(vi);
   }
   // Parameters: a log scale per bone group (left and right together) and two lifts.
@@ -603,6 +622,10 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool) {
   addParam("hand", bonesOf({"hand_l", "hand_r", "thumb_01_l", "thumb_01_r"}), VKind::kScale);
   addParam("thigh", bonesOf({"thigh_l", "thigh_r"}), VKind::kScale);
   addParam("calf", bonesOf({"calf_l", "calf_r"}), VKind::kScale);
+  // Foot and toes scale apart: the default pools' ankle landmark sits 1-2 cm above the survey's
+  // (7.8 cm vs 6.4 cm for women's size 38), and the minimum-norm step lowers it by shortening the
+  // sloping foot bone while the toes keep foot_length (×0.82 and ×1.5 for size 38); tying them
+  // (or the height scale alone) cannot reach the survey's ankle heights with these pools.
   addParam("foot", bonesOf({"foot_l", "foot_r"}), VKind::kScale);
   addParam("ball", bonesOf({"ball_l", "ball_r"}), VKind::kScale);
   // A lift moves the hip joint
@@ -611,6 +634,13 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool) {
   // lift of the ankle joint instead folds the skin between calf and foot).
   addParam("thigh_lift", bonesOf({"thigh_l", "thigh_r"}), VKind::kLift);
   addParam("foot_height", bonesOf({"foot_l", "foot_r", "ball_l", "ball_r"}), VKind::kHeight);
+  // shoulder_height − cervicale_height is the slope from the neck to the acromion (30-110 mm in
+  // ANSUR II). The acromion hangs on the nearly horizontal clavicle, so no bone scaling moves it
+  // relative to the cervicale: the shoulders (clavicle heads, the arms follow) and the neck base
+  // are lifted along spine_03 instead. With both lifts the minimum-norm Gauss-Newton step splits
+  // the change between a shrug and a longer neck, which keeps either stretch small.
+  addParam("clavicle_lift", bonesOf({"clavicle_l", "clavicle_r"}), VKind::kLift);
+  addParam("neck_lift", bonesOf({"neck_01"}), VKind::kLift);
 
   // Eq. 7 table: each bone's length from the vertical measurements spanning it; a_sjk is taken
   // from the base member so that the pool's own measurements reproduce its own bones.
@@ -888,41 +918,127 @@ struct Runner {
     return core::Status::ok();
   }
 
-  /// Bone-length pass over all vertices (LBS with scale) into the output mesh.
-  void skin() {
+  /// Bone-length pass (LBS with scale) into the output mesh, then its vertex normals.
+  /// `verts`: the vertices whose rest position changed (nullptr: all). A slider changes a few
+  /// planes and, through the landmarks, a few bones: only the vertices that moved or that hang
+  /// on a bone whose transform moved by more than kReskinTolM are skinned again, and only the
+  /// normals of their triangles recomputed (normals()). Marks every vertex that moved in
+  /// `moved` and appends it to `list` (returns true instead when all were skinned).
+  bool skin(const std::vector<std::uint32_t>* verts, std::vector<char>& moved, std::vector<std::uint32_t>& list) {
     std::vector<Bone> bones;
     const auto xf = I.boneTransforms(st.p, &bones);
     std::vector<glm::vec3>& out = fig.pool.mesh.positions;
-    out.resize(I.nv);
-    float floor_y = 1e30f;
-    for (std::size_t i = 0; i < I.nv; ++i) {
-      const glm::vec3 x = st.rest[i];
+    auto skinVertex = [&](std::size_t i) {
+      const glm::dvec3 x(st.rest[i]);
       glm::dvec3 r(0.0);
       const glm::vec4 w = I.weights[i];
       const glm::u16vec4 j = I.joints[i];
       for (int k = 0; k < 4; ++k)
-        if (w[k] > 0.0f) r += double(w[k]) * (xf[j[k]].A * glm::dvec3(x) + xf[j[k]].c);
-      out[i] = glm::vec3(r);
-      floor_y = std::min(floor_y, out[i].y);
+        if (w[k] > 0.0f) r += double(w[k]) * (xf[j[k]].A * x + xf[j[k]].c);
+      return r;
+    };
+    // The floor (the lowest point) is found among the floor candidates: vertices within 3 cm of
+    // the floor in some member; the mesh then stands on y = 0, as the pool does.
+    double floor_d = 1e30;
+    for (std::size_t k = I.floor_begin; k < I.probe.size(); ++k) floor_d = std::min(floor_d, skinVertex(I.probe[k]).y);
+    bool full = verts == nullptr || st.xf.size() != xf.size() || out.size() != I.nv ||
+                std::abs(floor_d - st.floor_y) > kReskinTolM;
+    const float floor_y = full ? static_cast<float>(floor_d) : st.floor_y;
+    if (!full) {
+      for (std::uint32_t v : *verts)
+        if (!moved[v]) moved[v] = 1, list.push_back(v);
+      for (std::size_t b = 0; b < xf.size() && !full; ++b) {
+        double d = glm::length(xf[b].c - st.xf[b].c);
+        for (int c = 0; c < 3; ++c) d += kBodyExtentM * glm::length(xf[b].A[c] - st.xf[b].A[c]);
+        if (d <= kReskinTolM) continue;
+        st.xf[b] = xf[b];
+        for (std::uint32_t v : I.bone_verts[b])
+          if (!moved[v]) moved[v] = 1, list.push_back(v);
+        full = list.size() > I.nv / 2;
+      }
     }
-    // Stand on the floor (y = 0), as the pool does.
-    for (glm::vec3& p : out) p.y -= floor_y;
+    if (full) {
+      out.resize(I.nv);
+      for (std::size_t i = 0; i < I.nv; ++i) {
+        glm::vec3 q(skinVertex(i));
+        q.y -= floor_y;
+        out[i] = q;
+      }
+      st.xf = xf;
+      st.floor_y = floor_y;
+    } else {
+      for (std::uint32_t i : list) {
+        glm::vec3 q(skinVertex(i));
+        q.y -= floor_y;
+        out[i] = q;
+      }
+    }
     for (Bone& b : bones) b.head_m.y -= floor_y, b.tail_m.y -= floor_y;
     fig.pool.skeleton.bones = std::move(bones);
     fig.bone_scale.resize(fig.pool.skeleton.bones.size());
     for (std::size_t b = 0; b < fig.bone_scale.size(); ++b)
       fig.bone_scale[b] = glm::length(fig.pool.skeleton.bones[b].direction()) /
                           glm::length(I.pool.skeleton.bones[b].direction());
+    return full;
+  }
+
+  /// Area-weighted vertex normals (as core::computeVertexNormals) of all vertices, or of those
+  /// sharing a triangle with `verts`; same summation order either way, so an update gives the
+  /// normals a full build gives.
+  void normals(const std::vector<std::uint32_t>* verts) {
+    const auto& ix = fig.pool.mesh.indices;
+    const auto& P = fig.pool.mesh.positions;
+    auto& N = fig.pool.mesh.normals;
+    auto face = [&](std::uint32_t t) {
+      const glm::vec3 a = P[ix[3 * t]], b = P[ix[3 * t + 1]], c = P[ix[3 * t + 2]];
+      st.face_n[t] = glm::cross(b - a, c - a);
+    };
+    auto vertex = [&](std::uint32_t v) {
+      glm::vec3 n(0.0f);
+      for (std::uint32_t k = I.vf_begin[v]; k < I.vf_begin[v + 1]; ++k) n += st.face_n[I.vf[k]];
+      const float len = glm::length(n);
+      N[v] = len > 0.0f ? n / len : glm::vec3(0.0f, 1.0f, 0.0f);
+    };
+    const std::size_t nt = ix.size() / 3;
+    if (!verts || st.face_n.size() != nt || N.size() != I.nv) {
+      st.face_n.resize(nt);
+      N.resize(I.nv);
+      for (std::uint32_t t = 0; t < nt; ++t) face(t);
+      for (std::uint32_t v = 0; v < I.nv; ++v) vertex(v);
+      fig.pool.members[0].positions = P;
+      fig.pool.members[0].normals = N;
+      return;
+    }
+    std::vector<std::uint32_t> faces, touched;
+    for (std::uint32_t v : *verts)
+      for (std::uint32_t k = I.vf_begin[v]; k < I.vf_begin[v + 1]; ++k) faces.push_back(I.vf[k]);
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    for (std::uint32_t t : faces) {
+      face(t);
+      for (int e = 0; e < 3; ++e) touched.push_back(ix[3 * t + e]);
+    }
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    auto& MP = fig.pool.members[0].positions;
+    auto& MN = fig.pool.members[0].normals;
+    MP.resize(I.nv), MN.resize(I.nv);
+    for (std::uint32_t v : *verts) MP[v] = P[v];
+    for (std::uint32_t v : touched) vertex(v), MN[v] = N[v];
   }
 
   /// Measures the imposed plane quantities on the finished mesh and corrects the targets
-  /// (fixed point t ← t · wanted / measured). Returns the planes that changed.
-  std::vector<std::size_t> correct(double& worst) {
+  /// (fixed point t ← t · wanted / measured). Only planes with a near vertex marked in
+  /// `moved` are measured (the others were met before). Returns the planes that changed.
+  std::vector<std::size_t> correct(double& worst, const std::vector<char>* moved) {
     worst = 0.0;
     std::vector<std::size_t> dirty;
     const auto& P = fig.pool.mesh.positions;
     for (std::size_t k = 0; k < I.planes.size(); ++k) {
       const PlanePre& pp = I.planes[k];
+      const auto& near = fig.pool.planes[pp.plane].near;
+      if (moved && std::none_of(near.begin(), near.end(), [&](std::uint32_t v) { return (*moved)[v] != 0; }))
+        continue;
       const HullFigures f = fig.pool.measurePlane(fig.pool.planes[pp.plane], P);
       bool changed = false;
       auto fix = [&](int mi, double measured, double& target) {
@@ -950,16 +1066,19 @@ struct Runner {
     FigurineTimings& t = fig.timings;
     t = FigurineTimings{};
     const auto t_all = Clock::now();
-    std::vector<char> mark(I.nv, 0);
+    std::vector<char> mark(I.nv, 0), moved(I.nv, 0), ever(I.nv, 0);
+    std::vector<std::uint32_t> moved_list, ever_list;
+    bool all_moved = false;
     for (int pass = 0;; ++pass) {
       auto t0 = Clock::now();
       for (std::size_t k : dirty) solvePlane(k);
       t.solve_planes_ms += msSince(t0);
       t0 = Clock::now();
-      if (full_blend || (pass == 0 && dirty.size() == I.planes.size())) {
+      std::vector<std::uint32_t> verts;
+      const bool blend_all = full_blend || (pass == 0 && dirty.size() == I.planes.size());
+      if (blend_all) {
         blend(nullptr);
       } else {
-        std::vector<std::uint32_t> verts;
         for (std::size_t k : dirty)
           for (std::uint32_t v : I.planes[k].affected)
             if (!mark[v]) mark[v] = 1, verts.push_back(v);
@@ -972,19 +1091,25 @@ struct Runner {
       FIG_RETURN_IF_ERROR(solveVertical(fresh_vertical && pass == 0));
       t.skeleton_ms += msSince(t0);
       t0 = Clock::now();
-      skin();
+      for (std::uint32_t v : moved_list) moved[v] = 0;
+      moved_list.clear();
+      const bool skinned_all = skin(blend_all ? nullptr : &verts, moved, moved_list);
+      if (skinned_all) {
+        all_moved = true;
+      } else {
+        for (std::uint32_t v : moved_list)
+          if (!ever[v]) ever[v] = 1, ever_list.push_back(v);
+      }
       t.skin_ms += msSince(t0);
       t0 = Clock::now();
       double worst = 0.0;
-      dirty = correct(worst);
+      dirty = correct(worst, skinned_all ? nullptr : &moved);
       t.measure_ms += msSince(t0);
       t.correction_passes = pass;
       if (dirty.empty() || pass + 1 >= kMaxCorrectionPasses) break;
     }
     const auto t0 = Clock::now();
-    core::computeVertexNormals(fig.pool.mesh);
-    fig.pool.members[0].positions = fig.pool.mesh.positions;
-    fig.pool.members[0].normals = fig.pool.mesh.normals;
+    normals(all_moved ? nullptr : &ever_list);
     t.normals_ms = msSince(t0);
     t.total_ms = msSince(t_all);
     return core::Status::ok();

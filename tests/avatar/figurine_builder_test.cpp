@@ -18,6 +18,7 @@
 #include "avatar/measurement_fit.hpp"
 #include "avatar/measurement_model.hpp"
 #include "avatar/size_chart.hpp"
+#include "core/mesh.hpp"
 
 namespace figurine::avatar {
 namespace {
@@ -25,6 +26,7 @@ namespace {
 using MI = MeasurementId;
 
 constexpr double kAccuracyCm = 0.2;  // issue 5: every imposed measurement within 2 mm
+constexpr double kHorizontalAccuracyCm = 0.1;  // imposed girths, widths, depths: within 1 mm
 
 const Pool& femalePool() {
   static const Pool pool = [] {
@@ -121,16 +123,21 @@ TEST(FigurineBuilder, ReportsWhatItDoesNotImpose) {
     EXPECT_FALSE(fig->outcomes[index(id)].imposed) << measurementName(id);
     EXPECT_FALSE(fig->outcomes[index(id)].measured_cm) << measurementName(id);
   }
-  // forearm_length is measured but follows arm_length and upper_arm_length; shoulder_height
-  // follows cervicale_height; iliac_crest_height shares the waist ring.
-  for (MI id : {MI::kForearmLength, MI::kShoulderHeight, MI::kIliacCrestHeight}) {
+  // forearm_length is measured but follows arm_length and upper_arm_length (one straight
+  // chain of landmarks); iliac_crest_height's landmark lies on the waist ring of every member.
+  for (MI id : {MI::kForearmLength, MI::kIliacCrestHeight}) {
     EXPECT_FALSE(fig->outcomes[index(id)].imposed) << measurementName(id);
     EXPECT_TRUE(fig->outcomes[index(id)].measured_cm) << measurementName(id);
   }
+  // shoulder_height is imposed through the clavicle and neck lifts.
+  EXPECT_TRUE(fig->outcomes[index(MI::kShoulderHeight)].imposed);
 }
 
 // Issue 5 evidence: people of the ANSUR II training split, the mandatory set entered and the
-// rest predicted (statistical model): every imposed girth, width, depth and vertical within 2 mm.
+// rest predicted (statistical model): every vertical measurement within 2 mm and every imposed
+// girth, width and depth within 1 mm; a vertical that is not imposed must say why (its errors
+// are printed as "vertical (not imposed)"), and every person outside the pool is printed with
+// the measurement that put them there.
 TEST(FigurineBuilder, AnsurPeopleWithinTwoMillimetres) {
   const char* env = std::getenv("FIGURINE_SHARED_DATA");
   const std::string root = env && *env ? env : FIGURINE_SHARED_DATA;
@@ -168,30 +175,39 @@ TEST(FigurineBuilder, AnsurPeopleWithinTwoMillimetres) {
         ASSERT_EQ(fig.status().code(), core::StatusCode::kOutOfRange) << fig.status().message();
         ++rejected;
         ++reasons[fig.status().message().substr(0, fig.status().message().find(' '))];
+        std::printf("outside the pool: %s subject %d: %s\n", sexName(sex), s.subject_id,
+                    fig.status().message().c_str());
         continue;
       }
       ++built;
       for (const MeasurementOutcome& o : fig->outcomes) {
-        if (!o.imposed) continue;
+        const bool vertical = isVertical(o.id);
+        if (vertical) {
+          ASSERT_TRUE(o.measured_cm) << measurementName(o.id);
+          EXPECT_TRUE(o.imposed || !o.note.empty()) << measurementName(o.id);
+        }
+        if (!o.imposed && !(vertical && o.measured_cm)) continue;
         ASSERT_TRUE(o.measured_cm);
         const double e = std::abs(*o.measured_cm - o.wanted_cm);
         const MeasurementShape shape = measurementInfo(o.id).shape;
-        const std::string kind = isVertical(o.id) ? "vertical"
+        const std::string kind = vertical ? (o.imposed ? "vertical" : "vertical (not imposed)")
                                  : shape == MeasurementShape::kGirth ? "girth" : "width/depth";
         Stat& st = stats[kind];
         if (e > st.max_cm) st.max_cm = e, st.worst = measurementName(o.id);
         st.sum_cm += e;
         ++st.n;
-        EXPECT_LT(e, kAccuracyCm) << "subject " << s.subject_id << " " << measurementName(o.id)
-                                  << " wanted " << o.wanted_cm << " measured " << *o.measured_cm;
+        if (!o.imposed) continue;
+        EXPECT_LT(e, vertical ? kAccuracyCm : kHorizontalAccuracyCm)
+            << "subject " << s.subject_id << " " << measurementName(o.id) << " wanted " << o.wanted_cm
+            << " measured " << *o.measured_cm;
       }
     }
   }
   std::printf("built %d people, %d outside the pool's range:", built, rejected);
   for (const auto& [name, n] : reasons) std::printf(" %s x%d", name.c_str(), n);
-  std::printf("\n%-12s %10s %10s  %s\n", "kind", "max mm", "mean mm", "worst");
+  std::printf("\n%-24s %10s %10s  %s\n", "kind", "max mm", "mean mm", "worst");
   for (const auto& [kind, st] : stats)
-    std::printf("%-12s %10.4f %10.4f  %s\n", kind.c_str(), st.max_cm * 10.0, st.sum_cm * 10.0 / std::max(1, st.n),
+    std::printf("%-24s %10.4f %10.4f  %s\n", kind.c_str(), st.max_cm * 10.0, st.sum_cm * 10.0 / std::max(1, st.n),
                 st.worst.c_str());
   // The default pools span 2nd-98th percentile +-10 %: nearly everyone must be buildable.
   EXPECT_GE(built, (built + rejected) * 9 / 10);
@@ -431,6 +447,35 @@ TEST(FigurineBuilder, SliderUpdateMatchesAFullBuild) {
   for (std::size_t i = 0; i < full->pool.mesh.positions.size(); ++i)
     max_d = std::max(max_d, double(glm::length(full->pool.mesh.positions[i] - fig->pool.mesh.positions[i])));
   EXPECT_LT(max_d, 0.002) << "updated and rebuilt figurines differ by " << max_d * 1000 << " mm";
+}
+
+// An update re-skins only the vertices that moved and recomputes only their normals: the result
+// must be what a full pass over the mesh gives (normals of the positions, the member copy, the
+// floor at y = 0).
+TEST(FigurineBuilder, SliderUpdateKeepsNormalsMemberAndFloorConsistent) {
+  const FigurineBuilder& b = builderFor(Sex::kFemale);
+  const Person p = sizePerson(Sex::kFemale, "38");
+  auto fig = b.build(p.value_cm, p.required);
+  ASSERT_TRUE(fig.isOk());
+  struct Change { MI id; double value_cm; };
+  for (const Change c : {Change{MI::kCalfGirth, 38.0}, Change{MI::kUpperArmGirth, 30.0},
+                         Change{MI::kWaistGirth, 82.0}, Change{MI::kAnkleGirth, 22.5},
+                         Change{MI::kKneeHeight, 48.0}}) {
+    ASSERT_TRUE(b.update(*fig, c.id, c.value_cm).isOk()) << measurementName(c.id);
+    core::Mesh check = fig->pool.mesh;
+    core::computeVertexNormals(check);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < check.normals.size(); ++i)
+      worst = std::max(worst, double(glm::length(check.normals[i] - fig->pool.mesh.normals[i])));
+    EXPECT_LT(worst, 1e-5) << "normals after " << measurementName(c.id);
+    EXPECT_EQ(fig->pool.members[0].positions, fig->pool.mesh.positions) << measurementName(c.id);
+    EXPECT_EQ(fig->pool.members[0].normals, fig->pool.mesh.normals) << measurementName(c.id);
+    float floor_y = 1e9f;
+    for (const glm::vec3& q : fig->pool.mesh.positions) floor_y = std::min(floor_y, q.y);
+    EXPECT_NEAR(floor_y, 0.0f, 1e-6f) << measurementName(c.id);
+    const auto [err, name] = worstImposed(*fig);
+    EXPECT_LT(err, kAccuracyCm) << "after " << measurementName(c.id) << ": " << name;
+  }
 }
 
 TEST(FigurineBuilder, FailedUpdateLeavesTheFigurineUnchanged) {
