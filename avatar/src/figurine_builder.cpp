@@ -42,10 +42,10 @@ constexpr double kPinDistanceM = 0.01;
 constexpr double kMinBoneScale = 0.5;
 constexpr double kMaxBoneScale = 2.0;
 // An update re-skins the vertices of a bone whose transform moved a point within
-// kBodyExtentM of its origin by more than kReskinTolM (well below float resolution of a mesh
-// position in metres × 10).
+// kBodyExtentM of its origin by more than kReskinTolM: 2 µm, a thousandth of the accuracy the
+// builder promises, and above the noise (~0.2 µm) of a Gauss-Newton restart that changes nothing.
 constexpr double kBodyExtentM = 2.5;
-constexpr double kReskinTolM = 1e-7;
+constexpr double kReskinTolM = 2e-6;
 
 /// Andrew's monotone chain (Andrew 1979) perimeter of `pts` (reordered in place); `hull` is
 /// scratch. Own implementation so the solver's inner loop does not allocate.
@@ -351,6 +351,8 @@ struct Figurine::State {
   std::vector<FigurineBuilder::Impl::BoneXf> xf;  // per bone, as used for its vertices
   float floor_y = 0.0f;                  // lowest skinned point before the shift to y = 0
   std::vector<glm::vec3> face_n;         // per triangle: cross product (twice the area)
+  std::vector<char> moved;               // vertices the last run moved (unless moved_all)
+  bool moved_all = true;
 };
 
 FigurineBuilder::FigurineBuilder(std::unique_ptr<Impl> impl) : m_impl(std::move(impl)) {}
@@ -774,6 +776,7 @@ struct Runner {
   Figurine& fig;
   Figurine::State& st;
   std::vector<glm::dvec2> pts, scratch;
+  bool whole_mesh = false;  // FigurineUpdateOptions::whole_mesh
 
   /// Solves plane k for its current targets (eqs. 17-19).
   void solvePlane(std::size_t k) {
@@ -954,7 +957,7 @@ struct Runner {
         st.xf[b] = xf[b];
         for (std::uint32_t v : I.bone_verts[b])
           if (!moved[v]) moved[v] = 1, list.push_back(v);
-        full = list.size() > I.nv / 2;
+        full = list.size() > I.nv * 4 / 5;
       }
     }
     if (full) {
@@ -983,8 +986,7 @@ struct Runner {
   }
 
   /// Area-weighted vertex normals (as core::computeVertexNormals) of all vertices, or of those
-  /// sharing a triangle with `verts`; same summation order either way, so an update gives the
-  /// normals a full build gives.
+  /// sharing a triangle with `verts` (then from the stored triangle normals of the rest).
   void normals(const std::vector<std::uint32_t>* verts) {
     const auto& ix = fig.pool.mesh.indices;
     const auto& P = fig.pool.mesh.positions;
@@ -993,38 +995,47 @@ struct Runner {
       const glm::vec3 a = P[ix[3 * t]], b = P[ix[3 * t + 1]], c = P[ix[3 * t + 2]];
       st.face_n[t] = glm::cross(b - a, c - a);
     };
-    auto vertex = [&](std::uint32_t v) {
-      glm::vec3 n(0.0f);
-      for (std::uint32_t k = I.vf_begin[v]; k < I.vf_begin[v + 1]; ++k) n += st.face_n[I.vf[k]];
+    auto unit = [](const glm::vec3& n) {
       const float len = glm::length(n);
-      N[v] = len > 0.0f ? n / len : glm::vec3(0.0f, 1.0f, 0.0f);
+      return len > 0.0f ? n / len : glm::vec3(0.0f, 1.0f, 0.0f);
     };
     const std::size_t nt = ix.size() / 3;
     if (!verts || st.face_n.size() != nt || N.size() != I.nv) {
       st.face_n.resize(nt);
-      N.resize(I.nv);
-      for (std::uint32_t t = 0; t < nt; ++t) face(t);
-      for (std::uint32_t v = 0; v < I.nv; ++v) vertex(v);
+      N.assign(I.nv, glm::vec3(0.0f));
+      for (std::uint32_t t = 0; t < nt; ++t) {
+        face(t);
+        for (int e = 0; e < 3; ++e) N[ix[3 * t + e]] += st.face_n[t];
+      }
+      for (glm::vec3& n : N) n = unit(n);
       fig.pool.members[0].positions = P;
       fig.pool.members[0].normals = N;
       return;
     }
-    std::vector<std::uint32_t> faces, touched;
+    // Triangles with a moved corner get new normals; every corner of those triangles is summed
+    // again over its triangles (vertex → triangle lists).
+    std::vector<char> face_mark(nt, 0), vert_mark(I.nv, 0);
+    std::vector<std::uint32_t> touched;
     for (std::uint32_t v : *verts)
-      for (std::uint32_t k = I.vf_begin[v]; k < I.vf_begin[v + 1]; ++k) faces.push_back(I.vf[k]);
-    std::sort(faces.begin(), faces.end());
-    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
-    for (std::uint32_t t : faces) {
-      face(t);
-      for (int e = 0; e < 3; ++e) touched.push_back(ix[3 * t + e]);
-    }
-    std::sort(touched.begin(), touched.end());
-    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+      for (std::uint32_t k = I.vf_begin[v]; k < I.vf_begin[v + 1]; ++k) {
+        const std::uint32_t t = I.vf[k];
+        if (face_mark[t]) continue;
+        face_mark[t] = 1;
+        face(t);
+        for (int e = 0; e < 3; ++e) {
+          const std::uint32_t c = ix[3 * t + e];
+          if (!vert_mark[c]) vert_mark[c] = 1, touched.push_back(c);
+        }
+      }
     auto& MP = fig.pool.members[0].positions;
     auto& MN = fig.pool.members[0].normals;
     MP.resize(I.nv), MN.resize(I.nv);
     for (std::uint32_t v : *verts) MP[v] = P[v];
-    for (std::uint32_t v : touched) vertex(v), MN[v] = N[v];
+    for (std::uint32_t v : touched) {
+      glm::vec3 n(0.0f);
+      for (std::uint32_t k = I.vf_begin[v]; k < I.vf_begin[v + 1]; ++k) n += st.face_n[I.vf[k]];
+      N[v] = MN[v] = unit(n);
+    }
   }
 
   /// Measures the imposed plane quantities on the finished mesh and corrects the targets
@@ -1093,7 +1104,7 @@ struct Runner {
       t0 = Clock::now();
       for (std::uint32_t v : moved_list) moved[v] = 0;
       moved_list.clear();
-      const bool skinned_all = skin(blend_all ? nullptr : &verts, moved, moved_list);
+      const bool skinned_all = skin(blend_all || whole_mesh ? nullptr : &verts, moved, moved_list);
       if (skinned_all) {
         all_moved = true;
       } else {
@@ -1108,6 +1119,8 @@ struct Runner {
       t.correction_passes = pass;
       if (dirty.empty() || pass + 1 >= kMaxCorrectionPasses) break;
     }
+    st.moved = std::move(ever);
+    st.moved_all = all_moved;
     const auto t0 = Clock::now();
     normals(all_moved ? nullptr : &ever_list);
     t.normals_ms = msSince(t0);
@@ -1175,8 +1188,43 @@ static core::Status checkPlane(const FigurineBuilder::Impl& I, const PlanePre& p
   return core::Status::ok();
 }
 
+/// The report rows. After an update only the planes with a moved near vertex are measured again
+/// (the others keep their values); each measurement is taken on the first plane carrying it, as
+/// measureFigurine() does, so both paths report the same numbers.
 static void fillOutcomes(const FigurineBuilder::Impl& I, Figurine& fig) {
-  const auto measured = measureFigurine(fig.pool, 0);
+  std::array<std::optional<double>, kMeasurementCount> measured{};
+  const Figurine::State& st = *fig.state;
+  const bool partial = !st.moved_all && st.moved.size() == I.nv &&
+                       fig.outcomes.size() == static_cast<std::size_t>(kMeasurementCount);
+  if (!partial) {
+    measured = measureFigurine(fig.pool, 0);
+  } else {
+    for (int mi = 0; mi < kMeasurementCount; ++mi)
+      if (!isVertical(measurementAt(mi))) measured[mi] = fig.outcomes[mi].measured_cm;
+    std::array<bool, kMeasurementCount> seen{};
+    const auto& P = fig.pool.mesh.positions;
+    for (const CuttingPlane& cp : fig.pool.planes) {
+      const bool moved = std::any_of(cp.near.begin(), cp.near.end(), [&](std::uint32_t v) { return st.moved[v] != 0; });
+      std::optional<HullFigures> f;
+      for (const PlaneMeasurement& pm : cp.measurements) {
+        const auto id = findMeasurement(pm.name);
+        if (!id || seen[index(*id)]) continue;
+        seen[index(*id)] = true;
+        if (!moved) continue;
+        if (!f) f = fig.pool.measurePlane(cp, P);
+        const double v = pm.quantity == PlaneQuantity::kGirth ? f->girth_m
+                         : pm.quantity == PlaneQuantity::kWidth ? f->width_m
+                                                                : f->depth_m;
+        measured[index(*id)] = v * 100.0;
+      }
+    }
+    for (const VerticalMeasure& v : fig.pool.vertical) {
+      const auto id = findMeasurement(v.measurement);
+      if (!id || seen[index(*id)]) continue;
+      seen[index(*id)] = true;
+      measured[index(*id)] = fig.pool.verticalValue(v, P) * 100.0;
+    }
+  }
   fig.outcomes.clear();
   for (int mi = 0; mi < kMeasurementCount; ++mi) {
     MeasurementOutcome o;
@@ -1241,13 +1289,18 @@ core::Result<Figurine> FigurineBuilder::build(const MeasurementValues& person_cm
   st.dropped = std::move(dropped);
   std::vector<std::size_t> all(np);
   std::iota(all.begin(), all.end(), 0);
-  Runner run{I, fig, st, {}, {}};
+  Runner run{I, fig, st, {}, {}, false};
   FIG_RETURN_IF_ERROR(run.run(all, true, true));
   fillOutcomes(I, fig);
   return fig;
 }
 
 core::Status FigurineBuilder::update(Figurine& figurine, MeasurementId id, double value_cm) const {
+  return update(figurine, id, value_cm, FigurineUpdateOptions{});
+}
+
+core::Status FigurineBuilder::update(Figurine& figurine, MeasurementId id, double value_cm,
+                                     const FigurineUpdateOptions& options) const {
   const Impl& I = *m_impl;
   if (!figurine.state) return core::Status::invalidArgument("figurine was not built by a FigurineBuilder");
   FIG_RETURN_IF_ERROR(checkValue(id, value_cm));
@@ -1267,6 +1320,7 @@ core::Status FigurineBuilder::update(Figurine& figurine, MeasurementId id, doubl
   next.wanted_cm = want;
   next.state = std::make_shared<Figurine::State>(*figurine.state);
   next.bone_scale = figurine.bone_scale;
+  next.outcomes = figurine.outcomes;
   Figurine::State& st = *next.state;
   st.len_on = std::move(len_on);
   st.dropped[mi].clear();
@@ -1284,7 +1338,7 @@ core::Status FigurineBuilder::update(Figurine& figurine, MeasurementId id, doubl
   }
   const std::vector<glm::vec3> old_positions = next.pool.mesh.positions;
   const std::vector<Bone> old_bones = next.pool.skeleton.bones;
-  Runner run{I, next, st, {}, {}};
+  Runner run{I, next, st, {}, {}, options.whole_mesh};
   const core::Status s = run.run(dirty, false, false);
   if (!s) {
     figurine.pool = std::move(next.pool);

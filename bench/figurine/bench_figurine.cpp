@@ -92,8 +92,9 @@ void BM_FullBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_FullBuild)->Unit(benchmark::kMillisecond);
 
-// A slider: alternates one measurement between two values on one figurine.
-void sliderBench(benchmark::State& state, MeasurementId id, double delta_cm) {
+// A slider: alternates one measurement between two values on one figurine. `whole_mesh`: the
+// previous update (every vertex re-skinned, every normal recomputed), the peer of the same run.
+void sliderBench(benchmark::State& state, MeasurementId id, double delta_cm, bool whole_mesh = false) {
   const Person p = defaultPerson();
   auto fig = builder().build(p.value, p.required);
   if (!fig) {
@@ -105,7 +106,9 @@ void sliderBench(benchmark::State& state, MeasurementId id, double delta_cm) {
   double n = 0;
   bool up = true;
   for (auto _ : state) {
-    const auto s = builder().update(*fig, id, up ? base + delta_cm : base);
+    FigurineUpdateOptions options;
+    options.whole_mesh = whole_mesh;
+    const auto s = builder().update(*fig, id, up ? base + delta_cm : base, options);
     if (!s) {
       state.SkipWithError(s.message().c_str());
       return;
@@ -118,11 +121,21 @@ void sliderBench(benchmark::State& state, MeasurementId id, double delta_cm) {
   addStageCounters(state, sum, n);
 }
 void BM_SliderWaistGirth(benchmark::State& s) { sliderBench(s, MeasurementId::kWaistGirth, 1.0); }
+void BM_SliderWaistGirth_WholeMesh(benchmark::State& s) { sliderBench(s, MeasurementId::kWaistGirth, 1.0, true); }
 void BM_SliderCalfGirth(benchmark::State& s) { sliderBench(s, MeasurementId::kCalfGirth, 1.0); }
+void BM_SliderCalfGirth_WholeMesh(benchmark::State& s) { sliderBench(s, MeasurementId::kCalfGirth, 1.0, true); }
+void BM_SliderUpperArmGirth(benchmark::State& s) { sliderBench(s, MeasurementId::kUpperArmGirth, 1.0); }
+void BM_SliderUpperArmGirth_WholeMesh(benchmark::State& s) { sliderBench(s, MeasurementId::kUpperArmGirth, 1.0, true); }
 void BM_SliderBodyHeight(benchmark::State& s) { sliderBench(s, MeasurementId::kBodyHeight, 1.0); }
+void BM_SliderBodyHeight_WholeMesh(benchmark::State& s) { sliderBench(s, MeasurementId::kBodyHeight, 1.0, true); }
 BENCHMARK(BM_SliderWaistGirth)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SliderWaistGirth_WholeMesh)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SliderCalfGirth)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SliderCalfGirth_WholeMesh)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SliderUpperArmGirth)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SliderUpperArmGirth_WholeMesh)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SliderBodyHeight)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SliderBodyHeight_WholeMesh)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

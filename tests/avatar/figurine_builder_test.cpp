@@ -475,6 +475,16 @@ TEST(FigurineBuilder, SliderUpdateKeepsNormalsMemberAndFloorConsistent) {
     EXPECT_NEAR(floor_y, 0.0f, 1e-6f) << measurementName(c.id);
     const auto [err, name] = worstImposed(*fig);
     EXPECT_LT(err, kAccuracyCm) << "after " << measurementName(c.id) << ": " << name;
+    // The report re-measures only the planes that moved: it must still be what measure gives
+    // (within 1 µm: the frames of unmeasured planes follow bones that moved by less than the
+    // re-skin tolerance).
+    const auto measured = measureFigurine(fig->pool, 0);
+    for (const MeasurementOutcome& o : fig->outcomes) {
+      ASSERT_EQ(o.measured_cm.has_value(), measured[index(o.id)].has_value()) << measurementName(o.id);
+      if (o.measured_cm) {
+        EXPECT_NEAR(*o.measured_cm, *measured[index(o.id)], 1e-4) << measurementName(o.id);
+      }
+    }
   }
 }
 

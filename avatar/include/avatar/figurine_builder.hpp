@@ -15,7 +15,9 @@
 //      until every imposed vertical measurement is met;
 //   4. correction: the girths are re-measured on the finished mesh (joint regions move under the
 //      bone scaling) and the plane targets corrected by fixed-point iterations.
-// update(figurine, id, value) redoes only what one changed measurement needs (a slider).
+// update(figurine, id, value) redoes only what one changed measurement needs (a slider): the
+// planes carrying it, the vertices of their areas, the bones whose transform moved, the normals
+// of the triangles that moved.
 #pragma once
 
 #include <array>
@@ -91,6 +93,13 @@ struct Figurine {
   std::shared_ptr<State> state;
 };
 
+/// Options of FigurineBuilder::update().
+struct FigurineUpdateOptions {
+  /// Re-skin every vertex and recompute every normal, as update() did before it tracked which
+  /// vertices move (same result within float rounding); for benchmarks and checks.
+  bool whole_mesh = false;
+};
+
 /// Immutable precomputation for one pool; build() and update() are const and thread-compatible.
 class FigurineBuilder {
  public:
@@ -118,6 +127,9 @@ class FigurineBuilder {
   /// carrying it (or only the skeleton for a vertical one) and refreshes the mesh. On error the
   /// figurine is left unchanged.
   core::Status update(Figurine& figurine, MeasurementId id, double value_cm) const;
+  /// As above, with options.
+  core::Status update(Figurine& figurine, MeasurementId id, double value_cm,
+                      const FigurineUpdateOptions& options) const;
 
   /// Range (cm) that the pool reaches for a plane measurement of the person; nullopt for
   /// measurements that are not on a plane. For the length of an E_ul plane this is the member
