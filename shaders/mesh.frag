@@ -8,6 +8,14 @@
 #extension GL_GOOGLE_include_directive : require
 #include "common/frame.glsl"
 
+// Specialisation constants pick the material path per pipeline: lavapipe executes every branch of
+// a shader under an execution mask, so run-time flags would pay for all three BRDFs, the texture
+// fetch and the ground grid on every pixel.
+layout(constant_id = 1) const uint kShading = 0u;  // kShadingDefault .. kShadingWire
+layout(constant_id = 2) const bool kTextured = false;
+layout(constant_id = 3) const bool kColored = false;
+layout(constant_id = 4) const bool kDoubleSided = false;
+
 layout(set = 0, binding = 1) uniform sampler2DShadow shadow_map;
 layout(set = 1, binding = 1) uniform sampler2D base_texture;
 
@@ -19,7 +27,9 @@ layout(location = 0) out vec4 out_color;
 
 const float kPi = 3.14159265;
 
-float shadowFactor(vec3 world, vec3 n, vec3 l) {
+// taps = 4: four bilinear compare taps (a 3x3 texel footprint, 16 depth compares); taps = 1: one
+// bilinear compare tap (2x2 PCF), a quarter of the cost, for the large ground area.
+float shadowFactor(vec3 world, vec3 n, vec3 l, const int taps) {
   // Normal-offset and slope-scaled bias against acne (the map is rendered without culling).
   const float texel = frame.ground.z;
   const vec3 offset_world = world + n * (texel * 2.0);
@@ -29,7 +39,7 @@ float shadowFactor(vec3 world, vec3 n, vec3 l) {
   if (uv.x <= 0.0 || uv.x >= 1.0 || uv.y <= 0.0 || uv.y >= 1.0 || lp.z >= 1.0) return 1.0;
   const float bias = 0.0015 + 0.003 * (1.0 - clamp(dot(n, l), 0.0, 1.0));
   const float ref = lp.z - bias;
-  // Four bilinear compare taps at +-0.5 texel cover a 3x3 texel footprint (16 depth compares).
+  if (taps == 1) return mix(1.0, texture(shadow_map, vec3(uv, ref)), frame.ambient.a);
   float sum = 0.0;
   for (int y = 0; y < 2; ++y) {
     for (int x = 0; x < 2; ++x) {
@@ -87,47 +97,69 @@ vec3 shade(uint kind, vec3 base, vec3 n, vec3 v, vec3 l, vec3 light, float rough
   return (diffuse + spec) * light;
 }
 
+// The studio terms every view gets, so that side and back views stay readable with the key light
+// in front: a soft unshadowed fill from the camera (diffuse, skin keeps its wrap) and a rim that
+// brightens grazing angles (Schlick-style (1 - n.v)^3 falloff, Schlick 1994).
+vec3 studio(vec3 base, vec3 n, vec3 v) {
+  const float n_v = clamp(dot(n, v), 0.0, 1.0);
+  float fill = n_v;
+  if (kShading == kShadingSkin) fill = (n_v + 0.15) / 1.15;
+  const float rim = pow(1.0 - n_v, 3.0);
+  return base * (frame.studio.x * fill) * frame.ambient.rgb + frame.studio.y * rim * frame.ambient.rgb;
+}
+
+// Filmic tone mapping (Narkowicz 2015, "ACES Filmic Tone Mapping Curve" fit) before the sRGB
+// encoding of the render target.
+vec3 toneMap(vec3 color) {
+  color *= 0.65;
+  return clamp((color * (2.51 * color + 0.03)) / (color * (2.43 * color + 0.59) + 0.14), 0.0, 1.0);
+}
+
 void main() {
-  const uint kind = draw.flags.x;
-  if (kind == kShadingWire) {
+  if (kShading == kShadingWire) {
     out_color = frame.wire_color;
+    return;
+  }
+  if (kShading == kShadingGround) {
+    // A light floor with a faint 10 cm grid, Lambert-lit (its normal is +y, so n.l is the
+    // light's y), with a one-tap shadow, fading into the background with distance.
+    const vec2 g = abs(fract(in_world.xz * 10.0 + 0.5) - 0.5) / fwidth(in_world.xz * 10.0);
+    const float line = 1.0 - min(min(g.x, g.y), 1.0);
+    const vec3 base = draw.base_color.rgb * (1.0 - 0.12 * line);
+    const vec3 up = vec3(0.0, 1.0, 0.0);
+    const vec3 l0 = normalize(frame.light_dir[0].xyz);
+    const vec3 l1 = normalize(frame.light_dir[1].xyz);
+    vec3 light = frame.ambient.rgb;
+    if (frame.light_dir[0].w > 0.0) {
+      light += shadowFactor(in_world, up, l0, 1) * max(l0.y, 0.0) * frame.light_color[0].rgb * frame.light_dir[0].w;
+    }
+    if (frame.light_dir[1].w > 0.0) light += max(l1.y, 0.0) * frame.light_color[1].rgb * frame.light_dir[1].w;
+    // The ground quad carries its local coordinates in [-1, 1] as uv: fade into the background.
+    out_color = vec4(mix(toneMap(base * light), frame.background.rgb, smoothstep(0.55, 1.0, length(in_uv))), 1.0);
     return;
   }
   vec3 n = normalize(in_normal);
   const vec3 v = normalize(frame.eye.xyz - in_world);
-  if (!gl_FrontFacing && (draw.flags.y & kFlagDoubleSided) != 0u) n = -n;
+  if (kDoubleSided && !gl_FrontFacing) n = -n;
   vec4 base = draw.base_color;
-  if ((draw.flags.y & kFlagTexture) != 0u) base *= texture(base_texture, in_uv);
-  if ((draw.flags.y & kFlagColors) != 0u) base *= in_color;
-  float rough = draw.params.x;
-  if (kind == kShadingGround) {
-    // A light floor with a faint 10 cm grid that fades into the background with distance.
-    const vec2 g = abs(fract(in_world.xz * 10.0 + 0.5) - 0.5) / fwidth(in_world.xz * 10.0);
-    const float line = 1.0 - min(min(g.x, g.y), 1.0);
-    base.rgb *= 1.0 - 0.12 * line;
-    rough = 0.9;
-  }
+  if (kTextured) base *= texture(base_texture, in_uv);
+  if (kColored) base *= in_color;
+  const float rough = draw.params.x;
+  // The first light casts the shadow; the second is unshadowed (written out rather than looped:
+  // under lavapipe's masking a loop would take the shadow taps for both).
   vec3 color = vec3(0.0);
-  for (int i = 0; i < 2; ++i) {
-    const float intensity = frame.light_dir[i].w;
-    if (intensity <= 0.0) continue;
-    const vec3 l = normalize(frame.light_dir[i].xyz);
-    float s = 1.0;
-    if (i == 0) s = shadowFactor(in_world, n, l);
-    color += s * shade(kind == kShadingGround ? kShadingDefault : kind, base.rgb, n, v, l,
-                       frame.light_color[i].rgb * intensity, rough, draw.params.y);
+  const vec3 l0 = normalize(frame.light_dir[0].xyz);
+  if (frame.light_dir[0].w > 0.0) {
+    color += shadowFactor(in_world, n, l0, 4) *
+             shade(kShading, base.rgb, n, v, l0, frame.light_color[0].rgb * frame.light_dir[0].w, rough, draw.params.y);
+  }
+  if (frame.light_dir[1].w > 0.0) {
+    const vec3 l1 = normalize(frame.light_dir[1].xyz);
+    color += shade(kShading, base.rgb, n, v, l1, frame.light_color[1].rgb * frame.light_dir[1].w, rough, draw.params.y);
   }
   // Hemisphere ambient: sky from above, a darker bounce from below.
   const vec3 sky = frame.ambient.rgb;
   const vec3 amb = mix(sky * 0.35, sky, n.y * 0.5 + 0.5);
-  color += base.rgb * amb;
-  // Filmic tone mapping (Narkowicz 2015, "ACES Filmic Tone Mapping Curve" fit) before the sRGB
-  // encoding of the render target.
-  color *= 0.65;
-  color = clamp((color * (2.51 * color + 0.03)) / (color * (2.43 * color + 0.59) + 0.14), 0.0, 1.0);
-  if (kind == kShadingGround) {
-    // The ground quad carries its local coordinates in [-1, 1] as uv: fade into the background.
-    color = mix(color, frame.background.rgb, smoothstep(0.55, 1.0, length(in_uv)));
-  }
-  out_color = vec4(color, 1.0);
+  color += base.rgb * amb + studio(base.rgb, n, v);
+  out_color = vec4(toneMap(color), 1.0);
 }

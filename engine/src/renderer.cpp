@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <map>
 #include <mutex>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -21,6 +22,7 @@
 #include "line_vert.spv.h"
 #include "mesh_frag.spv.h"
 #include "mesh_vert.spv.h"
+#include "shadow_vert.spv.h"
 #include "vk_util.hpp"
 
 namespace figurine::engine {
@@ -45,6 +47,7 @@ constexpr std::uint32_t kMaxMorphTargets = 256;
 constexpr VkDeviceSize kMorphRange = kMaxMorphTargets * 8;
 constexpr VkDeviceSize kArenaSize = 32u << 20;
 constexpr std::uint32_t kMaxMeshes = 4096;
+constexpr std::uint32_t kGroundSides = 48;  ///< sides of the ground disc polygon
 
 // Mirrors shaders/common/frame.glsl (std140).
 struct FrameUniforms {
@@ -57,6 +60,7 @@ struct FrameUniforms {
   glm::vec4 ground;
   glm::vec4 background;
   glm::vec4 wire_color;
+  glm::vec4 studio;
 };
 
 struct DrawPush {
@@ -83,6 +87,29 @@ struct LineVertex {
 };
 
 constexpr std::uint32_t kShadingGround = 3, kShadingWire = 4;
+
+/// What a pipeline draws; with the specialisation constants below it is the pipeline cache key.
+enum class PipelineRole : std::uint32_t { kMesh, kGround, kWire, kShadow };
+
+/// One pipeline variant: specialisation constants fold the material and vertex paths at pipeline
+/// creation, since lavapipe executes both sides of every shader branch under a mask.
+struct PipelineVariant {
+  PipelineRole role = PipelineRole::kMesh;
+  std::uint32_t shading = 0;  ///< kShading* of the fragment shader
+  bool textured = false, colored = false, double_sided = false, skinned = false, morphed = false;
+  std::uint32_t key() const {
+    return static_cast<std::uint32_t>(role) | shading << 2 | (textured ? 1u : 0u) << 5 | (colored ? 1u : 0u) << 6 |
+           (double_sided ? 1u : 0u) << 7 | (skinned ? 1u : 0u) << 8 | (morphed ? 1u : 0u) << 9;
+  }
+};
+
+/// Specialisation data, constant_id = field index (shaders/mesh.frag, shaders/common/skin.glsl).
+struct SpecData {
+  VkBool32 unused0 = VK_FALSE;
+  std::uint32_t shading = 0;
+  VkBool32 textured = VK_FALSE, colored = VK_FALSE, double_sided = VK_FALSE, skinned = VK_FALSE,
+           morphed = VK_FALSE;
+};
 constexpr std::uint32_t kFlagSkinned = 1, kFlagTexture = 2, kFlagColors = 4, kFlagDoubleSided = 8;
 
 struct Buffer {
@@ -210,8 +237,14 @@ class VulkanRenderer final : public Renderer {
   void destroyImage(Image& i);
   Result<VkPipeline> makePipeline(VkRenderPass pass, VkPipelineLayout layout, bool shadow, bool lines,
                                   VkPolygonMode mode, VkCullModeFlags cull, VkCompareOp depth_op,
-                                  bool depth_write, bool blend, float depth_bias);
+                                  bool depth_write, bool blend, float depth_bias,
+                                  const SpecData& spec = {});
+  /// The pipeline of a variant, created on first use and kept.
+  Result<VkPipeline> pipeline(const PipelineVariant& v);
+  /// The variant a mesh is drawn with in `role`.
+  PipelineVariant variantOf(const GpuMesh& g, PipelineRole role) const;
   void recordFrame(VkCommandBuffer cmd, const FrameDesc& frame, std::span<const DrawItem> draws,
+                   const std::vector<std::array<VkPipeline, 3>>& pipes, VkPipeline ground_pipe, bool shadow_pass,
                    const std::vector<std::uint32_t>& joint_offsets,
                    const std::vector<std::uint32_t>& morph_offsets,
                    const std::vector<std::uint32_t>& morph_counts);
@@ -248,11 +281,13 @@ class VulkanRenderer final : public Renderer {
   VkDescriptorSet m_frame_set = VK_NULL_HANDLE;
   VkDescriptorSet m_draw_set = VK_NULL_HANDLE;
   VkShaderModule m_mesh_vert = VK_NULL_HANDLE, m_mesh_frag = VK_NULL_HANDLE;
+  VkShaderModule m_shadow_vert = VK_NULL_HANDLE;
   VkShaderModule m_line_vert = VK_NULL_HANDLE, m_line_frag = VK_NULL_HANDLE;
   VkRenderPass m_main_pass = VK_NULL_HANDLE;
   VkRenderPass m_shadow_pass = VK_NULL_HANDLE;
-  VkPipeline m_pipe_cull = VK_NULL_HANDLE, m_pipe_nocull = VK_NULL_HANDLE;
-  VkPipeline m_pipe_wire = VK_NULL_HANDLE, m_pipe_shadow = VK_NULL_HANDLE;
+  std::map<std::uint32_t, VkPipeline> m_variants;  ///< by PipelineVariant::key()
+  std::vector<std::uint8_t> m_shadow_key;  ///< light projection and draws the shadow map shows
+  bool m_shadow_valid = false;
   VkPipeline m_pipe_line = VK_NULL_HANDLE, m_pipe_line_hidden = VK_NULL_HANDLE;
 
   Image m_shadow;
@@ -615,20 +650,24 @@ void VulkanRenderer::destroyImage(Image& i) {
 Result<VkPipeline> VulkanRenderer::makePipeline(VkRenderPass pass, VkPipelineLayout layout,
                                                 bool shadow, bool lines, VkPolygonMode mode,
                                                 VkCullModeFlags cull, VkCompareOp depth_op,
-                                                bool depth_write, bool blend, float depth_bias) {
-  const VkBool32 shadow_flag = shadow ? VK_TRUE : VK_FALSE;
-  VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
-  VkSpecializationInfo spec{1, &entry, sizeof(VkBool32), &shadow_flag};
+                                                bool depth_write, bool blend, float depth_bias,
+                                                const SpecData& spec_data) {
+  static_assert(sizeof(SpecData) == 7 * 4, "one 4-byte entry per constant_id");
+  std::array<VkSpecializationMapEntry, 7> entries{};
+  for (std::uint32_t i = 0; i < entries.size(); ++i) entries[i] = {i, 4 * i, 4};
+  VkSpecializationInfo spec{static_cast<std::uint32_t>(entries.size()), entries.data(), sizeof spec_data,
+                            &spec_data};
   VkPipelineShaderStageCreateInfo stages[2] = {
       make<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO),
       make<VkPipelineShaderStageCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO)};
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
-  stages[0].module = lines ? m_line_vert : m_mesh_vert;
+  stages[0].module = lines ? m_line_vert : shadow ? m_shadow_vert : m_mesh_vert;
   stages[0].pName = "main";
   stages[0].pSpecializationInfo = lines ? nullptr : &spec;
   stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
   stages[1].module = lines ? m_line_frag : m_mesh_frag;
   stages[1].pName = "main";
+  stages[1].pSpecializationInfo = lines ? nullptr : &spec;
 
   std::vector<VkVertexInputBindingDescription> bindings;
   std::vector<VkVertexInputAttributeDescription> attrs;
@@ -639,9 +678,11 @@ Result<VkPipeline> VulkanRenderer::makePipeline(VkRenderPass pass, VkPipelineLay
   } else {
     bindings.push_back({0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX});
     attrs.push_back({0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)});
-    attrs.push_back({1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)});
-    attrs.push_back({2, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv)});
-    attrs.push_back({3, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, color)});
+    if (!shadow) {
+      attrs.push_back({1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)});
+      attrs.push_back({2, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv)});
+      attrs.push_back({3, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, color)});
+    }
     attrs.push_back({4, 0, VK_FORMAT_R16G16B16A16_UINT, offsetof(Vertex, joints)});
     attrs.push_back({5, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, weights)});
   }
@@ -719,6 +760,7 @@ Status VulkanRenderer::createLayoutsAndPipelines() {
   };
   FIG_RETURN_IF_ERROR(module(kMeshVertSpv, sizeof(kMeshVertSpv), m_mesh_vert));
   FIG_RETURN_IF_ERROR(module(kMeshFragSpv, sizeof(kMeshFragSpv), m_mesh_frag));
+  FIG_RETURN_IF_ERROR(module(kShadowVertSpv, sizeof(kShadowVertSpv), m_shadow_vert));
   FIG_RETURN_IF_ERROR(module(kLineVertSpv, sizeof(kLineVertSpv), m_line_vert));
   FIG_RETURN_IF_ERROR(module(kLineFragSpv, sizeof(kLineFragSpv), m_line_frag));
 
@@ -856,22 +898,6 @@ Status VulkanRenderer::createLayoutsAndPipelines() {
   srp.pDependencies = sdeps;
   FIG_VK(vkCreateRenderPass(m_device, &srp, nullptr, &m_shadow_pass));
 
-  const VkPolygonMode wire_mode = m_fill_non_solid ? VK_POLYGON_MODE_LINE : VK_POLYGON_MODE_FILL;
-  FIG_ASSIGN_OR_RETURN(m_pipe_cull, makePipeline(m_main_pass, m_pipeline_layout, false, false,
-                                                 VK_POLYGON_MODE_FILL, VK_CULL_MODE_BACK_BIT,
-                                                 VK_COMPARE_OP_LESS, true, false, 0.0f));
-  FIG_ASSIGN_OR_RETURN(m_pipe_nocull, makePipeline(m_main_pass, m_pipeline_layout, false, false,
-                                                   VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
-                                                   VK_COMPARE_OP_LESS, true, false, 0.0f));
-  FIG_ASSIGN_OR_RETURN(m_pipe_wire, makePipeline(m_main_pass, m_pipeline_layout, false, false,
-                                                 wire_mode, VK_CULL_MODE_BACK_BIT,
-                                                 VK_COMPARE_OP_LESS_OR_EQUAL, false, true, -1.0f));
-  // The light's projection has no y flip, so its winding is mirrored: culling "back" faces keeps
-  // the faces turned away from the light (front-face culling for shadow maps, which halves the
-  // work and moves acne off the lit side).
-  FIG_ASSIGN_OR_RETURN(m_pipe_shadow, makePipeline(m_shadow_pass, m_pipeline_layout, true, false,
-                                                   VK_POLYGON_MODE_FILL, VK_CULL_MODE_BACK_BIT,
-                                                   VK_COMPARE_OP_LESS, true, false, 0.0f));
   FIG_ASSIGN_OR_RETURN(m_pipe_line, makePipeline(m_main_pass, m_pipeline_layout, false, true,
                                                  VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
                                                  VK_COMPARE_OP_LESS_OR_EQUAL, false, true, 0.0f));
@@ -879,6 +905,60 @@ Status VulkanRenderer::createLayoutsAndPipelines() {
                                                         VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
                                                         VK_COMPARE_OP_GREATER, false, true, 0.0f));
   return Status::ok();
+}
+
+PipelineVariant VulkanRenderer::variantOf(const GpuMesh& g, PipelineRole role) const {
+  PipelineVariant v;
+  v.role = role;
+  v.skinned = g.joint_count != 0;
+  v.morphed = g.target_count != 0;
+  if (role == PipelineRole::kMesh) {
+    v.shading = static_cast<std::uint32_t>(g.material.shading);
+    v.textured = g.has_texture;
+    v.colored = g.has_colors;
+    v.double_sided = g.material.double_sided;
+  } else if (role == PipelineRole::kWire) {
+    v.shading = kShadingWire;
+  }
+  return v;
+}
+
+Result<VkPipeline> VulkanRenderer::pipeline(const PipelineVariant& v) {
+  const auto found = m_variants.find(v.key());
+  if (found != m_variants.end()) return found->second;
+  SpecData spec;
+  spec.shading = v.role == PipelineRole::kGround ? kShadingGround : v.shading;
+  spec.textured = v.textured ? VK_TRUE : VK_FALSE;
+  spec.colored = v.colored ? VK_TRUE : VK_FALSE;
+  spec.double_sided = v.double_sided ? VK_TRUE : VK_FALSE;
+  spec.skinned = v.skinned ? VK_TRUE : VK_FALSE;
+  spec.morphed = v.morphed ? VK_TRUE : VK_FALSE;
+  Result<VkPipeline> p = Status::internal("unset");
+  switch (v.role) {
+    case PipelineRole::kMesh:
+      p = makePipeline(m_main_pass, m_pipeline_layout, false, false, VK_POLYGON_MODE_FILL,
+                       v.double_sided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT, VK_COMPARE_OP_LESS, true,
+                       false, 0.0f, spec);
+      break;
+    case PipelineRole::kGround:
+      p = makePipeline(m_main_pass, m_pipeline_layout, false, false, VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
+                       VK_COMPARE_OP_LESS, true, false, 0.0f, spec);
+      break;
+    case PipelineRole::kWire:
+      p = makePipeline(m_main_pass, m_pipeline_layout, false, false,
+                       m_fill_non_solid ? VK_POLYGON_MODE_LINE : VK_POLYGON_MODE_FILL, VK_CULL_MODE_BACK_BIT,
+                       VK_COMPARE_OP_LESS_OR_EQUAL, false, true, -1.0f, spec);
+      break;
+    case PipelineRole::kShadow:
+      // The light's projection has no y flip, so its winding is mirrored: culling "back" faces
+      // keeps the faces turned away from the light (front-face culling for shadow maps, which
+      // halves the work and moves acne off the lit side).
+      p = makePipeline(m_shadow_pass, m_pipeline_layout, true, false, VK_POLYGON_MODE_FILL, VK_CULL_MODE_BACK_BIT,
+                       VK_COMPARE_OP_LESS, true, false, 0.0f, spec);
+      break;
+  }
+  if (p) m_variants.emplace(v.key(), *p);
+  return p;
 }
 
 Status VulkanRenderer::createShadowResources() {
@@ -944,19 +1024,26 @@ Status VulkanRenderer::createShadowResources() {
           VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, &wt, nullptr, nullptr};
   vkUpdateDescriptorSets(m_device, 6, w, 0, nullptr);
 
-  // Ground: a unit quad in XZ whose uv carries the local coordinates (the shader fades by them).
-  Vertex quad[4]{};
-  const glm::vec2 corners[4] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
-  for (int i = 0; i < 4; ++i) {
-    quad[i].position = glm::vec3(corners[i].x, 0.0f, corners[i].y);
-    quad[i].normal = glm::vec3(0, 1, 0);
-    quad[i].uv = corners[i];
-    quad[i].color = glm::vec4(1.0f);
-    quad[i].weights = glm::vec4(1, 0, 0, 0);
+  // Ground: a disc in XZ whose uv carries the local coordinates (the shader fades them into the
+  // background by |uv| = 1). A polygon circumscribing the unit circle instead of the unit square:
+  // the square's corners, 21 % of its area, are pure background and cost fragment shading.
+  std::vector<Vertex> disc(kGroundSides + 1);
+  std::vector<std::uint32_t> idx;
+  const float outer = 1.0f / std::cos(3.14159265f / kGroundSides);
+  for (std::uint32_t i = 0; i <= kGroundSides; ++i) {
+    const float a = 6.2831853f * static_cast<float>(i) / kGroundSides;
+    const glm::vec2 c = i == kGroundSides ? glm::vec2(0.0f) : outer * glm::vec2(std::cos(a), std::sin(a));
+    Vertex& v = disc[i];
+    v.position = glm::vec3(c.x, 0.0f, c.y);
+    v.normal = glm::vec3(0, 1, 0);
+    v.uv = c;
+    v.color = glm::vec4(1.0f);
+    v.weights = glm::vec4(1, 0, 0, 0);
+    if (i < kGroundSides) idx.insert(idx.end(), {kGroundSides, (i + 1) % kGroundSides, i});
   }
-  const std::uint32_t idx[6] = {0, 2, 1, 0, 3, 2};
-  FIG_RETURN_IF_ERROR(uploadBuffer(quad, sizeof quad, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, m_ground_vertices));
-  FIG_RETURN_IF_ERROR(uploadBuffer(idx, sizeof idx, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, m_ground_indices));
+  FIG_RETURN_IF_ERROR(uploadBuffer(disc.data(), disc.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                   m_ground_vertices));
+  FIG_RETURN_IF_ERROR(uploadBuffer(idx.data(), idx.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, m_ground_indices));
   return Status::ok();
 }
 
@@ -1245,6 +1332,8 @@ Status VulkanRenderer::setLines(std::span<const LineStrip> lines) {
 
 void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
                                  std::span<const DrawItem> draws,
+                                 const std::vector<std::array<VkPipeline, 3>>& pipes, VkPipeline ground_pipe,
+                                 bool shadow_pass,
                                  const std::vector<std::uint32_t>& joint_offsets,
                                  const std::vector<std::uint32_t>& morph_offsets,
                                  const std::vector<std::uint32_t>& morph_counts) {
@@ -1279,13 +1368,13 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
               glm::scale(glm::mat4(1.0f), glm::vec3(frame.ground_radius_m, 1.0f, frame.ground_radius_m));
     p.base_color = glm::vec4(0.62f, 0.63f, 0.65f, 1.0f);
     p.params = glm::vec4(0.9f, 0.0f, 1.0f, 0.0f);
-    p.flags = glm::uvec4(kShadingGround, 0, 0, 4);
+    p.flags = glm::uvec4(kShadingGround, 0, 0, kGroundSides + 1);
     vkCmdPushConstants(cmd, m_pipeline_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
                        0, sizeof p, &p);
   };
 
-  // Shadow pass.
-  {
+  // Shadow pass (skipped when the map from an earlier frame is still valid).
+  if (shadow_pass) {
     const std::uint32_t size = static_cast<std::uint32_t>(std::clamp(m_desc.shadow_map_size, 256, 8192));
     VkClearValue clear{};
     clear.depthStencil = {1.0f, 0};
@@ -1300,9 +1389,9 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
     VkRect2D sc{{0, 0}, {size, size}};
     vkCmdSetViewport(cmd, 0, 1, &vp);
     vkCmdSetScissor(cmd, 0, 1, &sc);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipe_shadow);
     for (size_t i = 0; i < draws.size(); ++i) {
       const GpuMesh& g = m_meshes[draws[i].mesh.id - 1];
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes[i][2]);
       bindMesh(g, i);
       push(g, draws[i], i, 0);
       vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
@@ -1328,26 +1417,25 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
   vkCmdSetScissor(cmd, 0, 1, &sc);
   for (size_t i = 0; i < draws.size(); ++i) {
     const GpuMesh& g = m_meshes[draws[i].mesh.id - 1];
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
-                      g.material.double_sided ? m_pipe_nocull : m_pipe_cull);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes[i][0]);
     bindMesh(g, i);
     push(g, draws[i], i, 0);
     vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
   }
   if (frame.ground) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipe_nocull);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_pipe);
     vkCmdBindVertexBuffers(cmd, 0, 1, &m_ground_vertices.buffer, &zero);
     vkCmdBindIndexBuffer(cmd, m_ground_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
     const std::uint32_t offsets[2] = {0, 0};
     const VkDescriptorSet sets[3] = {m_frame_set, m_ground_set, m_draw_set};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipeline_layout, 0, 3, sets, 2, offsets);
     groundPush();
-    vkCmdDrawIndexed(cmd, 6, 1, 0, 0, 0);
+    vkCmdDrawIndexed(cmd, 3 * kGroundSides, 1, 0, 0, 0);
   }
   for (size_t i = 0; i < draws.size(); ++i) {
     if (!draws[i].wireframe) continue;
     const GpuMesh& g = m_meshes[draws[i].mesh.id - 1];
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipe_wire);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes[i][1]);
     bindMesh(g, i);
     push(g, draws[i], i, kShadingWire);
     vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
@@ -1393,6 +1481,22 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
     }
   }
   if (frame.lights.size() > 2) return Status::invalidArgument("at most 2 lights (got " + std::to_string(frame.lights.size()) + ")");
+  // Pipelines per draw (colour, wireframe, shadow), created on first use.
+  std::vector<std::array<VkPipeline, 3>> pipes(draws.size());
+  for (size_t i = 0; i < draws.size(); ++i) {
+    const GpuMesh& g = m_meshes[draws[i].mesh.id - 1];
+    FIG_ASSIGN_OR_RETURN(pipes[i][0], pipeline(variantOf(g, PipelineRole::kMesh)));
+    if (draws[i].wireframe) {
+      FIG_ASSIGN_OR_RETURN(pipes[i][1], pipeline(variantOf(g, PipelineRole::kWire)));
+    }
+    FIG_ASSIGN_OR_RETURN(pipes[i][2], pipeline(variantOf(g, PipelineRole::kShadow)));
+  }
+  VkPipeline ground_pipe = VK_NULL_HANDLE;
+  if (frame.ground) {
+    PipelineVariant gv;
+    gv.role = PipelineRole::kGround;
+    FIG_ASSIGN_OR_RETURN(ground_pipe, pipeline(gv));
+  }
 
   VkExtent2D swap_extent = m_extent;
   std::uint32_t image_index = 0;
@@ -1442,12 +1546,30 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
     const glm::mat4 proj = glm::orthoRH_ZO(-r, r, -r, r, 0.0f, 4.0f * r);
     u.light_view_proj = proj * view;
   }
+  // The shadow map depends only on the light's projection and on what is drawn where: skip its
+  // pass when none of that changed since the map was rendered (static scenes, orbiting cameras).
+  std::vector<std::uint8_t> shadow_key;
+  auto addKey = [&shadow_key](const void* data, size_t bytes) {
+    const auto* b = static_cast<const std::uint8_t*>(data);
+    shadow_key.insert(shadow_key.end(), b, b + bytes);
+  };
+  addKey(&u.light_view_proj, sizeof u.light_view_proj);
+  for (const DrawItem& d : draws) {
+    const std::uint32_t head[3] = {d.mesh.id, static_cast<std::uint32_t>(d.joint_matrices.size()),
+                                   static_cast<std::uint32_t>(d.morph_weights.size())};
+    addKey(head, sizeof head);
+    addKey(&d.model, sizeof d.model);
+    addKey(d.joint_matrices.data(), d.joint_matrices.size_bytes());
+    addKey(d.morph_weights.data(), d.morph_weights.size_bytes());
+  }
+  const bool shadow_pass = !m_shadow_valid || shadow_key != m_shadow_key;
   const float shadow_size = static_cast<float>(std::clamp(m_desc.shadow_map_size, 256, 8192));
   u.eye = glm::vec4(frame.eye, 1.0f);
   u.ambient = glm::vec4(frame.ambient, 0.85f);
   u.ground = glm::vec4(frame.ground_height_m, frame.ground_radius_m, 1.0f / shadow_size, 0.0f);
   u.background = glm::vec4(frame.background, 1.0f);
   u.wire_color = frame.wire_color;
+  u.studio = glm::vec4(std::max(frame.camera_fill, 0.0f), std::max(frame.rim, 0.0f), 0.0f, 0.0f);
   std::memcpy(m_uniforms.mapped, &u, sizeof u);
 
   // Per-draw joint matrices and active morph weights into the arena.
@@ -1492,7 +1614,7 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   auto bi = make<VkCommandBufferBeginInfo>(VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO);
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   FIG_VK(vkBeginCommandBuffer(m_cmd, &bi));
-  recordFrame(m_cmd, frame, draws, joint_offsets, morph_offsets, morph_counts);
+  recordFrame(m_cmd, frame, draws, pipes, ground_pipe, shadow_pass, joint_offsets, morph_offsets, morph_counts);
   const VkImage resolved = m_samples != VK_SAMPLE_COUNT_1_BIT ? m_resolved.image : m_msaa_color.image;
   const bool want_readback = frame.readback;
   if (want_readback) {
@@ -1572,7 +1694,12 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   }
   FIG_VK(vkWaitForFences(m_device, 1, &m_fence, VK_TRUE, UINT64_MAX));
   if (want_readback) m_has_frame = true;
+  if (shadow_pass) {
+    m_shadow_key = std::move(shadow_key);
+    m_shadow_valid = true;
+  }
   m_stats = {};
+  m_stats.shadow_pass = shadow_pass;
   for (const DrawItem& d : draws) {
     m_stats.triangles += m_meshes[d.mesh.id - 1].index_count / 3;
     ++m_stats.draws;
@@ -1614,13 +1741,15 @@ void VulkanRenderer::destroy() {
     for (VkSampler s : {m_shadow_sampler, m_texture_sampler}) {
       if (s) vkDestroySampler(m_device, s, nullptr);
     }
-    for (VkPipeline p : {m_pipe_cull, m_pipe_nocull, m_pipe_wire, m_pipe_shadow, m_pipe_line, m_pipe_line_hidden}) {
+    for (const auto& [key, p] : m_variants) vkDestroyPipeline(m_device, p, nullptr);
+    m_variants.clear();
+    for (VkPipeline p : {m_pipe_line, m_pipe_line_hidden}) {
       if (p) vkDestroyPipeline(m_device, p, nullptr);
     }
     for (VkRenderPass rp : {m_main_pass, m_shadow_pass}) {
       if (rp) vkDestroyRenderPass(m_device, rp, nullptr);
     }
-    for (VkShaderModule m : {m_mesh_vert, m_mesh_frag, m_line_vert, m_line_frag}) {
+    for (VkShaderModule m : {m_mesh_vert, m_mesh_frag, m_shadow_vert, m_line_vert, m_line_frag}) {
       if (m) vkDestroyShaderModule(m_device, m, nullptr);
     }
     if (m_pipeline_layout) vkDestroyPipelineLayout(m_device, m_pipeline_layout, nullptr);

@@ -11,6 +11,7 @@ layout(set = 0, binding = 0, std140) uniform Frame {
   vec4 ground;         // x: ground height (m); y: ground radius (m); z: shadow texel size; w: unused
   vec4 background;     // rgb: linear background colour
   vec4 wire_color;     // rgba: wireframe overlay colour
+  vec4 studio;         // x: camera fill strength; y: rim strength (both x ambient); zw: unused
 } frame;
 
 layout(push_constant, std430) uniform Draw {

@@ -260,6 +260,69 @@ TEST(Renderer, ShadowDarkensTheGroundUnderTheObject) {
   EXPECT_LT(lum(kSize / 8, y) + 60, lum(kSize - kSize / 8, y));
 }
 
+TEST(Renderer, ShadowMapIsReusedWhileNothingItShowsChanges) {
+  Fixture fx;
+  ASSERT_TRUE(fx.renderer);
+  FrameDesc f = frontCamera();
+  f.ground = true;
+  f.ground_height_m = -0.5f;
+  const Rgba8Image first = fx.draw(f, kIdentityJoints);
+  EXPECT_TRUE(fx.renderer->lastFrameStats().shadow_pass);
+  // The same light and draws: the map is reused and the image is identical.
+  const Rgba8Image again = fx.draw(f, kIdentityJoints);
+  EXPECT_FALSE(fx.renderer->lastFrameStats().shadow_pass);
+  EXPECT_EQ(first.pixels, again.pixels);
+  // A camera move alone does not change the shadow map either.
+  FrameDesc moved = f;
+  moved.view = glm::translate(f.view, glm::vec3(0.1f, 0, 0));
+  fx.draw(moved, kIdentityJoints);
+  EXPECT_FALSE(fx.renderer->lastFrameStats().shadow_pass);
+  // A joint, a morph weight or the light does.
+  const glm::mat4 up = glm::translate(glm::mat4(1.0f), glm::vec3(0, 0.2f, 0));
+  fx.draw(f, {glm::mat4(1.0f), up});
+  EXPECT_TRUE(fx.renderer->lastFrameStats().shadow_pass);
+  fx.draw(f, {glm::mat4(1.0f), up}, {0.5f});
+  EXPECT_TRUE(fx.renderer->lastFrameStats().shadow_pass);
+  FrameDesc lit = f;
+  Light side;
+  side.direction = glm::vec3(1, 1, 0);
+  lit.lights = {side};
+  fx.draw(lit, {glm::mat4(1.0f), up}, {0.5f});
+  EXPECT_TRUE(fx.renderer->lastFrameStats().shadow_pass);
+  // Back to the first frame: re-rendered, and the image matches the first one exactly.
+  const Rgba8Image back = fx.draw(f, kIdentityJoints);
+  EXPECT_TRUE(fx.renderer->lastFrameStats().shadow_pass);
+  EXPECT_EQ(first.pixels, back.pixels);
+}
+
+TEST(Renderer, StudioFillLightsTheSideFacingAwayFromTheKeyLight) {
+  // The key light comes from the front (+z); seen from behind, only ambient and the studio fill
+  // and rim light the box. With them the back face is clearly brighter than without.
+  Fixture fx;
+  ASSERT_TRUE(fx.renderer);
+  OrbitCamera cam;
+  cam.target = glm::vec3(0.0f);
+  cam.yaw_deg = 180.0f;
+  cam.pitch_deg = 0.0f;
+  cam.distance_m = 5.0f;
+  FrameDesc f = frontCamera();
+  f.view = cam.view();
+  f.eye = cam.eye();
+  Light key;
+  key.direction = glm::vec3(0, 0.3f, 1);
+  f.lights = {key};
+  auto centre = [&](const Rgba8Image& img) {
+    const std::uint8_t* p = &img.pixels[static_cast<size_t>((kSize / 2 * kSize + kSize / 2) * 4)];
+    return p[0] + p[1] + p[2];
+  };
+  const int lit = centre(fx.draw(f, kIdentityJoints));
+  f.camera_fill = 0.0f;
+  f.rim = 0.0f;
+  const int dark = centre(fx.draw(f, kIdentityJoints));
+  EXPECT_GT(lit, dark * 3 / 2) << "back face with studio terms " << lit << ", without " << dark;
+  EXPECT_GT(lit, 120) << "the back face must be readable";
+}
+
 TEST(Renderer, ValidationLayerReportsNothingForAFullFrame) {
   RendererDesc desc;
   desc.validation = true;

@@ -116,6 +116,11 @@ struct FrameDesc {
   glm::vec3 eye{0.0f, 1.0f, 3.0f};   ///< camera position (for specular)
   std::vector<Light> lights;         ///< up to 2; the first casts the shadow; empty = defaults
   glm::vec3 ambient{0.22f, 0.24f, 0.28f};
+  /// Studio terms in units of `ambient`, so that side and back views stay readable with the key
+  /// light in front: an unshadowed diffuse fill from the camera and a rim at grazing angles.
+  /// 0 and 0 give the look of the first renderer (one key light, dark backs).
+  float camera_fill = 1.0f;
+  float rim = 0.6f;
   glm::vec3 background{0.78f, 0.80f, 0.83f};  ///< linear
   bool ground = true;
   float ground_height_m = 0.0f;
@@ -132,6 +137,9 @@ struct FrameDesc {
 struct FrameStats {
   std::uint64_t triangles = 0;
   std::uint32_t draws = 0;
+  /// Whether the frame rendered the shadow map; it is reused while the first light's projection
+  /// and every draw (mesh, model, joint matrices, morph weights) stay the same.
+  bool shadow_pass = false;
 };
 
 class Renderer {

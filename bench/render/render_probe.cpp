@@ -1,0 +1,125 @@
+// Where a frame's time goes: renders the bench's skinned 100k (or static 1M) capsule for N frames
+// in one configuration and prints wall and CPU milliseconds per frame, the CPU split by thread
+// (the calling thread, lavapipe's queue thread, its llvmpipe rasteriser threads) and the machine
+// load. One configuration per process, so the malloc setting is clean:
+//   bench_render_probe [--frames N] [--msaa 1|4] [--static] [--no-ground] [--no-readback]
+//                      [--no-mesh] [--malloc-tuning] [--shadow-map N]
+#include <dirent.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "engine/camera.hpp"
+#include "engine/renderer.hpp"
+#include "render_scene.hpp"
+
+namespace {
+
+using namespace figurine;
+
+// CPU seconds per thread name class, read from /proc/self/task/*/stat (utime + stime).
+std::map<std::string, double> threadCpu() {
+  std::map<std::string, double> out;
+  const double tick = static_cast<double>(sysconf(_SC_CLK_TCK));
+  const pid_t self = getpid();
+  DIR* dir = opendir("/proc/self/task");
+  if (!dir) return out;
+  while (dirent* e = readdir(dir)) {
+    if (e->d_name[0] == '.') continue;
+    std::ifstream f(std::string("/proc/self/task/") + e->d_name + "/stat");
+    std::string line;
+    std::getline(f, line);
+    const size_t open = line.find('('), close = line.rfind(')');
+    if (open == std::string::npos || close == std::string::npos) continue;
+    std::string name = line.substr(open + 1, close - open - 1);
+    std::istringstream rest(line.substr(close + 2));
+    std::string field;
+    double utime = 0, stime = 0;
+    for (int i = 3; i <= 15 && rest >> field; ++i) {
+      if (i == 14) utime = std::atof(field.c_str());
+      if (i == 15) stime = std::atof(field.c_str());
+    }
+    std::string cls = std::atoi(e->d_name) == self ? "caller" : name;
+    if (cls.rfind("llvmpipe", 0) == 0) cls = "llvmpipe workers";
+    else if (cls != "caller") cls = "other (" + name + ")";
+    out[cls] += (utime + stime) / tick;
+  }
+  closedir(dir);
+  return out;
+}
+
+double now(clockid_t c) {
+  timespec ts{};
+  clock_gettime(c, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 60, msaa = 1, shadow = 0;
+  bool is_static = false, ground = true, readback = true, tuned = false, mesh = true, tiled = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() { return i + 1 < argc ? std::atoi(argv[++i]) : 0; };
+    if (a == "--frames") frames = std::max(1, next());
+    else if (a == "--msaa") msaa = next();
+    else if (a == "--shadow-map") shadow = next();
+    else if (a == "--static") is_static = true;
+    else if (a == "--no-ground") ground = false;
+    else if (a == "--no-readback") readback = false;
+    else if (a == "--no-mesh") mesh = false;
+    else if (a == "--tiled") tiled = true;
+    else if (a == "--malloc-tuning") tuned = true;
+    else {
+      std::fprintf(stderr, "bench_render_probe: unknown option '%s'\n", a.c_str());
+      return 2;
+    }
+  }
+  if (tuned) engine::applyMallocTuning();
+  bench::RenderScene scene;
+  const core::Status s = scene.init(msaa, !is_static, shadow, tiled ? 8 : 0, tiled ? 16 : 0);
+  if (!s) {
+    std::fprintf(stderr, "bench_render_probe: %s\n", s.message().c_str());
+    return 1;
+  }
+  scene.frame.ground = ground;
+  scene.frame.readback = readback;
+  scene.draw_mesh = mesh;
+  for (int i = 0; i < 5; ++i) {  // warm-up: shader variants, first-touch of memory
+    if (!scene.step()) return 1;
+  }
+  const auto cpu0 = threadCpu();
+  const double w0 = now(CLOCK_MONOTONIC), c0 = now(CLOCK_PROCESS_CPUTIME_ID);
+  for (int i = 0; i < frames; ++i) {
+    const core::Status fs = scene.step();
+    if (!fs) {
+      std::fprintf(stderr, "bench_render_probe: %s\n", fs.message().c_str());
+      return 1;
+    }
+  }
+  const double wall = (now(CLOCK_MONOTONIC) - w0) / frames, cpu = (now(CLOCK_PROCESS_CPUTIME_ID) - c0) / frames;
+  const auto cpu1 = threadCpu();
+  double load[3] = {0, 0, 0};
+  if (getloadavg(load, 3) < 0) load[0] = -1;
+  std::printf("%s %s msaa %d%s%s%s%s: %.1f fps, wall %.2f ms/frame, cpu %.2f ms/frame, load %.2f\n",
+              is_static ? "static" : "skinned", is_static ? "1M" : "100k", msaa, ground ? "" : " no-ground",
+              readback ? "" : " no-readback", mesh ? "" : " no-mesh", tuned ? " malloc-tuned" : "", 1.0 / wall, 1e3 * wall, 1e3 * cpu,
+              load[0]);
+  for (const auto& [name, t] : cpu1) {
+    const auto it = cpu0.find(name);
+    const double d = t - (it == cpu0.end() ? 0.0 : it->second);
+    std::printf("  %-24s %7.2f ms/frame\n", name.c_str(), 1e3 * d / frames);
+  }
+  return 0;
+}
