@@ -81,13 +81,13 @@ int runJson(int argc, char** argv) {
       r.threads = 2;
       out.push_back(toJson(r));
     }
-    if (solver != "figurine") {
+    if (solver != "figurine" && !scene.body_mesh) {
       auto run = fb::makeBulletRun(scene);
       out.push_back(toJson(fb::measure(scene, "bullet", *run, frames)));
     }
   }
   if (!found) {
-    std::cerr << "bench_cloth: --scene " << only << ": no such scene (drape64, drape128, hang64, hang128)\n";
+    std::cerr << "bench_cloth: --scene " << only << ": no such scene (drape64, drape128, hang64, hang128, drape64_mesh, drape128_mesh)\n";
     return 2;
   }
   std::cout << out.dump(1) << "\n";

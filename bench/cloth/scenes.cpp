@@ -19,7 +19,39 @@ std::vector<SceneSpec> allScenes() {
   return {{"drape64", SceneKind::kDrape, 64},
           {"drape128", SceneKind::kDrape, 128},
           {"hang64", SceneKind::kHang, 64},
-          {"hang128", SceneKind::kHang, 128}};
+          {"hang128", SceneKind::kHang, 128},
+          {"drape64_mesh", SceneKind::kDrape, 64, true},
+          {"drape128_mesh", SceneKind::kDrape, 128, true}};
+}
+
+void sphereBodyMesh(float radius_m, int stacks, int slices, std::vector<glm::vec3>& positions,
+                    std::vector<unsigned>& indices) {
+  positions.clear();
+  indices.clear();
+  const float pi = 3.14159265358979f;
+  positions.emplace_back(0.0f, radius_m, 0.0f);  // north pole
+  for (int st = 1; st < stacks; ++st) {
+    const float theta = pi * static_cast<float>(st) / static_cast<float>(stacks);
+    for (int sl = 0; sl < slices; ++sl) {
+      const float phi = 2.0f * pi * static_cast<float>(sl) / static_cast<float>(slices);
+      positions.emplace_back(radius_m * std::sin(theta) * std::cos(phi), radius_m * std::cos(theta),
+                             radius_m * std::sin(theta) * std::sin(phi));
+    }
+  }
+  positions.emplace_back(0.0f, -radius_m, 0.0f);  // south pole
+  const unsigned south = static_cast<unsigned>(positions.size() - 1);
+  auto ring = [&](int st, int sl) {
+    return static_cast<unsigned>(1 + (st - 1) * slices + (sl % slices));
+  };
+  // Counter-clockwise seen from outside: with phi growing from +X towards +Z, (pole, next, this).
+  for (int sl = 0; sl < slices; ++sl) indices.insert(indices.end(), {0u, ring(1, sl + 1), ring(1, sl)});
+  for (int st = 1; st + 1 < stacks; ++st)
+    for (int sl = 0; sl < slices; ++sl) {
+      const unsigned a = ring(st, sl), b = ring(st, sl + 1), c = ring(st + 1, sl), d = ring(st + 1, sl + 1);
+      indices.insert(indices.end(), {a, b, d, a, d, c});
+    }
+  for (int sl = 0; sl < slices; ++sl)
+    indices.insert(indices.end(), {south, ring(stacks - 1, sl), ring(stacks - 1, sl + 1)});
 }
 
 float startHeight_m(const SceneSpec& scene) {
@@ -153,7 +185,14 @@ class FigurineRun final : public ClothRun {
     m_fabric = std::make_shared<const cloth::Fabric>(std::move(fabric).value());
     const auto start = initialGrid(scene);
     m_instance.emplace(std::move(cloth::Instance::create(m_fabric, start)).value());
-    if (scene.kind == SceneKind::kDrape) {
+    if (scene.kind == SceneKind::kDrape && scene.body_mesh) {
+      // 144 × 144: 41,184 triangles, as many as the skinned default figurine.
+      std::vector<unsigned> idx;
+      sphereBodyMesh(kSphereRadius_m, 144, 144, m_body, idx);
+      const std::vector<std::uint32_t> tris(idx.begin(), idx.end());
+      if (!m_instance->setBodyMesh(m_body, tris).isOk()) std::abort();
+      m_moving_body = true;
+    } else if (scene.kind == SceneKind::kDrape) {
       const cloth::Sphere sphere{glm::vec3(0.0f), kSphereRadius_m};
       (void)m_instance->setSpheres(std::span(&sphere, 1));
     } else {
@@ -174,13 +213,19 @@ class FigurineRun final : public ClothRun {
     if (!m_instance->setParams(prm).isOk()) std::abort();
     m_solver.emplace(std::move(cloth::Solver::create({threads})).value());
   }
-  bool stepFrame() override { return m_solver->step(*m_instance, kFrame_s).isOk(); }
+  bool stepFrame() override {
+    // A skinned body arrives anew every frame (same topology, new positions).
+    if (m_moving_body && !m_instance->updateBodyPositions(m_body).isOk()) return false;
+    return m_solver->step(*m_instance, kFrame_s).isOk();
+  }
   std::span<const glm::vec3> positions() override { return m_instance->positions(); }
 
  private:
   std::shared_ptr<const cloth::Fabric> m_fabric;
   std::optional<cloth::Instance> m_instance;
   std::optional<cloth::Solver> m_solver;
+  std::vector<glm::vec3> m_body;
+  bool m_moving_body = false;
 };
 
 }  // namespace

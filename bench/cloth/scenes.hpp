@@ -28,7 +28,16 @@ struct SceneSpec {
   std::string name;  // drape64, ...
   SceneKind kind = SceneKind::kDrape;
   int n = 64;        // particles per side
+  /// Drape only: the sphere reaches our solver as a 41,184-triangle body mesh (lat-long, the size
+  /// of a skinned figurine), re-sent every frame with updateBodyPositions as a skinned body would
+  /// be, instead of as an analytic sphere collider. Figurine only (no Bullet row).
+  bool body_mesh = false;
 };
+
+/// The lat-long sphere of the body-mesh scenes: `stacks` × `slices` quads split in two, the poles
+/// as fans; counter-clockwise seen from outside (front out).
+void sphereBodyMesh(float radius_m, int stacks, int slices, std::vector<glm::vec3>& positions,
+                    std::vector<unsigned>& indices);
 
 std::vector<SceneSpec> allScenes();
 

@@ -214,6 +214,7 @@ Status Instance::setBodyMesh(std::span<const glm::vec3> positions_m,
   m_body_now.assign(positions_m.begin(), positions_m.end());
   m_body_prev = m_body_now;
   m_body_indices.assign(indices.begin(), indices.end());
+  ++m_body_version;
   return Status::ok();
 }
 
@@ -223,8 +224,25 @@ Status Instance::updateBodyPositions(std::span<const glm::vec3> positions_m) {
                                    " points, the body mesh has " +
                                    std::to_string(m_body_now.size()));
   FIG_RETURN_IF_ERROR(checkPoints("body positions", positions_m));
+  if (std::equal(positions_m.begin(), positions_m.end(), m_body_now.begin())) {
+    m_body_prev = m_body_now;  // not moving: the body stays static, its hash is reused
+    return Status::ok();
+  }
   m_body_prev.swap(m_body_now);
   m_body_now.assign(positions_m.begin(), positions_m.end());
+  ++m_body_version;
+  return Status::ok();
+}
+
+Status Instance::teleportBodyPositions(std::span<const glm::vec3> positions_m) {
+  if (positions_m.size() != m_body_now.size())
+    return Status::invalidArgument("body positions: " + std::to_string(positions_m.size()) +
+                                   " points, the body mesh has " +
+                                   std::to_string(m_body_now.size()));
+  FIG_RETURN_IF_ERROR(checkPoints("body positions", positions_m));
+  m_body_now.assign(positions_m.begin(), positions_m.end());
+  m_body_prev = m_body_now;
+  ++m_body_version;
   return Status::ok();
 }
 

@@ -8,6 +8,7 @@
 #include <glm/ext/vector_int3.hpp>
 #include <glm/vec3.hpp>
 
+#include "cloth/constraints.hpp"
 #include "cloth/instance.hpp"
 
 namespace figurine::cloth {
@@ -18,16 +19,33 @@ struct Instance::Scratch {
   std::vector<glm::vec3> v_frame;           // velocities at the start of the step
   std::vector<glm::vec3> pin_start;         // pinned positions at the start of the step
   std::vector<glm::vec3> normals;           // cloth vertex normals at the start of the step
-  std::vector<glm::vec3> body_sub;          // body positions at the current substep
-  std::vector<glm::vec3> body_sub_prev;     // body positions at the previous substep
-  // Body-triangle candidates per particle (CSR): triangles of candidates[first[p] .. first[p+1]).
+  // Body-triangle candidates per particle (CSR): cand_tris[first[p] .. first[p+1]) index
+  // used_tris, the body triangles that are a candidate of some particle this step.
   std::vector<std::uint32_t> cand_first;
   std::vector<std::uint32_t> cand_tris;
   // Spatial hash scratch (counting sort into a table of cells).
   std::vector<std::uint32_t> cell_start;
   std::vector<std::uint32_t> cell_items;
   std::vector<std::uint32_t> item_cell;
-  std::vector<std::uint32_t> mark;          // per-triangle "last seen by particle" stamp
+  std::vector<std::uint32_t> cell_cursor;
+  // What the hash holds: built for body version grid_version (a static body's hash is reused).
+  std::uint64_t grid_version = 0;
+  bool grid_static = false;
+  std::size_t grid_tri_count = 0;
+  float grid_inv_cell = 1.0f;
+  std::uint32_t grid_table = 1;
+  std::vector<std::uint32_t> mark;          // per kept triangle: "last seen by particle" stamp
+  std::vector<float> local_speed;           // per particle |v| at the start of the step
+  std::vector<float> local_reach;           // per particle: neighbourhood speed, then query margin
+  std::vector<glm::vec3> query_lo, query_hi;  // per particle: body query box of this step
+  // Body triangles near the cloth this step: index, swept box, farthest corner motion (metres).
+  std::vector<std::uint32_t> body_tris;
+  std::vector<glm::vec3> body_lo, body_hi;
+  std::vector<float> body_motion;
+  std::vector<std::uint32_t> used_of;       // per kept triangle: index in used_tris or ~0
+  std::vector<std::uint32_t> used_tris;     // body triangle index per candidate triangle
+  std::vector<glm::vec3> used_motion;       // mean corner motion per substep (metres)
+  std::vector<TriangleFrame> sub_tris;      // candidate triangles at the current substep
   // Self-collision clusters (by rest position, built on the first step) and their swept bounds.
   std::vector<std::uint32_t> cluster_first;  // CSR over cluster_members
   std::vector<std::uint32_t> cluster_members;

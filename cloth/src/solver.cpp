@@ -240,13 +240,7 @@ Status Solver::step(Instance& inst, float dt_s) {
   const bool drag = prm.drag_coefficient > 0.0f;
   if (drag) vertexNormals(x, fabric.triangles(), s.normals);
 
-  // How far any particle may travel this step, for the swept candidate bounds: the explicit
-  // motion plus a margin for what the constraints add.
-  float v_max = 0.0f;
-  for (std::size_t k = 0; k < n; ++k) v_max = std::max(v_max, glm::dot(v[k], v[k]));
-  v_max = std::sqrt(v_max);
   const float g_len = glm::length(prm.gravity_m_s2);
-  const float travel = v_max * dt_s + g_len * dt_s * dt_s;
 
   // --- Self-collision candidate pairs ------------------------------------------------------
   // Particles are grouped into clusters by their rest position (cells of 3 mean edge lengths).
@@ -392,96 +386,195 @@ Status Solver::step(Instance& inst, float dt_s) {
   }
 
   // --- Body triangle candidates per particle (triangle hash grid over the swept body) --------
+  // Broad phase once per step, narrow phase every substep on the candidates only. Each particle's
+  // query box is its explicit motion over the step grown by a local margin (the skin offset, a
+  // quarter of the self-collision thickness and half the travel of the fastest particle among its
+  // stretch neighbours, for what the constraints add). Only triangles whose swept box meets the
+  // cloth's swept box are hashed (a garment covers part of a body), and the box candidates are
+  // pruned by their exact distance at the start of the step against how far particle and
+  // triangle can approach during it.
   const auto& tri = inst.m_body_indices;
   const std::size_t n_tris = tri.size() / 3;
   const bool body = n_tris > 0;
   s.cand_first.assign(n + 1, 0);
   s.cand_tris.clear();
+  s.used_tris.clear();
+  bool body_static = true;
   if (body) {
     const auto& bp = inst.m_body_prev;
     const auto& bn = inst.m_body_now;
-    // Cell size: the mean triangle extent, but at least twice the query margin, so that a
-    // triangle lands in a handful of cells and a particle query covers at most 27.
-    double ext = 0.0;
-    std::vector<Box> boxes(n_tris);
-    for (std::size_t t = 0; t < n_tris; ++t) {
-      Box b;
-      for (int k = 0; k < 3; ++k) {
-        b.add(bp[tri[3 * t + k]]);
-        b.add(bn[tri[3 * t + k]]);
-      }
-      b.grow(offset);
-      boxes[t] = b;
-      const glm::vec3 e = b.hi - b.lo;
-      ext += std::max(e.x, std::max(e.y, e.z));
+    const glm::vec3 g_step = prm.gravity_m_s2 * (dt_s * dt_s);
+    // Local travel: the fastest of each particle and its stretch neighbours.
+    s.local_speed.resize(n);
+    for (std::size_t k = 0; k < n; ++k) s.local_speed[k] = glm::length(v[k]);
+    s.local_reach.assign(s.local_speed.begin(), s.local_speed.end());
+    for (const auto& c : fabric.constraints(Phase::kStretch)) {
+      s.local_reach[c.i] = std::max(s.local_reach[c.i], s.local_speed[c.j]);
+      s.local_reach[c.j] = std::max(s.local_reach[c.j], s.local_speed[c.i]);
     }
-    // Particle query boxes are the swept particle plus this margin (a particle already deep inside
-    // the body is found through the triangle's own swept box, which covers the body's motion).
-    const float margin = offset + 0.25f * self_h + 0.5f * travel;
-    const float cell = std::max({static_cast<float>(ext / static_cast<double>(n_tris)),
-                                 2.0f * margin, 1e-3f});
-    const float inv_cell = 1.0f / cell;
-    const std::uint32_t table = static_cast<std::uint32_t>(4 * n_tris + 1);
-    s.cell_start.assign(table + 1, 0);
+    s.query_lo.resize(n);
+    s.query_hi.resize(n);
+    Box cloth_box;
+    double margin_sum = 0.0;
+    std::size_t free_count = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (w[k] == 0.0f) continue;
+      const float margin =
+          offset + 0.25f * self_h + 0.5f * (s.local_reach[k] * dt_s + g_len * dt_s * dt_s);
+      s.local_reach[k] = margin;  // from here on: the particle's query margin
+      const glm::vec3 xe = x[k] + v[k] * dt_s + g_step;
+      s.query_lo[k] = glm::min(x[k], xe) - glm::vec3(margin);
+      s.query_hi[k] = glm::max(x[k], xe) + glm::vec3(margin);
+      cloth_box.lo = glm::min(cloth_box.lo, s.query_lo[k]);
+      cloth_box.hi = glm::max(cloth_box.hi, s.query_hi[k]);
+      margin_sum += margin;
+      ++free_count;
+    }
+    // The body's triangle hash. A static body (no new positions since the hash was built) keeps
+    // its hash from step to step, built once over all its triangles; a moving one is hashed anew
+    // each step, only the triangles whose swept box meets the cloth's.
+    const bool body_moving = !std::equal(bp.begin(), bp.end(), bn.begin());
+    body_static = !body_moving;
+    const bool reuse = !body_moving && s.grid_static && s.grid_version == inst.m_body_version &&
+                       s.grid_tri_count == n_tris;
     constexpr int kMaxCellsPerAxis = 16;  // huge triangles: clamp, the bbox test still filters
-    auto cellRange = [&](const Box& b, int lo[3], int hi[3]) {
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = cellOf(b.lo[a], inv_cell);
-        hi[a] = std::min(cellOf(b.hi[a], inv_cell), lo[a] + kMaxCellsPerAxis);
+    auto cellRange = [&](const glm::vec3& blo, const glm::vec3& bhi, int lo[3], int hi[3]) {
+      for (int ax = 0; ax < 3; ++ax) {
+        lo[ax] = cellOf(blo[ax], s.grid_inv_cell);
+        hi[ax] = std::min(cellOf(bhi[ax], s.grid_inv_cell), lo[ax] + kMaxCellsPerAxis);
       }
     };
-    s.item_cell.clear();
-    for (std::size_t t = 0; t < n_tris; ++t) {
-      int lo[3], hi[3];
-      cellRange(boxes[t], lo, hi);
-      for (int cz = lo[2]; cz <= hi[2]; ++cz)
-        for (int cy = lo[1]; cy <= hi[1]; ++cy)
-          for (int cx = lo[0]; cx <= hi[0]; ++cx) {
-            const std::uint32_t c = hashCell(cx, cy, cz, table);
-            ++s.cell_start[c + 1];
-            s.item_cell.push_back(c);
-          }
-    }
-    for (std::uint32_t c = 0; c < table; ++c) s.cell_start[c + 1] += s.cell_start[c];
-    s.cell_items.resize(s.item_cell.size());
-    {
-      std::vector<std::uint32_t> cursor(s.cell_start.begin(), s.cell_start.end() - 1);
-      std::size_t q = 0;
+    if (!reuse && free_count > 0) {
+      // Triangles (near the cloth, if the body moves) with their swept boxes grown by the skin
+      // offset, and the farthest any of their corners moves over the step.
+      s.body_tris.clear();
+      s.body_lo.clear();
+      s.body_hi.clear();
+      s.body_motion.clear();
+      double ext = 0.0;
       for (std::size_t t = 0; t < n_tris; ++t) {
+        Box b;
+        float motion2 = 0.0f;
+        for (int k = 0; k < 3; ++k) {
+          const glm::vec3& p0 = bp[tri[3 * t + k]];
+          const glm::vec3& p1 = bn[tri[3 * t + k]];
+          b.add(p0);
+          b.add(p1);
+          motion2 = std::max(motion2, glm::dot(p1 - p0, p1 - p0));
+        }
+        b.grow(offset);
+        if (body_moving && !b.overlaps(cloth_box)) continue;
+        s.body_tris.push_back(static_cast<std::uint32_t>(t));
+        s.body_lo.push_back(b.lo);
+        s.body_hi.push_back(b.hi);
+        s.body_motion.push_back(std::sqrt(motion2));
+        const glm::vec3 e = b.hi - b.lo;
+        ext += std::max(e.x, std::max(e.y, e.z));
+      }
+      const std::size_t kept_now = s.body_tris.size();
+      // Cell size: the mean triangle extent, but at least twice the mean query margin, so that a
+      // triangle lands in a handful of cells and a particle query covers a few.
+      const float mean_margin = static_cast<float>(margin_sum / static_cast<double>(free_count));
+      const float cell =
+          std::max({kept_now > 0 ? static_cast<float>(ext / static_cast<double>(kept_now)) : 0.0f,
+                    2.0f * mean_margin, 1e-3f});
+      // Twice that: queries then visit few cells (measured on a 41k-triangle body: 1× → 10.9,
+      // 2× → 8.9 ms per frame; smaller cells are much slower for fast particles' long boxes).
+      s.grid_inv_cell = 0.5f / cell;
+      s.grid_table = static_cast<std::uint32_t>(4 * kept_now + 1);
+      const std::uint32_t table = s.grid_table;
+      s.cell_start.assign(table + 1, 0);
+      s.item_cell.clear();
+      for (std::size_t q = 0; q < kept_now; ++q) {
         int lo[3], hi[3];
-        cellRange(boxes[t], lo, hi);
+        cellRange(s.body_lo[q], s.body_hi[q], lo, hi);
+        for (int cz = lo[2]; cz <= hi[2]; ++cz)
+          for (int cy = lo[1]; cy <= hi[1]; ++cy)
+            for (int cx = lo[0]; cx <= hi[0]; ++cx) {
+              const std::uint32_t c = hashCell(cx, cy, cz, table);
+              ++s.cell_start[c + 1];
+              s.item_cell.push_back(c);
+            }
+      }
+      for (std::uint32_t c = 0; c < table; ++c) s.cell_start[c + 1] += s.cell_start[c];
+      s.cell_items.resize(s.item_cell.size());
+      s.cell_cursor.assign(s.cell_start.begin(), s.cell_start.end() - 1);
+      std::size_t item = 0;
+      for (std::size_t q = 0; q < kept_now; ++q) {
+        int lo[3], hi[3];
+        cellRange(s.body_lo[q], s.body_hi[q], lo, hi);
         const std::size_t cells = static_cast<std::size_t>(hi[0] - lo[0] + 1) *
                                   static_cast<std::size_t>(hi[1] - lo[1] + 1) *
                                   static_cast<std::size_t>(hi[2] - lo[2] + 1);
         for (std::size_t k = 0; k < cells; ++k)
-          s.cell_items[cursor[s.item_cell[q++]]++] = static_cast<std::uint32_t>(t);
+          s.cell_items[s.cell_cursor[s.item_cell[item++]]++] = static_cast<std::uint32_t>(q);
       }
+      s.grid_static = !body_moving;
+      s.grid_version = inst.m_body_version;
+      s.grid_tri_count = n_tris;
     }
-    s.mark.assign(n_tris, 0xffffffffu);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      s.cand_first[i] = static_cast<std::uint32_t>(s.cand_tris.size());
-      if (w[i] == 0.0f) continue;
-      Box pb;
-      pb.add(x[i]);
-      pb.add(x[i] + v[i] * dt_s + prm.gravity_m_s2 * (dt_s * dt_s));
-      pb.grow(margin);
-      int lo[3], hi[3];
-      cellRange(pb, lo, hi);
-      for (int cz = lo[2]; cz <= hi[2]; ++cz)
-        for (int cy = lo[1]; cy <= hi[1]; ++cy)
-          for (int cx = lo[0]; cx <= hi[0]; ++cx) {
-            const std::uint32_t c = hashCell(cx, cy, cz, table);
-            for (std::uint32_t q = s.cell_start[c]; q < s.cell_start[c + 1]; ++q) {
-              const std::uint32_t t = s.cell_items[q];
-              if (s.mark[t] == i) continue;
-              s.mark[t] = i;
-              if (boxes[t].overlaps(pb)) s.cand_tris.push_back(t);
+    const std::size_t kept = free_count > 0 ? s.body_tris.size() : 0;
+    if (kept > 0) {
+      const std::uint32_t table = s.grid_table;
+      s.mark.assign(kept, 0xffffffffu);
+      s.used_of.assign(kept, 0xffffffffu);
+      for (std::uint32_t i = 0; i < n; ++i) {
+        s.cand_first[i] = static_cast<std::uint32_t>(s.cand_tris.size());
+        if (w[i] == 0.0f) continue;
+        const glm::vec3& plo = s.query_lo[i];
+        const glm::vec3& phi = s.query_hi[i];
+        // How far the particle may get from x[i]: its explicit motion plus its margin.
+        const float reach_p = glm::length(v[i] * dt_s + g_step) + s.local_reach[i];
+        int lo[3], hi[3];
+        cellRange(plo, phi, lo, hi);
+        for (int cz = lo[2]; cz <= hi[2]; ++cz)
+          for (int cy = lo[1]; cy <= hi[1]; ++cy)
+            for (int cx = lo[0]; cx <= hi[0]; ++cx) {
+              const std::uint32_t c = hashCell(cx, cy, cz, table);
+              for (std::uint32_t e = s.cell_start[c]; e < s.cell_start[c + 1]; ++e) {
+                const std::uint32_t q = s.cell_items[e];
+                if (s.mark[q] == i) continue;
+                s.mark[q] = i;
+                if (!boxesOverlap(s.body_lo[q], s.body_hi[q], plo, phi)) continue;
+                // Exact prune: distance at the start of the step against the largest approach
+                // (particle reach + triangle motion + skin offset); behind the triangle the
+                // deepest push-out distance counts too.
+                const std::uint32_t t = s.body_tris[q];
+                const glm::vec3& a = bp[tri[3 * t]];
+                const glm::vec3& b = bp[tri[3 * t + 1]];
+                const glm::vec3& cc = bp[tri[3 * t + 2]];
+                const glm::vec3 d = x[i] - closestPointOnTriangle(x[i], a, b, cc);
+                const float reach = reach_p + s.body_motion[q] + offset;
+                const float d2 = glm::dot(d, d);
+                if (d2 > reach * reach) {
+                  const glm::vec3 nrm = glm::cross(b - a, cc - a);
+                  const bool behind = glm::dot(x[i] - a, nrm) < 0.0f;
+                  const float deep = reach + prm.max_body_depth_m;
+                  if (!behind || d2 > deep * deep) continue;
+                }
+                if (s.used_of[q] == 0xffffffffu) {
+                  s.used_of[q] = static_cast<std::uint32_t>(s.used_tris.size());
+                  s.used_tris.push_back(t);
+                }
+                s.cand_tris.push_back(s.used_of[q]);
+              }
             }
-          }
+      }
+    } else {
+      for (std::uint32_t i = 0; i < n; ++i) s.cand_first[i] = 0;
     }
     s.cand_first[n] = static_cast<std::uint32_t>(s.cand_tris.size());
-    s.body_sub = bp;
-    s.body_sub_prev = bp;
+    // Per candidate triangle: its corners' mean motion per substep (for friction); the corners
+    // and normal themselves are interpolated per substep (once, if the body does not move).
+    const float inv_sub = 1.0f / static_cast<float>(prm.substeps);
+    s.used_motion.resize(s.used_tris.size());
+    for (std::size_t u = 0; u < s.used_tris.size(); ++u) {
+      const std::uint32_t t = s.used_tris[u];
+      glm::vec3 m(0.0f);
+      for (int k = 0; k < 3; ++k) m += bn[tri[3 * t + k]] - bp[tri[3 * t + k]];
+      s.used_motion[u] = m * (inv_sub / 3.0f);
+    }
+    s.sub_tris.resize(s.used_tris.size());
   }
 
   // --- Substeps ---------------------------------------------------------------------------
@@ -530,12 +623,18 @@ Status Solver::step(Instance& inst, float dt_s) {
 
   for (int sub = 0; sub < substeps; ++sub) {
     const float t1 = static_cast<float>(sub + 1) / static_cast<float>(substeps);
-    if (body) {
-      s.body_sub_prev.swap(s.body_sub);
+    if (body && (sub == 0 || !body_static)) {
+      // Candidate body triangles where the body is at the end of this substep (linear
+      // interpolation between the previous and the current frame's positions).
       const auto& bp = inst.m_body_prev;
       const auto& bn = inst.m_body_now;
-      s.body_sub.resize(bn.size());
-      for (std::size_t k = 0; k < bn.size(); ++k) s.body_sub[k] = bp[k] + (bn[k] - bp[k]) * t1;
+      for (std::size_t u = 0; u < s.used_tris.size(); ++u) {
+        const std::uint32_t t = s.used_tris[u];
+        const std::uint32_t ia = tri[3 * t], ib = tri[3 * t + 1], ic = tri[3 * t + 2];
+        s.sub_tris[u] = makeTriangleFrame(bp[ia] + (bn[ia] - bp[ia]) * t1,
+                                          bp[ib] + (bn[ib] - bp[ib]) * t1,
+                                          bp[ic] + (bn[ic] - bp[ic]) * t1);
+      }
     }
 
     // Predict (symplectic Euler on positions, [Small] Alg. 1 lines 4-6).
@@ -638,17 +737,10 @@ Status Solver::step(Instance& inst, float dt_s) {
         }
         if (body) {
           for (std::uint32_t q = s.cand_first[k]; q < s.cand_first[k + 1]; ++q) {
-            const std::uint32_t t = s.cand_tris[q];
-            const std::uint32_t ia = tri[3 * t], ib = tri[3 * t + 1], ic = tri[3 * t + 2];
-            const Contact ct = projectTriangle(xk, s.x_prev[k], s.body_sub[ia], s.body_sub[ib],
-                                               s.body_sub[ic], offset, prm.max_body_depth_m);
-            if (ct.depth_m > 0.0f) {
-              const glm::vec3 motion = ((s.body_sub[ia] - s.body_sub_prev[ia]) +
-                                        (s.body_sub[ib] - s.body_sub_prev[ib]) +
-                                        (s.body_sub[ic] - s.body_sub_prev[ic])) *
-                                       (1.0f / 3.0f);
-              friction(ct, motion);
-            }
+            const std::uint32_t u = s.cand_tris[q];
+            const Contact ct =
+                projectTriangle(xk, s.x_prev[k], s.sub_tris[u], offset, prm.max_body_depth_m);
+            if (ct.depth_m > 0.0f) friction(ct, s.used_motion[u]);
           }
         }
         if (hit) ++local;
@@ -683,6 +775,9 @@ Status Solver::step(Instance& inst, float dt_s) {
     vmax2 = std::max(vmax2, s2);
   }
   for (std::size_t k = 0; k < n; ++k) inst.m_pin_moving[k] = 0;
+  // The body has arrived where updateBodyPositions put it: a further step without an update
+  // holds it there instead of sweeping the same motion again.
+  if (body) std::copy(inst.m_body_now.begin(), inst.m_body_now.end(), inst.m_body_prev.begin());
   inst.m_stats.max_speed_m_s = std::sqrt(vmax2);
   inst.m_stats.body_contacts = contacts;
   inst.m_stats.self_pairs = static_cast<int>(s.self_pairs.size());

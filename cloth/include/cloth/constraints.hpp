@@ -159,6 +159,44 @@ inline glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, 
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
+/// A body triangle prepared for many point queries: corners, unit normal n (zero when
+/// degenerate) and the unit in-plane normals of its edges pointing inwards, so that "the foot of
+/// p lies inside" is three dot products (the edge-plane form of the barycentric test, Ericson
+/// 2005, "Real-Time Collision Detection" §5.1.5 / §3.4).
+struct TriangleFrame {
+  glm::vec3 a{0.0f}, b{0.0f}, c{0.0f};
+  glm::vec3 n{0.0f};
+  glm::vec3 e_ab{0.0f}, e_bc{0.0f}, e_ca{0.0f};
+};
+
+/// Prepares the counter-clockwise triangle (a, b, c) for projectTriangle.
+inline TriangleFrame makeTriangleFrame(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  TriangleFrame f;
+  f.a = a;
+  f.b = b;
+  f.c = c;
+  const glm::vec3 n = glm::cross(b - a, c - a);
+  const float n_len = std::sqrt(glm::dot(n, n));
+  if (n_len < kDegenerateLength_m * kDegenerateLength_m) return f;
+  f.n = n * (1.0f / n_len);
+  auto edge = [&](const glm::vec3& p, const glm::vec3& q) {
+    const glm::vec3 e = glm::cross(f.n, q - p);
+    const float l = std::sqrt(glm::dot(e, e));
+    return l > 0.0f ? e * (1.0f / l) : glm::vec3(0.0f);
+  };
+  f.e_ab = edge(a, b);
+  f.e_bc = edge(b, c);
+  f.e_ca = edge(c, a);
+  return f;
+}
+
+/// Whether the point p, projected along the normal, falls inside the triangle (within 1 µm).
+inline bool footInsideTriangle(const TriangleFrame& f, const glm::vec3& p) {
+  constexpr float kTolerance_m = 1e-6f;
+  return glm::dot(p - f.a, f.e_ab) >= -kTolerance_m && glm::dot(p - f.b, f.e_bc) >= -kTolerance_m &&
+         glm::dot(p - f.c, f.e_ca) >= -kTolerance_m;
+}
+
 /// Particle against a one-sided triangle (front = counter-clockwise side) with skin offset.
 /// `x_prev` is the particle at the start of the substep. Two cases:
 ///  - continuous: the segment x_prev → x crosses the triangle plane from front to back inside the
@@ -168,37 +206,34 @@ inline glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, 
 ///    than `max_depth_m`, over its interior — it is pushed along the normal to `offset_m` in front
 ///    (the unilateral constraint C = n·(x − q) − offset ≥ 0, [PBD] §4.4 eq. 26 with static triangle).
 /// Returns the contact (depth 0 when the particle was not moved).
-inline Contact projectTriangle(glm::vec3& x, const glm::vec3& x_prev, const glm::vec3& a,
-                               const glm::vec3& b, const glm::vec3& c, float offset_m,
-                               float max_depth_m) {
-  const glm::vec3 e1 = b - a, e2 = c - a;
-  glm::vec3 n = glm::cross(e1, e2);
-  const float n_len = std::sqrt(glm::dot(n, n));
-  if (n_len < kDegenerateLength_m * kDegenerateLength_m) return {};
-  n *= 1.0f / n_len;
-  const float d_now = glm::dot(x - a, n);
+inline Contact projectTriangle(glm::vec3& x, const glm::vec3& x_prev, const TriangleFrame& f,
+                               float offset_m, float max_depth_m) {
+  if (glm::dot(f.n, f.n) < 0.5f) return {};
+  const float d_now = glm::dot(x - f.a, f.n);
   if (d_now >= offset_m) return {};
-  const float d_prev = glm::dot(x_prev - a, n);
+  const float d_prev = glm::dot(x_prev - f.a, f.n);
   if (d_prev >= 0.0f && d_now < 0.0f) {
-    // Crossed the plane during the substep: find where, in barycentric terms.
+    // Crossed the plane during the substep: is the crossing point inside the triangle?
     const float t = d_prev / (d_prev - d_now);
     const glm::vec3 hit = x_prev + (x - x_prev) * t;
-    const glm::vec3 q = closestPointOnTriangle(hit, a, b, c);
-    const glm::vec3 off = hit - q;
-    if (glm::dot(off, off) <= 1e-12f) {
-      x += n * (offset_m - d_now);
-      return {offset_m - d_now, n};
+    if (footInsideTriangle(f, hit)) {
+      x += f.n * (offset_m - d_now);
+      return {offset_m - d_now, f.n};
     }
   }
   if (d_now < -max_depth_m) return {};
   // Proximity: only over the triangle's interior (projection of x falls inside), so neighbouring
   // triangles of a closed mesh do not fight over a particle near an edge.
-  const glm::vec3 foot = x - n * d_now;
-  const glm::vec3 q = closestPointOnTriangle(foot, a, b, c);
-  const glm::vec3 off = foot - q;
-  if (glm::dot(off, off) > 1e-12f) return {};
-  x += n * (offset_m - d_now);
-  return {offset_m - d_now, n};
+  if (!footInsideTriangle(f, x)) return {};
+  x += f.n * (offset_m - d_now);
+  return {offset_m - d_now, f.n};
+}
+
+/// projectTriangle for a triangle given by its corners (prepares the frame on the fly).
+inline Contact projectTriangle(glm::vec3& x, const glm::vec3& x_prev, const glm::vec3& a,
+                               const glm::vec3& b, const glm::vec3& c, float offset_m,
+                               float max_depth_m) {
+  return projectTriangle(x, x_prev, makeTriangleFrame(a, b, c), offset_m, max_depth_m);
 }
 
 /// Two-sided point-triangle constraint between cloth particles (self-collision):

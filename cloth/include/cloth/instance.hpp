@@ -113,9 +113,17 @@ class Instance {
   /// on the back of each counter-clockwise triangle. Pass empty spans to remove the body.
   core::Status setBodyMesh(std::span<const glm::vec3> positions_m,
                            std::span<const std::uint32_t> indices);
-  /// Moves the body for the next step: the current positions become the previous ones, so the
-  /// solver sweeps each body triangle from where it was to where it is (continuous collision).
+  /// Moves the body for the next step (a skinned body: same topology, new positions; one call
+  /// per frame, then one step): the current positions become the previous ones, and within the
+  /// step's substeps the solver interpolates each vertex linearly from the previous to these
+  /// positions and sweeps the triangles along (continuous collision, friction relative to the
+  /// body's motion). After the step the body rests at these positions until the next update.
+  /// Cost: the body's spatial hash is rebuilt for the triangles near the cloth; passing the same
+  /// positions as before keeps the body static and the hash is reused.
   core::Status updateBodyPositions(std::span<const glm::vec3> positions_m);
+  /// Puts the body at new positions without sweeping from the old ones (a cut or a jump in an
+  /// animation, where no motion in between happened). Same checks as updateBodyPositions.
+  core::Status teleportBodyPositions(std::span<const glm::vec3> positions_m);
   /// Sets the sphere / capsule colliders (they are static over a step).
   core::Status setSpheres(std::span<const Sphere> spheres);
   core::Status setCapsules(std::span<const Capsule> capsules);
@@ -175,6 +183,7 @@ class Instance {
   std::vector<Attachment> m_attachments;
 
   std::vector<glm::vec3> m_body_prev, m_body_now;
+  std::uint64_t m_body_version = 0;  // changes whenever the body's topology or positions do
   std::vector<std::uint32_t> m_body_indices;
   std::vector<Sphere> m_spheres;
   std::vector<Capsule> m_capsules;
