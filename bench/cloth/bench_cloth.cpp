@@ -87,7 +87,7 @@ int runJson(int argc, char** argv) {
     }
   }
   if (!found) {
-    std::cerr << "bench_cloth: --scene " << only << ": no such scene (drape64, drape128, hang64, hang128, drape64_mesh, drape128_mesh)\n";
+    std::cerr << "bench_cloth: --scene " << only << ": no such scene (drape64, drape128, hang64, hang128, drape64_mesh, drape64_skinned, drape128_skinned)\n";
     return 2;
   }
   std::cout << out.dump(1) << "\n";

@@ -20,8 +20,9 @@ std::vector<SceneSpec> allScenes() {
           {"drape128", SceneKind::kDrape, 128},
           {"hang64", SceneKind::kHang, 64},
           {"hang128", SceneKind::kHang, 128},
-          {"drape64_mesh", SceneKind::kDrape, 64, true},
-          {"drape128_mesh", SceneKind::kDrape, 128, true}};
+          {"drape64_mesh", SceneKind::kDrape, 64, true, false},
+          {"drape64_skinned", SceneKind::kDrape, 64, true, true},
+          {"drape128_skinned", SceneKind::kDrape, 128, true, true}};
 }
 
 void sphereBodyMesh(float radius_m, int stacks, int slices, std::vector<glm::vec3>& positions,
@@ -188,10 +189,12 @@ class FigurineRun final : public ClothRun {
     if (scene.kind == SceneKind::kDrape && scene.body_mesh) {
       // 144 × 144: 41,184 triangles, as many as the skinned default figurine.
       std::vector<unsigned> idx;
-      sphereBodyMesh(kSphereRadius_m, 144, 144, m_body, idx);
+      sphereBodyMesh(kSphereRadius_m, 144, 144, m_body_rest, idx);
+      m_body = m_body_rest;
       const std::vector<std::uint32_t> tris(idx.begin(), idx.end());
       if (!m_instance->setBodyMesh(m_body, tris).isOk()) std::abort();
-      m_moving_body = true;
+      m_update_body = true;
+      m_body_moves = scene.body_moves;
     } else if (scene.kind == SceneKind::kDrape) {
       const cloth::Sphere sphere{glm::vec3(0.0f), kSphereRadius_m};
       (void)m_instance->setSpheres(std::span(&sphere, 1));
@@ -215,7 +218,15 @@ class FigurineRun final : public ClothRun {
   }
   bool stepFrame() override {
     // A skinned body arrives anew every frame (same topology, new positions).
-    if (m_moving_body && !m_instance->updateBodyPositions(m_body).isOk()) return false;
+    if (m_body_moves) {
+      // Breathing: radius 0.5 + 0.0025 (1 − cos 2π f t) m, f = 0.5 Hz (never below 0.5 m, so the
+      // exact inside test against r = 0.5 m stays valid).
+      ++m_frame;
+      const float t = static_cast<float>(m_frame) * kFrame_s;
+      const float r = kSphereRadius_m + 0.0025f * (1.0f - std::cos(2.0f * 3.14159265f * 0.5f * t));
+      for (std::size_t k = 0; k < m_body.size(); ++k) m_body[k] = m_body_rest[k] * (r / kSphereRadius_m);
+    }
+    if (m_update_body && !m_instance->updateBodyPositions(m_body).isOk()) return false;
     return m_solver->step(*m_instance, kFrame_s).isOk();
   }
   std::span<const glm::vec3> positions() override { return m_instance->positions(); }
@@ -224,8 +235,9 @@ class FigurineRun final : public ClothRun {
   std::shared_ptr<const cloth::Fabric> m_fabric;
   std::optional<cloth::Instance> m_instance;
   std::optional<cloth::Solver> m_solver;
-  std::vector<glm::vec3> m_body;
-  bool m_moving_body = false;
+  std::vector<glm::vec3> m_body, m_body_rest;
+  bool m_update_body = false, m_body_moves = false;
+  int m_frame = 0;
 };
 
 }  // namespace

@@ -32,6 +32,9 @@ struct SceneSpec {
   /// of a skinned figurine), re-sent every frame with updateBodyPositions as a skinned body would
   /// be, instead of as an analytic sphere collider. Figurine only (no Bullet row).
   bool body_mesh = false;
+  /// Body-mesh scenes only: the sphere "breathes" (radius 0.500 → 0.505 m and back, 0.5 Hz), so
+  /// every frame brings new positions, as from a skinned figurine in motion.
+  bool body_moves = false;
 };
 
 /// The lat-long sphere of the body-mesh scenes: `stacks` × `slices` quads split in two, the poles
