@@ -16,7 +16,10 @@ constexpr const char* kUsage =
     "usage: figurine render FILE.glb --out IMAGE.png [--view front|side|back|three-quarter]\n"
     "                       [--turntable N] [--width W] [--height H] [--wireframe] [--planes]\n"
     "                       [--morph NAME=WEIGHT]... [--device NAME] [--msaa 1|4] [--no-ground]\n"
+    "                       [--clip NAME|FILE.bvh|FILE.glb[#ANIM] [--time S] [--in-place]]\n"
+    "                       [--frames N [--fps F]] [--cpu-skinning]\n"
     "       figurine render --scene SCENE.json --out IMAGE.png [--width W] [--height H] [--device NAME]\n"
+    "                       [--frames N [--fps F]] [--cpu-skinning]\n"
     "\n"
     "Renders offscreen (Vulkan; lavapipe when there is no GPU) and writes a PNG.\n"
     "  --view V         named camera view (default front); the figurine is framed automatically\n"
@@ -29,6 +32,16 @@ constexpr const char* kUsage =
     "  --device NAME    use the Vulkan device whose name contains NAME\n"
     "  --msaa 1|4       samples per pixel (default 4; 1 is ~3x cheaper on lavapipe)\n"
     "  --no-ground      no ground plane and shadow\n"
+    "  --clip C         pose the figurine with a clip, skinned on the GPU: C is an animation in\n"
+    "                   FILE itself, a generated clip (idle, walk, turn, arms_raised), a BVH file\n"
+    "                   (CMU names, retargeted onto FILE's skeleton) or a .glb/.gltf file (its\n"
+    "                   first animation, or FILE.glb#ANIM); it must fit FILE's skin joints\n"
+    "  --time S         clip time in seconds, 0-1e6 (default 0; looping clips wrap)\n"
+    "  --in-place       keep the root over its rest position (no root motion on the floor)\n"
+    "  --frames N       write N frames, 1-10000, at clip times S + i/F: --out dir/walk.png gives\n"
+    "                   dir/walk_0000.png, dir/walk_0001.png, ... (the camera frames all of them)\n"
+    "  --fps F          frame rate of --frames, 0.01-1000 (default 30)\n"
+    "  --cpu-skinning   skin on the CPU (LBS reference) and draw static meshes\n"
     "  --no-malloc-tuning  keep glibc malloc defaults (for benchmarking the lavapipe malloc fix)\n"
     "Environment: FIGURINE_VK_VALIDATION=1 enables the Khronos validation layer.\n";
 
@@ -37,9 +50,10 @@ constexpr const char* kUsage =
 int cmdRender(int argc, const char* const* argv) {
   ArgSpec spec;
   spec.command = "render";
-  spec.value_options = {"out", "view", "turntable", "width", "height", "scene", "device", "msaa"};
+  spec.value_options = {"out", "view", "turntable", "width", "height", "scene", "device", "msaa",
+                        "clip", "time", "frames", "fps"};
   spec.multi_options = {"morph"};
-  spec.flags = {"wireframe", "planes", "no-ground", "help", "no-malloc-tuning"};
+  spec.flags = {"wireframe", "planes", "no-ground", "help", "no-malloc-tuning", "in-place", "cpu-skinning"};
   spec.max_positional = 1;
   auto args = Args::parse(spec, argc, argv, 2);
   if (!args) return failUsage("render", args.status());
@@ -75,18 +89,38 @@ int cmdRender(int argc, const char* const* argv) {
     std::fprintf(stderr, "figurine render: %s\n", renderer.status().message().c_str());
     return 1;
   }
-  auto image = renderImage(**renderer, *scene, *job);
-  if (!image) {
-    // Content the renderer cannot take (too many joints, an undecodable texture) is bad input;
-    // a device or I/O failure is a failure while running.
-    const core::StatusCode code = image.status().code();
+  // Content the renderer cannot take (too many joints, an undecodable texture) is bad input;
+  // a device or I/O failure is a failure while running.
+  auto fail = [](const core::Status& st) {
+    const core::StatusCode code = st.code();
     if (code != core::StatusCode::kDeviceError && code != core::StatusCode::kIoError &&
         code != core::StatusCode::kInternal) {
-      return failUsage("render", image.status());
+      return failUsage("render", st);
     }
-    std::fprintf(stderr, "figurine render: %s\n", image.status().message().c_str());
+    std::fprintf(stderr, "figurine render: %s\n", st.message().c_str());
     return 1;
+  };
+  if (job->frames > 0) {
+    int written = 0;
+    glm::ivec2 size{0};
+    const core::Status st = renderSequence(**renderer, *scene, *job, [&](int i, const engine::Rgba8Image& img) {
+      size = {img.width, img.height};
+      FIG_RETURN_IF_ERROR(engine::writePng(img, frameFileName(job->out, i)));
+      ++written;
+      return core::Status::ok();
+    });
+    if (!st) {
+      // Frames already written stay (each is complete); say how far it got.
+      if (written > 0) std::fprintf(stderr, "figurine render: after %d of %d frames: %s\n", written, job->frames, st.message().c_str());
+      return written > 0 ? 1 : fail(st);
+    }
+    std::printf("wrote %s ... %s (%d frames at %g fps, %d x %d, %s)\n", frameFileName(job->out, 0).string().c_str(),
+                frameFileName(job->out, job->frames - 1).filename().string().c_str(), job->frames,
+                static_cast<double>(job->fps), size.x, size.y, (*renderer)->device().name.c_str());
+    return 0;
   }
+  auto image = renderImage(**renderer, *scene, *job);
+  if (!image) return fail(image.status());
   if (desc.validation) {
     for (const std::string& m : (*renderer)->validationMessages()) {
       std::fprintf(stderr, "figurine render: validation: %s\n", m.c_str());

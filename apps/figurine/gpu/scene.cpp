@@ -7,8 +7,14 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
+#include "avatar/animation.hpp"
+#include "avatar/animation_gltf.hpp"
+#include "avatar/bvh.hpp"
+#include "avatar/clip_library.hpp"
 #include "avatar/hull.hpp"
 #include "avatar/pool.hpp"
+#include "avatar/retarget.hpp"
+#include "avatar/skinning.hpp"
 #include "core/file_io.hpp"
 
 namespace figurine::app {
@@ -110,6 +116,29 @@ Result<engine::LineStrip> readRing(const json& v, const std::string& key) {
   return s;
 }
 
+// "animation": {"clip": NAME|FILE, "time": s, "loop": bool, "in_place": bool}. A clip that names
+// a file (.bvh, .glb, .gltf, optionally FILE.glb#ANIMATION) is resolved against the scene folder.
+Result<SceneAnimation> readAnimation(const json& v, const std::string& key, const std::filesystem::path& base_dir) {
+  FIG_RETURN_IF_ERROR(checkKeys(v, key, {"clip", "time", "loop", "in_place"}));
+  SceneAnimation a;
+  a.label = key + ".clip";
+  if (!v.contains("clip") || !v["clip"].is_string() || v["clip"].get<std::string>().empty()) {
+    return Status::invalidArgument(key + ".clip: must be a clip name or a .bvh / .glb file");
+  }
+  a.clip = v["clip"].get<std::string>();
+  if (isClipFile(a.clip) && std::filesystem::path(a.clip).is_relative()) a.clip = (base_dir / a.clip).string();
+  if (v.contains("time")) {
+    FIG_ASSIGN_OR_RETURN(a.time_s, readNumber(v["time"], key + ".time", 0, 1e6));
+  }
+  if (v.contains("loop")) {
+    FIG_ASSIGN_OR_RETURN(a.loop, readBool(v["loop"], key + ".loop"));
+  }
+  if (v.contains("in_place")) {
+    FIG_ASSIGN_OR_RETURN(a.in_place, readBool(v["in_place"], key + ".in_place"));
+  }
+  return a;
+}
+
 // --- posing ------------------------------------------------------------------------------------
 
 glm::mat4 figurineTransform(const SceneFigurine& f) {
@@ -199,6 +228,283 @@ engine::ShadingModel shadingOf(gltf::Shading s) {
   }
 }
 
+
+// --- animation ---------------------------------------------------------------------------------
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// "FILE.glb#NAME" -> {"FILE.glb", "NAME"}; anything else -> {clip, ""}.
+std::pair<std::string, std::string> splitAnimationRef(const std::string& clip) {
+  const size_t hash = clip.rfind('#');
+  if (hash != std::string::npos) {
+    const std::string ext = lower(std::filesystem::path(clip.substr(0, hash)).extension().string());
+    if (ext == ".glb" || ext == ".gltf") return {clip.substr(0, hash), clip.substr(hash + 1)};
+  }
+  return {clip, ""};
+}
+
+bool nearlyIdentity(const glm::quat& q) { return std::abs(std::abs(q.w) - 1.0f) < 1e-5f; }
+bool nearlyOne(const glm::vec3& s) { return glm::length(s - glm::vec3(1.0f)) < 1e-5f; }
+
+}  // namespace
+
+bool isClipFile(const std::string& clip) {
+  const std::string ext = lower(std::filesystem::path(splitAnimationRef(clip).first).extension().string());
+  return ext == ".bvh" || ext == ".glb" || ext == ".gltf";
+}
+
+// A figurine's skeleton as the clips see it, taken from the glTF skins: every joint node is a bone
+// (named after the node), its parent the nearest joint ancestor, its head the rest position in the
+// space of the skeleton root's parent node (`base`). Our clips are rest-relative with identity
+// rest rotations (avatar/animation.hpp), so joint nodes must have no rest rotation or scale.
+struct SceneAnimator {
+  avatar::Skeleton skeleton;
+  std::vector<int> bone_node;  ///< doc node of every bone
+  std::vector<int> node_bone;  ///< bone of every doc node, -1 for non-joints
+  glm::mat4 base{1.0f};        ///< world matrix of the skeleton root's parent node
+  std::optional<avatar::Animation> animation;
+  float time_s = 0.0f;
+  bool loop = false;
+  bool in_place = false;
+  std::vector<avatar::Transform> local;
+  std::vector<glm::mat4> model;
+  /// Morph-weight channels of a glTF animation played from the figurine's own file.
+  std::vector<gltf::AnimChannel> weight_channels;
+
+  /// Samples the clip at time_s + offset_s into model-space matrices (no allocation).
+  Status pose(float offset_s) {
+    FIG_RETURN_IF_ERROR((avatar::SamplingJob{&*animation, time_s + offset_s, loop, local}.run()));
+    if (in_place) {
+      for (size_t b = 0; b < skeleton.bones.size(); ++b) {
+        if (skeleton.bones[b].parent >= 0) continue;
+        local[b].translation.x = animation->restPose()[b].translation.x;
+        local[b].translation.z = animation->restPose()[b].translation.z;
+      }
+    }
+    return avatar::LocalToModelJob{&skeleton, local, model}.run();
+  }
+
+  /// Time in the clip's key range that sampling uses (for morph-weight channels).
+  float clipTime(float offset_s) const {
+    const float d = animation->duration();
+    float t = time_s + offset_s;
+    if (loop && d > 0.0f) t -= std::floor(t / d) * d;
+    return std::clamp(t, 0.0f, d);
+  }
+};
+
+namespace {
+
+// Builds the skeleton of the joint nodes of `d`'s skins (see SceneAnimator). Tails come from the
+// pool's skeleton when the file is a pool file (the exact bone directions retargeting aligns);
+// otherwise from the child joint that best continues the bone's direction, and leaves extend their
+// parent's direction by half its length.
+Status skeletonFromSkins(const gltf::Document& d, const std::string& file, const avatar::Pool* pool,
+                         SceneAnimator& out) {
+  const int nodes = static_cast<int>(d.nodes.size());
+  std::vector<bool> is_joint(d.nodes.size(), false);
+  for (const gltf::Skin& skin : d.skins) {
+    for (int j : skin.joints) {
+      if (j >= 0 && j < nodes) is_joint[static_cast<size_t>(j)] = true;
+    }
+  }
+  auto jointParent = [&](int n) {
+    for (int p = d.nodes[static_cast<size_t>(n)].parent; p >= 0 && p < nodes; p = d.nodes[static_cast<size_t>(p)].parent) {
+      if (is_joint[static_cast<size_t>(p)]) return p;
+    }
+    return -1;
+  };
+  // Roots of the joint forest and a breadth-first order (parents before children).
+  std::vector<int> order;
+  for (int n = 0; n < nodes; ++n) {
+    if (is_joint[static_cast<size_t>(n)] && jointParent(n) < 0) order.push_back(n);
+  }
+  if (order.empty()) return Status::invalidArgument(file + " has no skin: a clip needs a skinned figurine");
+  const int root_parent = d.nodes[static_cast<size_t>(order[0])].parent;
+  for (int r : order) {
+    if (d.nodes[static_cast<size_t>(r)].parent != root_parent) {
+      return Status::unsupported(file + ": skin joints '" + d.nodes[static_cast<size_t>(order[0])].name + "' and '" +
+                                 d.nodes[static_cast<size_t>(r)].name + "' have different parents; a clip needs one skeleton");
+    }
+  }
+  for (size_t i = 0; i < order.size(); ++i) {
+    for (int c = 0; c < nodes; ++c) {
+      if (is_joint[static_cast<size_t>(c)] && jointParent(c) == order[i]) order.push_back(c);
+    }
+  }
+  out.base = root_parent >= 0 ? gltf::worldMatrix(d, root_parent) : glm::mat4(1.0f);
+  const glm::mat4 inv_base = glm::inverse(out.base);
+  out.node_bone.assign(d.nodes.size(), -1);
+  out.bone_node = order;
+  std::vector<avatar::Bone>& bones = out.skeleton.bones;
+  for (size_t b = 0; b < order.size(); ++b) {
+    const int n = order[b];
+    out.node_bone[static_cast<size_t>(n)] = static_cast<int>(b);
+    // Every node from the joint up to the base must be a pure translation.
+    for (int p = n; p >= 0 && p != root_parent; p = d.nodes[static_cast<size_t>(p)].parent) {
+      const gltf::Node& node = d.nodes[static_cast<size_t>(p)];
+      if (!nearlyIdentity(node.rotation) || !nearlyOne(node.scale)) {
+        return Status::unsupported(file + ": node '" + node.name + "' of the skeleton has a rest rotation or scale; clips need "
+                                   "skeletons without them (as Figurine writes them)");
+      }
+    }
+    avatar::Bone bone;
+    bone.name = d.nodes[static_cast<size_t>(n)].name.empty() ? "node_" + std::to_string(n) : d.nodes[static_cast<size_t>(n)].name;
+    const int jp = jointParent(n);
+    bone.parent = jp < 0 ? -1 : out.node_bone[static_cast<size_t>(jp)];
+    bone.head_m = glm::vec3(inv_base * gltf::worldMatrix(d, n)[3]);
+    bones.push_back(bone);
+  }
+  for (size_t b = 0; b < bones.size(); ++b) {
+    avatar::Bone& bone = bones[b];
+    const int pb = pool ? pool->skeleton.find(bone.name) : -1;
+    if (pb >= 0) {
+      bone.tail_m = bone.head_m + pool->skeleton.bones[static_cast<size_t>(pb)].direction();
+      continue;
+    }
+    const glm::vec3 incoming = bone.parent >= 0 ? bone.head_m - bones[static_cast<size_t>(bone.parent)].head_m : glm::vec3(0, 1, 0);
+    const glm::vec3 dir_in = glm::length(incoming) > 1e-6f ? glm::normalize(incoming) : glm::vec3(0, 1, 0);
+    float best = -2.0f;
+    for (size_t c = b + 1; c < bones.size(); ++c) {
+      if (bones[c].parent != static_cast<int>(b)) continue;
+      const glm::vec3 v = bones[c].head_m - bone.head_m;
+      if (glm::length(v) < 1e-6f) continue;
+      const float score = glm::dot(glm::normalize(v), dir_in);
+      if (score > best) {
+        best = score;
+        bone.tail_m = bones[c].head_m;
+      }
+    }
+    if (best < -1.5f) bone.tail_m = bone.head_m + (glm::length(incoming) > 1e-6f ? 0.5f * incoming : glm::vec3(0, 0.05f, 0));
+  }
+  if (Status st = out.skeleton.validate(); !st) return st.withContext(file + ": skeleton of the skin");
+  out.local.resize(bones.size());
+  out.model.resize(bones.size());
+  return Status::ok();
+}
+
+const std::string kClipHelp = "a generated clip (idle, walk, turn, arms_raised), a .bvh file or a .glb file";
+
+// Resolves an animation reference to a clip bound to `anim`'s skeleton (see SceneAnimation).
+Status bindClip(const SceneAnimation& a, const gltf::Document& d, const std::string& file, SceneAnimator& anim,
+                std::vector<std::string>& warnings) {
+  const std::string what = a.label + " " + a.clip;
+  std::optional<avatar::Clip> clip;
+  bool loops = false;
+  std::string warning;
+  if (const int own = avatar::findGltfAnimation(d, a.clip); own >= 0 && !isClipFile(a.clip)) {
+    auto c = avatar::clipFromGltf(d, own, &anim.skeleton, &warning);
+    if (!c) return c.status().withContext(what);
+    clip = std::move(c).value();
+    // Morph-weight channels (e.g. garments baked per frame) are sampled here, not by the clip.
+    for (const gltf::AnimChannel& ch : d.animations[static_cast<size_t>(own)].channels) {
+      if (ch.path == gltf::AnimPath::kWeights) anim.weight_channels.push_back(ch);
+    }
+    warning.clear();
+  } else if (!isClipFile(a.clip)) {
+    bool generated = false;
+    for (const avatar::GeneratedClipInfo& info : avatar::generatedClips()) {
+      if (info.name == a.clip) {
+        generated = true;
+        loops = info.loops;
+      }
+    }
+    if (!generated) {
+      std::string own_names;
+      for (const gltf::Animation& an : d.animations) own_names += (own_names.empty() ? "" : ", ") + an.name;
+      return Status::notFound(what + ": not an animation of " + file +
+                              (own_names.empty() ? std::string(" (it has none)") : " (it has " + own_names + ")") +
+                              ", nor " + kClipHelp);
+    }
+    auto c = avatar::makeGeneratedClip(a.clip);
+    if (!c) return c.status().withContext(what);
+    clip = std::move(c).value();
+  } else {
+    const auto [path, name] = splitAnimationRef(a.clip);
+    if (lower(std::filesystem::path(path).extension().string()) == ".bvh") {
+      auto bvh = avatar::loadBvh(path);
+      if (!bvh) return bvh.status().withContext(a.label);
+      avatar::RetargetOptions o;
+      o.fps = 60.0f;
+      o.name = std::filesystem::path(path).stem().string();
+      auto c = avatar::retargetBvh(*bvh, anim.skeleton, avatar::cmuBoneMap(), o);
+      if (!c) return c.status().withContext(what + ": does not fit the skeleton of " + file);
+      clip = std::move(c).value();
+    } else {
+      auto src = gltf::load(path);
+      if (!src) return src.status().withContext(a.label);
+      int index = src->animations.empty() ? -1 : 0;
+      if (!name.empty()) index = avatar::findGltfAnimation(*src, name);
+      if (index < 0) {
+        std::string names;
+        for (const gltf::Animation& an : src->animations) names += (names.empty() ? "" : ", ") + an.name;
+        return Status::notFound(what + ": " + path + (name.empty() ? " has no animation" : " has no animation '" + name + "'") +
+                                (names.empty() ? std::string() : " (it has " + names + ")"));
+      }
+      SceneAnimator src_anim;
+      const avatar::Skeleton* src_skeleton = nullptr;
+      if (skeletonFromSkins(*src, path, nullptr, src_anim)) src_skeleton = &src_anim.skeleton;
+      auto c = avatar::clipFromGltf(*src, index, src_skeleton, &warning);
+      if (!c) return c.status().withContext(what);
+      clip = std::move(c).value();
+    }
+  }
+  if (!warning.empty()) warnings.push_back(what + ": " + warning);
+  auto bound = avatar::buildAnimation(*clip, anim.skeleton);
+  if (!bound) return bound.status().withContext(what + ": does not fit the skeleton of " + file);
+  anim.animation = std::move(bound).value();
+  anim.time_s = a.time_s;
+  anim.loop = a.loop.value_or(loops);
+  anim.in_place = a.in_place;
+  return Status::ok();
+}
+
+// Value of a morph-weight channel at `t` (step / linear; cubic splines use their key values).
+void sampleWeights(const gltf::AnimChannel& ch, float t, std::vector<float>& weights) {
+  const size_t keys = ch.times_s.size();
+  if (keys == 0) return;
+  const bool cubic = ch.interpolation == gltf::AnimInterpolation::kCubicSpline;
+  const size_t per = cubic ? 3 : 1;
+  const size_t n = ch.values.size() / (keys * per);
+  if (n == 0) return;
+  auto value = [&](size_t k, size_t i) { return ch.values[(k * per + (cubic ? 1 : 0)) * n + i]; };
+  size_t k1 = static_cast<size_t>(std::upper_bound(ch.times_s.begin(), ch.times_s.end(), t) - ch.times_s.begin());
+  const size_t k0 = k1 == 0 ? 0 : k1 - 1;
+  k1 = std::min(k1, keys - 1);
+  float s = 0.0f;
+  if (k1 != k0 && ch.interpolation != gltf::AnimInterpolation::kStep) {
+    s = (t - ch.times_s[k0]) / (ch.times_s[k1] - ch.times_s[k0]);
+  }
+  for (size_t i = 0; i < std::min(n, weights.size()); ++i) weights[i] = value(k0, i) + s * (value(k1, i) - value(k0, i));
+}
+
+// CPU pose for bounds and rings: p = model * skin(p0 + sum_t w_t d_t) (the same as mesh.vert;
+// joint indices clamped as the shader does).
+void cpuPose(const gltf::MeshData& md, const std::vector<glm::mat4>& joints, const std::vector<float>& weights,
+             const glm::mat4& model, std::vector<glm::vec3>& posed) {
+  posed = md.mesh.positions;
+  for (size_t t = 0; t < md.targets.size() && t < weights.size(); ++t) {
+    if (weights[t] == 0.0f) continue;
+    for (size_t v = 0; v < posed.size(); ++v) posed[v] += weights[t] * md.targets[t].position_deltas[v];
+  }
+  const bool skinned = !joints.empty() && md.mesh.joints.size() == posed.size();
+  for (size_t v = 0; v < posed.size(); ++v) {
+    glm::vec4 p(posed[v], 1.0f);
+    if (skinned) {
+      glm::mat4 s(0.0f);
+      for (int k = 0; k < 4; ++k) {
+        const size_t j = std::min<size_t>(md.mesh.joints[v][k], joints.size() - 1);
+        s += md.mesh.weights[v][k] * joints[j];
+      }
+      p = s * p;
+    }
+    posed[v] = glm::vec3(model * p);
+  }
+}
+
 }  // namespace
 
 Status parseMorphArg(const std::string& arg, std::map<std::string, float>& out) {
@@ -234,7 +540,7 @@ Result<SceneSpec> parseSceneText(const std::string& text, const std::filesystem:
     for (size_t i = 0; i < j["figurines"].size(); ++i) {
       const json& f = j["figurines"][i];
       const std::string key = "scene.figurines[" + std::to_string(i) + "]";
-      FIG_RETURN_IF_ERROR(checkKeys(f, key, {"file", "translation", "yaw_deg", "scale", "morph"}));
+      FIG_RETURN_IF_ERROR(checkKeys(f, key, {"file", "translation", "yaw_deg", "scale", "morph", "animation"}));
       SceneFigurine fig;
       if (!f.contains("file") || !f["file"].is_string() || f["file"].get<std::string>().empty()) {
         return Status::invalidArgument(key + ".file: must be a file name");
@@ -255,6 +561,9 @@ Result<SceneSpec> parseSceneText(const std::string& text, const std::filesystem:
         for (auto it = f["morph"].begin(); it != f["morph"].end(); ++it) {
           FIG_ASSIGN_OR_RETURN(fig.morph[it.key()], readNumber(it.value(), key + ".morph." + it.key(), -10, 10));
         }
+      }
+      if (f.contains("animation")) {
+        FIG_ASSIGN_OR_RETURN(fig.animation, readAnimation(f["animation"], key + ".animation", base_dir));
       }
       spec.figurines.push_back(std::move(fig));
     }
@@ -400,6 +709,17 @@ Result<Scene> Scene::load(const SceneSpec& spec) {
       pool = std::move(loaded).value();
     }
 
+    // An animated figurine: its skeleton from the skins, the clip bound to it and posed at its time.
+    std::shared_ptr<SceneAnimator> animator;
+    if (fig.animation) {
+      animator = std::make_shared<SceneAnimator>();
+      const std::string what = fig.animation->label + " " + fig.animation->clip;
+      FIG_RETURN_IF_ERROR(skeletonFromSkins(d, fig.file.string(), pool ? &*pool : nullptr, *animator).withContext(what));
+      FIG_RETURN_IF_ERROR(bindClip(*fig.animation, d, fig.file.string(), *animator, scene.m_warnings));
+      FIG_RETURN_IF_ERROR(animator->pose(0.0f).withContext(what));
+    }
+    scene.m_animators.push_back(animator);
+
     // Walk the default scene's node trees.
     std::vector<int> stack(d.scene_roots.rbegin(), d.scene_roots.rend());
     std::vector<bool> seen(d.nodes.size(), false);
@@ -412,11 +732,13 @@ Result<Scene> Scene::load(const SceneSpec& spec) {
       for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) stack.push_back(*it);
       if (node.mesh < 0) continue;
       const gltf::MeshData& md = d.meshes[static_cast<size_t>(node.mesh)];
+      const bool skinned = node.skin >= 0 && !md.mesh.joints.empty();
       Instance inst;
       inst.doc = di;
       inst.node = n;
       inst.mesh = node.mesh;
-      const bool skinned = node.skin >= 0 && !md.mesh.joints.empty();
+      inst.figurine = static_cast<int>(f);
+      inst.skin = skinned ? node.skin : -1;
       // glTF 2.0 §3.7.3: a skinned mesh ignores its node's transform; joints carry it.
       inst.model = skinned ? place : place * gltf::worldMatrix(d, n);
       if (skinned) {
@@ -429,28 +751,12 @@ Result<Scene> Scene::load(const SceneSpec& spec) {
       inst.weights.assign(md.targets.size(), 0.0f);
       for (size_t t = 0; t < md.targets.size(); ++t) {
         if (t < md.default_weights.size()) inst.weights[t] = md.default_weights[t];
-        auto it = fig.morph.find(md.targets[t].name);
-        if (it != fig.morph.end()) inst.weights[t] = it->second;
       }
-      // CPU pose for bounds and rings: p = skin(p0 + sum_t w_t d_t) (same as mesh.vert).
-      std::vector<glm::vec3> posed = md.mesh.positions;
-      for (size_t t = 0; t < md.targets.size(); ++t) {
-        if (inst.weights[t] == 0.0f) continue;
-        for (size_t v = 0; v < posed.size(); ++v) posed[v] += inst.weights[t] * md.targets[t].position_deltas[v];
-      }
-      for (size_t v = 0; v < posed.size(); ++v) {
-        glm::vec4 p(posed[v], 1.0f);
-        if (skinned) {
-          glm::mat4 s(0.0f);
-          for (int k = 0; k < 4; ++k) {
-            const size_t j = std::min<size_t>(md.mesh.joints[v][k], inst.joints.size() - 1);
-            s += md.mesh.weights[v][k] * inst.joints[j];
-          }
-          p = s * p;
-        }
-        posed[v] = glm::vec3(inst.model * p);
-        scene.m_bounds.add(posed[v]);
-      }
+      // Posed by the clip (joint matrices and morph-weight channels), then the user's morph weights.
+      FIG_RETURN_IF_ERROR(scene.poseInstance(inst));
+      std::vector<glm::vec3> posed;
+      cpuPose(md, inst.joints, inst.weights, inst.model, posed);
+      for (const glm::vec3& p : posed) scene.m_bounds.add(p);
       // Rings: planes of the mesh extras and of the document (figurine space), and the scene file's.
       std::vector<engine::LineStrip> mesh_rings;
       FIG_ASSIGN_OR_RETURN(std::vector<ScenePlane> all,
@@ -491,11 +797,94 @@ Result<Scene> Scene::load(const SceneSpec& spec) {
   return scene;
 }
 
+bool Scene::animated() const {
+  for (const auto& a : m_animators) {
+    if (a) return true;
+  }
+  return false;
+}
+
+Status Scene::poseInstance(Instance& inst) {
+  const SceneAnimator* anim = m_animators[static_cast<size_t>(inst.figurine)].get();
+  const gltf::Document& d = *m_docs[static_cast<size_t>(inst.doc)];
+  const gltf::MeshData& md = d.meshes[static_cast<size_t>(inst.mesh)];
+  if (anim && inst.skin >= 0) {
+    // Skinning matrices K_j = W_j * B_j^-1 (glTF 2.0 §3.7.3), W_j = base * M_j from the clip.
+    const gltf::Skin& skin = d.skins[static_cast<size_t>(inst.skin)];
+    for (size_t j = 0; j < skin.joints.size() && j < inst.joints.size(); ++j) {
+      const int b = anim->node_bone[static_cast<size_t>(skin.joints[j])];
+      const glm::mat4 ibm = j < skin.inverse_bind.size() ? skin.inverse_bind[j] : glm::mat4(1.0f);
+      inst.joints[j] = anim->base * anim->model[static_cast<size_t>(b)] * ibm;
+    }
+  }
+  if (anim && !anim->weight_channels.empty()) {
+    const gltf::Node& node = d.nodes[static_cast<size_t>(inst.node)];
+    for (const gltf::AnimChannel& ch : anim->weight_channels) {
+      const bool split_child = node.parent == ch.node &&
+                               node.name.rfind(d.nodes[static_cast<size_t>(ch.node)].name + "#", 0) == 0;
+      if (ch.node == inst.node || split_child) sampleWeights(ch, anim->clipTime(m_offset_s), inst.weights);
+    }
+    const auto& user = m_spec.figurines[static_cast<size_t>(inst.figurine)].morph;
+    for (size_t t = 0; t < md.targets.size(); ++t) {
+      if (auto it = user.find(md.targets[t].name); it != user.end()) inst.weights[t] = it->second;
+    }
+  }
+  if (m_spec.cpu_skinning && !inst.joints.empty()) {
+    // The reference path: morph on the CPU, then the avatar LBS job (avatar/skinning.hpp).
+    std::vector<glm::vec3> pos = md.mesh.positions, nrm = md.mesh.normals;
+    if (nrm.size() != pos.size()) {
+      core::Mesh copy = md.mesh;
+      core::computeVertexNormals(copy);
+      nrm = copy.normals;
+    }
+    for (size_t t = 0; t < md.targets.size() && t < inst.weights.size(); ++t) {
+      const float w = inst.weights[t];
+      if (w == 0.0f) continue;
+      for (size_t v = 0; v < pos.size(); ++v) pos[v] += w * md.targets[t].position_deltas[v];
+      if (md.targets[t].normal_deltas.size() == nrm.size()) {
+        for (size_t v = 0; v < nrm.size(); ++v) nrm[v] += w * md.targets[t].normal_deltas[v];
+      }
+    }
+    inst.cpu_positions.resize(pos.size());
+    inst.cpu_normals.resize(nrm.size());
+    avatar::SkinningJob job;
+    job.joint_matrices = inst.joints;
+    job.in_positions = pos;
+    job.in_normals = nrm;
+    job.joints = md.mesh.joints;
+    job.weights = md.mesh.weights;
+    job.out_positions = inst.cpu_positions;
+    job.out_normals = inst.cpu_normals;
+    FIG_RETURN_IF_ERROR(job.run().withContext("mesh '" + md.name + "': CPU skinning"));
+  }
+  return Status::ok();
+}
+
+Status Scene::pose(float offset_s) {
+  if (!std::isfinite(offset_s)) return Status::invalidArgument("animation time offset is not finite");
+  m_offset_s = offset_s;
+  for (size_t f = 0; f < m_animators.size(); ++f) {
+    if (!m_animators[f]) continue;
+    const SceneAnimation& a = *m_spec.figurines[f].animation;
+    FIG_RETURN_IF_ERROR(m_animators[f]->pose(offset_s).withContext(a.label + " " + a.clip));
+  }
+  m_bounds = engine::Bounds{};
+  std::vector<glm::vec3> posed;
+  for (Instance& inst : m_instances) {
+    if (m_animators[static_cast<size_t>(inst.figurine)]) FIG_RETURN_IF_ERROR(poseInstance(inst));
+    const gltf::MeshData& md = m_docs[static_cast<size_t>(inst.doc)]->meshes[static_cast<size_t>(inst.mesh)];
+    cpuPose(md, inst.joints, inst.weights, inst.model, posed);
+    for (const glm::vec3& p : posed) m_bounds.add(p);
+  }
+  return Status::ok();
+}
+
 Status Scene::upload(engine::Renderer& renderer) {
   std::map<std::pair<int, int>, engine::MeshHandle> done;
   for (Instance& inst : m_instances) {
+    const bool cpu_skinned = m_spec.cpu_skinning && !inst.joints.empty();
     const auto key = std::make_pair(inst.doc, inst.mesh);
-    if (auto it = done.find(key); it != done.end()) {
+    if (auto it = done.find(key); !cpu_skinned && it != done.end()) {
       inst.handle = it->second;
       continue;
     }
@@ -514,7 +903,11 @@ Status Scene::upload(engine::Renderer& renderer) {
     }
     desc.uvs = md.mesh.uvs;
     desc.colors = md.mesh.colors;
-    if (!inst.joints.empty()) {
+    if (cpu_skinned) {
+      // Already skinned and morphed on the CPU: a static mesh in figurine space.
+      desc.positions = inst.cpu_positions;
+      desc.normals = inst.cpu_normals;
+    } else if (!inst.joints.empty()) {
       desc.joints = md.mesh.joints;
       desc.weights = md.mesh.weights;
       desc.joint_count = static_cast<int>(inst.joints.size());
@@ -523,6 +916,7 @@ Status Scene::upload(engine::Renderer& renderer) {
     bool any_normals = false;
     for (const auto& t : md.targets) any_normals = any_normals || !t.normal_deltas.empty();
     for (const auto& t : md.targets) {
+      if (cpu_skinned) break;
       desc.target_positions.emplace_back(t.position_deltas);
       if (any_normals) desc.target_normals.emplace_back(t.normal_deltas);
     }
@@ -547,7 +941,7 @@ Status Scene::upload(engine::Renderer& renderer) {
     auto handle = renderer.createMesh(desc);
     if (!handle) return handle.status().withContext("mesh '" + md.name + "'");
     inst.handle = *handle;
-    done[key] = *handle;
+    if (!cpu_skinned) done[key] = *handle;
   }
   return renderer.setLines(m_spec.planes ? std::span<const engine::LineStrip>(m_rings)
                                          : std::span<const engine::LineStrip>());
@@ -559,8 +953,10 @@ std::vector<engine::DrawItem> Scene::draws(bool wireframe) const {
     engine::DrawItem d;
     d.mesh = inst.handle;
     d.model = inst.model;
-    d.joint_matrices = inst.joints;
-    d.morph_weights = inst.weights;
+    if (!m_spec.cpu_skinning || inst.joints.empty()) {
+      d.joint_matrices = inst.joints;
+      d.morph_weights = inst.weights;
+    }
     d.wireframe = wireframe;
     out.push_back(d);
   }
@@ -573,7 +969,7 @@ engine::OrbitCamera Scene::camera(float aspect) const {
   if (m_spec.camera.yaw_deg) cam.yaw_deg = *m_spec.camera.yaw_deg;
   if (m_spec.camera.pitch_deg) cam.pitch_deg = *m_spec.camera.pitch_deg;
   if (m_spec.camera.fov_deg) cam.fov_y_deg = *m_spec.camera.fov_deg;
-  cam.frame(m_bounds, aspect);
+  cam.frame(framing(), aspect);
   if (m_spec.camera.target) cam.target = *m_spec.camera.target;
   if (m_spec.camera.distance_m) cam.distance_m = *m_spec.camera.distance_m;
   return cam;
@@ -581,10 +977,11 @@ engine::OrbitCamera Scene::camera(float aspect) const {
 
 engine::FrameDesc Scene::frame(const engine::OrbitCamera& cam, float aspect) const {
   engine::FrameDesc f;
-  const glm::vec3 size = m_bounds.size();
+  const engine::Bounds& box = framing();
+  const glm::vec3 size = box.size();
   const float radius = std::max(0.5f * glm::length(size), 0.05f);
-  f.ground_height_m = m_bounds.min.y;
-  f.ground_center = m_bounds.center();
+  f.ground_height_m = box.min.y;
+  f.ground_center = box.center();
   f.ground_radius_m = std::max(2.5f, 3.0f * radius);
   const float near_m = std::max(0.01f, cam.distance_m - 2.0f * radius) * 0.5f;
   const float far_m = cam.distance_m + 2.0f * f.ground_radius_m + 2.0f * radius;
@@ -595,7 +992,7 @@ engine::FrameDesc Scene::frame(const engine::OrbitCamera& cam, float aspect) con
   if (m_spec.ambient) f.ambient = *m_spec.ambient;
   f.background = m_spec.background;
   f.ground = m_spec.ground;
-  f.shadow_center = m_bounds.center();
+  f.shadow_center = box.center();
   f.shadow_radius_m = radius * 1.6f;
   f.lines = m_spec.planes;
   return f;

@@ -26,6 +26,22 @@ struct ScenePlane {
   glm::vec3 normal{0.0f, 1.0f, 0.0f};
 };
 
+/// A clip that poses a figurine (skinned on the GPU through the renderer's joint matrices).
+/// `clip` is, in this order of lookup: the name of an animation in the figurine's own glTF file,
+/// a generated clip (idle, walk, turn, arms_raised; avatar/clip_library.hpp), a .bvh file
+/// (retargeted onto the figurine's skeleton, avatar/retarget.hpp) or a .glb/.gltf file whose
+/// first animation (or the one named after '#', FILE.glb#NAME) is played.
+struct SceneAnimation {
+  std::string clip;
+  float time_s = 0.0f;           ///< sampling time, seconds (>= 0)
+  std::optional<bool> loop;      ///< unset: generated clips that loop do, files clamp at the end
+  bool in_place = false;         ///< keep the root over its rest position on the floor plane
+  std::string label = "--clip";  ///< how messages name the clip (flag or scene key)
+};
+
+/// Whether `clip` names a file (.bvh, .glb or .gltf, the latter optionally with "#ANIMATION").
+bool isClipFile(const std::string& clip);
+
 /// One figurine (a glTF file) placed in the scene.
 struct SceneFigurine {
   std::filesystem::path file;
@@ -33,6 +49,7 @@ struct SceneFigurine {
   float yaw_deg = 0.0f;
   float scale = 1.0f;
   std::map<std::string, float> morph;  ///< target name -> weight (overrides the file's defaults)
+  std::optional<SceneAnimation> animation;  ///< unset: the bind pose
 };
 
 /// Camera settings; unset fields come from the named view and automatic framing.
@@ -55,6 +72,9 @@ struct SceneSpec {
   std::vector<ScenePlane> extra_planes;     ///< planes given in the scene file
   std::vector<engine::LineStrip> rings;     ///< explicit rings given in the scene file
   std::optional<int> width, height;
+  /// Skin on the CPU (avatar LBS job) and draw static meshes instead of skinning on the GPU: the
+  /// reference the GPU path is checked against (command line only, --cpu-skinning).
+  bool cpu_skinning = false;
 };
 
 /// Parses a scene file (JSON). Unknown keys and bad values are kParseError / kInvalidArgument
@@ -68,11 +88,20 @@ core::Result<SceneSpec> parseSceneText(const std::string& text, const std::files
 /// Parses "NAME=WEIGHT" of --morph.
 core::Status parseMorphArg(const std::string& arg, std::map<std::string, float>& out);
 
+struct SceneAnimator;  // a figurine's skeleton, bound clip and pose buffers (scene.cpp)
+
 /// A loaded scene: documents, posed geometry, bounds and rings; uploads itself to a renderer.
 class Scene {
  public:
-  /// Loads every figurine, checks morph names, poses on the CPU (bind pose + morph weights).
+  /// Loads every figurine, checks morph names, binds animation clips to the figurines' skeletons
+  /// and poses on the CPU (clip at its time, morph weights) for bounds and rings.
   static core::Result<Scene> load(const SceneSpec& spec);
+
+  /// Whether any figurine is animated.
+  bool animated() const;
+  /// Poses every animated figurine at its clip time + `offset_s` (joint matrices for the GPU;
+  /// bounds recomputed). With cpu_skinning, call upload() again before drawing.
+  core::Status pose(float offset_s);
 
   /// Uploads meshes, textures and rings to `renderer` (call once per renderer).
   core::Status upload(engine::Renderer& renderer);
@@ -80,6 +109,10 @@ class Scene {
   std::vector<engine::DrawItem> draws(bool wireframe) const;
   /// Bounds of the posed figurines (metres).
   const engine::Bounds& bounds() const { return m_bounds; }
+  /// Frames the camera, ground and shadow on `b` instead of the current bounds (e.g. the union
+  /// over a whole frame sequence, so the camera stays put while the figurine moves).
+  void setFraming(const engine::Bounds& b) { m_framing = b; }
+  const engine::Bounds& framing() const { return m_framing ? *m_framing : m_bounds; }
   /// Frame settings (lights, ground under the figurines, shadow extent) for a camera.
   engine::FrameDesc frame(const engine::OrbitCamera& camera, float aspect) const;
   /// An orbit camera for the spec's camera settings, framing the bounds.
@@ -94,13 +127,19 @@ class Scene {
  private:
   struct Instance {
     int doc = 0;
+    int figurine = 0;
+    int skin = -1;
     int node = 0;
     int mesh = 0;
     glm::mat4 model{1.0f};
     std::vector<glm::mat4> joints;
     std::vector<float> weights;
     engine::MeshHandle handle;
+    std::vector<glm::vec3> cpu_positions, cpu_normals;  ///< cpu_skinning: the skinned mesh
   };
+  core::Status poseInstance(Instance& inst);
+  std::optional<engine::Bounds> m_framing;
+  float m_offset_s = 0.0f;  ///< time offset of the current pose (pose())
   SceneSpec m_spec;
   std::vector<std::shared_ptr<core::gltf::Document>> m_docs;
   std::vector<std::vector<engine::Rgba8Image>> m_textures;  ///< per doc, per image (decoded lazily)
@@ -108,6 +147,7 @@ class Scene {
   std::vector<engine::LineStrip> m_rings;
   engine::Bounds m_bounds;
   std::vector<std::string> m_warnings;
+  std::vector<std::shared_ptr<SceneAnimator>> m_animators;  ///< per figurine, null when not animated
 };
 
 }  // namespace figurine::app
