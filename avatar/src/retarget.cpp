@@ -55,6 +55,28 @@ bool bvhRestDirection(const BvhMotion& m, const std::vector<glm::vec3>& rest, in
 
 }  // namespace
 
+SwingTwist swingTwist(const glm::quat& q_in, const glm::vec3& axis_in) {
+  SwingTwist out;
+  const float len = glm::length(axis_in);
+  if (!(len > 0.0f)) return out;
+  const glm::vec3 axis = axis_in / len;
+  glm::quat q = glm::normalize(q_in);
+  if (q.w < 0.0f) q = -q;  // same rotation; keeps the twist angle in (-pi, pi]
+  // Dobrowolski 2015, eq. 4: twist = normalise(w, (v . a) a); swing = q twist^-1.
+  const float p = q.x * axis.x + q.y * axis.y + q.z * axis.z;
+  glm::quat twist(q.w, p * axis.x, p * axis.y, p * axis.z);
+  const float tn = glm::length(twist);
+  if (tn < 1e-6f) {
+    out.swing = q;  // a 180 degree swing: any twist fits; report none
+    return out;
+  }
+  twist = twist / tn;
+  out.twist = twist;
+  out.swing = glm::normalize(q * glm::inverse(twist));
+  out.twist_rad = 2.0f * std::atan2(p / tn, twist.w);
+  return out;
+}
+
 const BoneMap& cmuBoneMap() {
   static const BoneMap kMap = [] {
     BoneMap m;
@@ -123,6 +145,20 @@ core::Result<Clip> retargetBvh(const BvhMotion& motion, const Skeleton& target,
       return core::Status::notFound("retarget: BVH joint '" + e.bvh + "' has no rest direction (tip '" +
                                     e.bvh_tip + "' missing or at zero distance)");
     align[b] = rotationBetween(target.bones[b].direction(), d_bvh);
+  }
+  if (options.align_twist) {
+    // Twist alignment (header): in the BVH rest pose every G_j is the identity, so a mapped
+    // bone's world rotation is A_b and an unmapped one's its parent's. Parents come first.
+    std::vector<glm::quat> rest_world(nb);
+    for (std::size_t b = 0; b < nb; ++b) {
+      const int p = target.bones[b].parent;
+      const glm::quat parent_world = p >= 0 ? rest_world[p] : glm::quat(1, 0, 0, 0);
+      if (src[b] >= 0 && b != 0) {
+        const SwingTwist st = swingTwist(glm::inverse(parent_world) * align[b], target.bones[b].direction());
+        align[b] = glm::normalize(align[b] * glm::inverse(st.twist));
+      }
+      rest_world[b] = src[b] >= 0 ? align[b] : parent_world;
+    }
   }
   const int root_j = motion.find(map.root_bvh);
   const int hip = motion.find(map.bvh_hip), knee = motion.find(map.bvh_knee),

@@ -14,6 +14,15 @@
 // position is scaled by legLengthM(target) / (BVH thigh + shin length), made relative to the
 // first frame on the floor plane (x, z) and to our pelvis rest height, and stored as the root's
 // translation offset with reference_leg_length_m = legLengthM(target).
+//
+// Twist alignment. A_b only aligns directions; the shortest rotations of a bone and of its parent
+// differ in roll, so in the BVH rest pose the local rotation A_parent^-1 A_b holds a twist about
+// the bone's own axis (measured on CMU 12_03: about 10 deg on the upper arms, 17 deg on the feet,
+// 8 deg on the clavicles) that shows as skin twisted against its parent in every frame. With
+// RetargetOptions::align_twist, A_b is replaced (parents first) by A_b T_b^-1, where T_b is the
+// twist about our rest bone direction d_b in the swing-twist decomposition q = S T of the rest
+// local rotation (swingTwist below): directions are unchanged (T_b fixes d_b), and the BVH rest
+// pose maps to local rotations that are pure swings.
 #pragma once
 
 #include <string>
@@ -62,8 +71,22 @@ struct RetargetOptions {
   /// slerp between source frames.
   float fps = 30.0f;
   bool root_motion = true;  ///< false: keep the pelvis at its rest position (in place)
+  /// Remove the rest-pose twist of the alignment (see "Twist alignment" above).
+  bool align_twist = true;
   std::string name = "mocap";
 };
+
+/// Swing-twist decomposition of a rotation about `axis` (non-zero, any length): q = swing * twist
+/// with twist a rotation about `axis` and swing a rotation about an axis perpendicular to it
+/// (twist = the normalised projection of q's vector part onto the axis, with q's scalar part;
+/// Dobrowolski 2015, "Swing-twist decomposition in Clifford algebra", arXiv:1506.05481, eq. 4).
+/// When q turns `axis` by 180 degrees the twist is undefined and the identity is returned.
+struct SwingTwist {
+  glm::quat swing{1.0f, 0.0f, 0.0f, 0.0f};
+  glm::quat twist{1.0f, 0.0f, 0.0f, 0.0f};
+  float twist_rad = 0.0f;  ///< signed twist angle about `axis`, (-pi, pi]
+};
+SwingTwist swingTwist(const glm::quat& q, const glm::vec3& axis);
 
 /// Retargets `motion` onto `target` with `map`. Fails when a map joint is missing in the BVH,
 /// a map bone is missing in the target, the source leg has zero length, or the time range is
