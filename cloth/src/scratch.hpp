@@ -46,6 +46,7 @@ struct Instance::Scratch {
   std::vector<std::uint32_t> used_tris;     // body triangle index per candidate triangle
   std::vector<glm::vec3> used_motion;       // mean corner motion per substep (metres)
   std::vector<TriangleFrame> sub_tris;      // candidate triangles at the current substep
+  std::vector<TriangleFrame> frame0, frame1;  // ... at the start and the end of the step
   // Self-collision clusters (by rest position, built on the first step) and their swept bounds.
   std::vector<std::uint32_t> cluster_first;  // CSR over cluster_members
   std::vector<std::uint32_t> cluster_members;

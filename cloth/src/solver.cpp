@@ -575,6 +575,14 @@ Status Solver::step(Instance& inst, float dt_s) {
       s.used_motion[u] = m * (inv_sub / 3.0f);
     }
     s.sub_tris.resize(s.used_tris.size());
+    s.frame0.resize(s.used_tris.size());
+    s.frame1.resize(s.used_tris.size());
+    for (std::size_t u = 0; u < s.used_tris.size(); ++u) {
+      const std::uint32_t t = s.used_tris[u];
+      const std::uint32_t ia = tri[3 * t], ib = tri[3 * t + 1], ic = tri[3 * t + 2];
+      s.frame1[u] = makeTriangleFrame(bn[ia], bn[ib], bn[ic]);
+      if (!body_static) s.frame0[u] = makeTriangleFrame(bp[ia], bp[ib], bp[ic]);
+    }
   }
 
   // --- Substeps ---------------------------------------------------------------------------
@@ -624,16 +632,27 @@ Status Solver::step(Instance& inst, float dt_s) {
   for (int sub = 0; sub < substeps; ++sub) {
     const float t1 = static_cast<float>(sub + 1) / static_cast<float>(substeps);
     if (body && (sub == 0 || !body_static)) {
-      // Candidate body triangles where the body is at the end of this substep (linear
-      // interpolation between the previous and the current frame's positions).
-      const auto& bp = inst.m_body_prev;
-      const auto& bn = inst.m_body_now;
+      // Candidate body triangles where the body is at the end of this substep: corners
+      // interpolated linearly between the previous and the current frame's positions; normal and
+      // edge normals interpolated between the frames of the step's two ends (the normal made unit
+      // again), which for the small rotation of one frame stays within the 1 µm tolerance.
       for (std::size_t u = 0; u < s.used_tris.size(); ++u) {
-        const std::uint32_t t = s.used_tris[u];
-        const std::uint32_t ia = tri[3 * t], ib = tri[3 * t + 1], ic = tri[3 * t + 2];
-        s.sub_tris[u] = makeTriangleFrame(bp[ia] + (bn[ia] - bp[ia]) * t1,
-                                          bp[ib] + (bn[ib] - bp[ib]) * t1,
-                                          bp[ic] + (bn[ic] - bp[ic]) * t1);
+        const TriangleFrame& f0 = s.frame0[u];
+        const TriangleFrame& f1 = s.frame1[u];
+        TriangleFrame& f = s.sub_tris[u];
+        if (body_static) {
+          f = f1;
+          continue;
+        }
+        f.a = f0.a + (f1.a - f0.a) * t1;
+        f.b = f0.b + (f1.b - f0.b) * t1;
+        f.c = f0.c + (f1.c - f0.c) * t1;
+        const glm::vec3 nl = f0.n + (f1.n - f0.n) * t1;
+        const float l2 = glm::dot(nl, nl);
+        f.n = l2 > 0.25f ? nl * (1.0f / std::sqrt(l2)) : glm::vec3(0.0f);
+        f.e_ab = f0.e_ab + (f1.e_ab - f0.e_ab) * t1;
+        f.e_bc = f0.e_bc + (f1.e_bc - f0.e_bc) * t1;
+        f.e_ca = f0.e_ca + (f1.e_ca - f0.e_ca) * t1;
       }
     }
 
