@@ -36,6 +36,13 @@ void runFrames(benchmark::State& state, bool tuned, bool skinned, int msaa) {
     return;
   }
   if (std::getenv("FIGURINE_BENCH_NO_GROUND")) scene.frame.ground = false;
+  // Warm-up outside the timed loop: pipelines are created on first use and memory is touched.
+  for (int i = 0; i < 3; ++i) {
+    if (const core::Status s = scene.step(); !s) {
+      state.SkipWithError(s.message().c_str());
+      return;
+    }
+  }
   // Process CPU time (all lavapipe threads): less sensitive than wall time to the other jobs
   // sharing this 2-core machine.
   auto processCpu = [] {

@@ -2,8 +2,8 @@
 // in one configuration and prints wall and CPU milliseconds per frame, the CPU split by thread
 // (the calling thread, lavapipe's queue thread, its llvmpipe rasteriser threads) and the machine
 // load. One configuration per process, so the malloc setting is clean:
-//   bench_render_probe [--frames N] [--msaa 1|4] [--static] [--no-ground] [--no-readback]
-//                      [--no-mesh] [--malloc-tuning] [--shadow-map N]
+//   bench_render_probe [--frames N] [--msaa 1|4] [--static | --static-100k] [--no-ground] [--no-readback]
+//                      [--no-mesh] [--tiled] [--malloc-tuning] [--shadow-map N]
 #include <dirent.h>
 #include <unistd.h>
 
@@ -68,7 +68,7 @@ double now(clockid_t c) {
 
 int main(int argc, char** argv) {
   int frames = 60, msaa = 1, shadow = 0;
-  bool is_static = false, ground = true, readback = true, tuned = false, mesh = true, tiled = false;
+  bool is_static = false, ground = true, readback = true, tuned = false, mesh = true, tiled = false, small = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() { return i + 1 < argc ? std::atoi(argv[++i]) : 0; };
@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
     else if (a == "--msaa") msaa = next();
     else if (a == "--shadow-map") shadow = next();
     else if (a == "--static") is_static = true;
+    else if (a == "--static-100k") is_static = small = true;
     else if (a == "--no-ground") ground = false;
     else if (a == "--no-readback") readback = false;
     else if (a == "--no-mesh") mesh = false;
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
   }
   if (tuned) engine::applyMallocTuning();
   bench::RenderScene scene;
-  const core::Status s = scene.init(msaa, !is_static, shadow, tiled ? 8 : 0, tiled ? 16 : 0);
+  const core::Status s = scene.init(msaa, !is_static, shadow, tiled ? 8 : 0, tiled ? 16 : 0, small);
   if (!s) {
     std::fprintf(stderr, "bench_render_probe: %s\n", s.message().c_str());
     return 1;
@@ -113,7 +114,7 @@ int main(int argc, char** argv) {
   double load[3] = {0, 0, 0};
   if (getloadavg(load, 3) < 0) load[0] = -1;
   std::printf("%s %s msaa %d%s%s%s%s: %.1f fps, wall %.2f ms/frame, cpu %.2f ms/frame, load %.2f\n",
-              is_static ? "static" : "skinned", is_static ? "1M" : "100k", msaa, ground ? "" : " no-ground",
+              is_static ? "static" : "skinned", is_static && !small ? "1M" : "100k", msaa, ground ? "" : " no-ground",
               readback ? "" : " no-readback", mesh ? "" : " no-mesh", tuned ? " malloc-tuned" : "", 1.0 / wall, 1e3 * wall, 1e3 * cpu,
               load[0]);
   for (const auto& [name, t] : cpu1) {

@@ -72,8 +72,10 @@ struct RenderScene {
   bool draw_mesh = true;  ///< false: an empty frame (clears, ground, resolve, readback)
   int frame_index = 0;
 
-  /// msaa 1 or 4; skinned: 100k skinned triangles, else 1M static; shadow_map 0 = default size.
-  core::Status init(int msaa, bool is_skinned, int shadow_map, int tile_rows = 0, int tile_cols = 0) {
+  /// msaa 1 or 4; skinned: 100k skinned triangles, else 1M static (100k with `small_static`);
+  /// shadow_map 0 = default size; tile_rows/cols > 0: tiled triangle order (experiment).
+  core::Status init(int msaa, bool is_skinned, int shadow_map, int tile_rows = 0, int tile_cols = 0,
+                    bool small_static = false) {
     skinned = is_skinned;
     engine::RendererDesc desc;
     desc.width = kWidth;
@@ -84,7 +86,8 @@ struct RenderScene {
     if (!r) return r.status();
     renderer = std::move(r).value();
     // 100k triangles = 50k quads (250 x 200); 1M = 500k quads (1000 x 500).
-    const Grid g = skinned ? makeGrid(250, 200, tile_rows, tile_cols) : makeGrid(1000, 500, tile_rows, tile_cols);
+    const Grid g = skinned || small_static ? makeGrid(250, 200, tile_rows, tile_cols)
+                                           : makeGrid(1000, 500, tile_rows, tile_cols);
     triangles = g.indices.size() / 3;
     engine::MeshDesc md;
     md.positions = g.positions;
