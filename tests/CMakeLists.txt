@@ -21,7 +21,9 @@ figurine_add_module_tests(avatar figurine::avatar)
 figurine_add_module_tests(cloth figurine::cloth)
 figurine_add_module_tests(garment figurine::garment)
 if(FIGURINE_BUILD_ENGINE)
-  figurine_add_module_tests(engine figurine::engine)
+  # The engine tests also link avatar: the CPU-vs-GPU skinning agreement test poses a figurine with
+  # the avatar LBS job (the engine itself never depends on avatar).
+  figurine_add_module_tests(engine figurine::engine figurine::avatar)
 endif()
 # Command-line smoke tests (tests/apps/*.cmake or *_test.cpp driving the figurine binary).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)
