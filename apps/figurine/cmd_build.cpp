@@ -76,7 +76,7 @@ nlohmann::ordered_json reportJson(const avatar::Figurine& fig, const Person& per
   j["measurements"] = std::move(ms);
   nlohmann::ordered_json planes = nlohmann::ordered_json::array();
   for (const avatar::PlaneSolution& p : fig.planes)
-    planes.push_back({{"name", p.plane}, {"r_u", round3(p.r_u)}, {"r_v", round3(p.r_v)}});
+    planes.push_back({{"name", p.plane}, {"r_u", round3(p.r_u)}, {"r_v", round3(p.r_v)}, {"length_scale", round3(p.length_scale)}});
   j["planes"] = std::move(planes);
   nlohmann::ordered_json bones = nlohmann::ordered_json::array();
   for (std::size_t b = 0; b < fig.pool.skeleton.bones.size(); ++b)

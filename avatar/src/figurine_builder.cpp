@@ -172,6 +172,9 @@ struct PlanePre {
   std::vector<std::vector<double>> pu, pv;
   std::vector<std::uint32_t> cand;  // hull candidates (indices into near)
   std::vector<std::uint32_t> affected;  // vertices whose blend reads this plane
+  bool by_width() const { return width >= 0; }
+  /// The axis of its length (u for a width, v for a depth), rest pose.
+  glm::vec3 lengthAxis() const { return width >= 0 ? frame.u : frame.v; }
 };
 
 /// A vertical parameter of a group of bones: the log of their length scale; a lift of their
@@ -188,6 +191,7 @@ struct VParam {
 
 struct FigurineBuilder::Impl {
   Pool pool;
+  FigurineBuilderOptions options;
   int m = 0;                       // members in the chain
   std::vector<int> chain;          // member indices, ascending girth
   std::size_t nv = 0;
@@ -225,12 +229,14 @@ struct FigurineBuilder::Impl {
     return a[seg][k] + f * (a[seg + 1][k] - a[seg][k]);
   }
   /// Figures of plane `pp` at factors (ru, rv) on the candidate set (fast) or all near points.
+  /// `su`, `sv`: scales of the hull along u and v about the plane's origin (the length scale).
   HullFigures figures(const PlanePre& pp, double ru, double rv, bool all,
-                      std::vector<glm::dvec2>& pts, std::vector<glm::dvec2>& scratch) const {
+                      std::vector<glm::dvec2>& pts, std::vector<glm::dvec2>& scratch,
+                      double su = 1.0, double sv = 1.0) const {
     pts.clear();
     double ulo = 1e30, uhi = -1e30, vlo = 1e30, vhi = -1e30;
     auto add = [&](std::size_t k) {
-      const glm::dvec2 p{chainAt(pp.pu, k, ru), chainAt(pp.pv, k, rv)};
+      const glm::dvec2 p{su * chainAt(pp.pu, k, ru), sv * chainAt(pp.pv, k, rv)};
       ulo = std::min(ulo, p.x), uhi = std::max(uhi, p.x);
       vlo = std::min(vlo, p.y), vhi = std::max(vhi, p.y);
       pts.push_back(p);
@@ -345,6 +351,7 @@ struct Figurine::State {
   std::vector<char> len_on;               // the plane's width/depth is imposed
   std::array<std::string, kMeasurementCount> dropped;  // why a length was left off (build-time)
   std::vector<double> ru, rv;
+  std::vector<double> s_len;             // hull scale along the length axis (E_ul planes), else 1
   std::vector<double> p;                 // vertical parameters
   std::vector<glm::vec3> rest;           // blended rest positions
   // What the output mesh was skinned with, so that an update re-skins only what changed.
@@ -369,6 +376,10 @@ std::vector<std::string> FigurineBuilder::memberChain() const {
 }
 
 core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool) {
+  return create(pool, FigurineBuilderOptions{});
+}
+
+core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool, const FigurineBuilderOptions& options) {
   using core::Status;
   FIG_RETURN_IF_ERROR(pool.validate());
   if (pool.members.size() < 2)
@@ -378,6 +389,7 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool) {
   auto impl = std::make_unique<Impl>();
   Impl& I = *impl;
   I.pool = pool;
+  I.options = options;
   I.nv = pool.mesh.vertexCount();
   I.m = static_cast<int>(pool.members.size());
 
@@ -785,7 +797,32 @@ struct Runner {
     const double tol = 2e-6;
     auto fig_at = [&](double ru, double rv) { return I.figures(pp, ru, rv, false, pts, scratch); };
     double ru = st.ru[k], rv = st.rv[k];
+    st.s_len[k] = 1.0;
     const int width = st.len_on[k] ? pp.width : -1, depth = st.len_on[k] ? pp.depth : -1;
+    if (pp.girth >= 0 && (width >= 0 || depth >= 0) && I.options.length_by_scale) {
+      // E_ul as one factor plus a scale: the hull interpolated with r (eq. 17) is scaled along
+      // the length axis to the wanted length, s(r) = L / length(r), and r solves
+      // girth(r, s(r)) = G (monotone: at a fixed length a fuller shape has the larger girth).
+      // The mesh then takes one member blend per vertex plus a smooth affine scale instead of
+      // eq. 19's different factors per axis, which mixes members vertex by vertex. Measured on
+      // the default female pool (sizes 34/38/46) it is no smoother: the worst edge, at the
+      // gluteal cleft, turns 34-37 degrees more than in the members against 32-34 with eq. 19,
+      // so eq. 19 stays the default and this is the comparison the issue asks for.
+      const bool by_w = width >= 0;
+      const double L = by_w ? st.target_width[k] : st.target_depth[k];
+      auto len_at = [&](double r) {
+        const HullFigures f = fig_at(r, r);
+        return by_w ? f.width_m : f.depth_m;
+      };
+      auto girth_at = [&](double r) {
+        const double sc = L / len_at(r);
+        return I.figures(pp, r, r, false, pts, scratch, by_w ? sc : 1.0, by_w ? 1.0 : sc).girth_m;
+      };
+      ru = rv = solveIllinois(girth_at, st.target_girth[k], lo, hi, tol);
+      st.s_len[k] = L / len_at(ru);
+      st.ru[k] = ru, st.rv[k] = rv;
+      return;
+    }
     if (width >= 0) {  // the width depends on u only: r_u first (eq. 19, r_l)
       ru = solveIllinois([&](double r) { return fig_at(r, r).width_m; }, st.target_width[k], lo, hi, tol);
     }
@@ -830,7 +867,18 @@ struct Runner {
         const glm::vec3 u = I.vaxis[i];
         p += glm::dot(pu - p, u) * u;
       }
-      st.rest[i] = p;
+      // The length scales of the E_ul planes, blended with the same eq. 21 weights: each scales
+      // the offset from its plane's bone axis along its length axis.
+      glm::vec3 d(0.0f);
+      for (int k = 0; k < kBlendPlanes; ++k) {
+        const int q = I.vp[i][k];
+        const double sc = st.s_len[q];
+        if (sc == 1.0 || I.vw[i][k] == 0.0f) continue;
+        const PlanePre& pq = I.planes[q];
+        const glm::vec3 a = pq.lengthAxis();
+        d += static_cast<float>(I.vw[i][k] * (sc - 1.0)) * glm::dot(p - pq.frame.origin, a) * a;
+      }
+      st.rest[i] = p + d;
     };
     if (verts) {
       for (std::uint32_t i : *verts) one(i);
@@ -1168,6 +1216,24 @@ static core::Status checkPlane(const FigurineBuilder::Impl& I, const PlanePre& p
   const bool by_width = pp.width >= 0;
   const int len_id = by_width ? pp.width : pp.depth;
   const double target = want[len_id] / 100.0;
+  if (I.options.length_by_scale) {
+    // The scale form of E_ul (see Runner::solvePlane): with the length fixed the girth runs from
+    // the first member's hull scaled to that length to the last member's.
+    double lo = 1e30, hi = -1e30;
+    for (int c = 0; c < I.m; ++c) {
+      const HullFigures f = I.figures(pp, c, c, true, pts, scratch);
+      const double sc = target / (by_width ? f.width_m : f.depth_m);
+      const double g = I.figures(pp, c, c, true, pts, scratch, by_width ? sc : 1.0, by_width ? 1.0 : sc).girth_m;
+      lo = std::min(lo, g * 100.0), hi = std::max(hi, g * 100.0);
+    }
+    const double w = want[pp.girth];
+    if (w < lo - 0.05 || w > hi + 0.05)
+      return core::Status::outOfRange(std::string(measurementName(measurementAt(pp.girth))) + " = " + cm1(w) +
+                                      " cm: with " + measurementName(measurementAt(len_id)) + " = " +
+                                      cm1(want[len_id]) + " cm this pool reaches " + cm1(lo) + "–" + cm1(hi) +
+                                      " cm (Grabbe 2003 eq. 20)");
+    return core::Status::ok();
+  }
   const double rl = solveIllinois(
       [&](double r) {
         const HullFigures f = I.figures(pp, r, r, true, pts, scratch);
@@ -1236,8 +1302,14 @@ static void fillOutcomes(const FigurineBuilder::Impl& I, Figurine& fig) {
     fig.outcomes.push_back(o);
   }
   fig.planes.clear();
-  for (std::size_t k = 0; k < I.planes.size(); ++k)
-    fig.planes.push_back({I.pool.planes[I.planes[k].plane].name, fig.state->ru[k], fig.state->rv[k]});
+  for (std::size_t k = 0; k < I.planes.size(); ++k) {
+    PlaneSolution ps;
+    ps.plane = I.pool.planes[I.planes[k].plane].name;
+    ps.r_u = fig.state->ru[k];
+    ps.r_v = fig.state->rv[k];
+    ps.length_scale = fig.state->s_len[k];
+    fig.planes.push_back(ps);
+  }
 }
 
 core::Result<Figurine> FigurineBuilder::build(const MeasurementValues& person_cm) const {
@@ -1278,6 +1350,7 @@ core::Result<Figurine> FigurineBuilder::build(const MeasurementValues& person_cm
   const std::size_t np = I.planes.size();
   st.target_girth.assign(np, 0.0), st.target_width.assign(np, 0.0), st.target_depth.assign(np, 0.0);
   st.ru.assign(np, (I.m - 1) / 2.0), st.rv.assign(np, (I.m - 1) / 2.0);
+  st.s_len.assign(np, 1.0);
   for (std::size_t k = 0; k < np; ++k) {
     const PlanePre& pp = I.planes[k];
     if (pp.girth >= 0) st.target_girth[k] = person_cm[pp.girth] / 100.0;

@@ -338,15 +338,28 @@ std::map<std::pair<std::uint32_t, std::uint32_t>, double> edgeAngles(const std::
 // §4.2.6: transitions between areas stay smooth. Every edge's dihedral angle on the built figurine
 // stays within kSmoothDeg of the largest it has on any pool member.
 TEST(FigurineBuilder, TransitionsAreSmooth) {
-  // Measured on the default pool: 22-34 degrees at most, at the buttock crease below the hip plane
-// (its E_ul plane interpolates width and girth with different factors) and at the toes.
-  constexpr double kSmoothDeg = 40.0;
+  // Measured on the default female pool: 28.6-34.2 degrees at most (28.6-37.4 with the
+  // length-by-scale form of E_ul), at two places:
+  // - the gluteal cleft just above the hip plane at the back midline (hip_waist area): the
+  //   person's hip width is 11 % narrower than the pool's shape at that girth (chest 15 %), and
+  //   eq. 19 meets it by interpolating u and the rest with different factors;
+  // - the toe joint: the pool's ankle landmark is 1.4 cm above the survey's, and the minimum-norm
+  //   skeleton step lowers it by shortening the sloping foot bone (x0.82) while the toes keep
+  //   foot_length (x1.52).
+  // Next come the buttock's sides (hip_waist/hip_thigh border, 28 degrees, same cause); away
+  // from the buttock and the toes the largest is 16 degrees (waist sides, size 46).
+  constexpr double kSmoothDeg = 38.0;
+  constexpr double kSmoothScaleDeg = 40.0;
   const Pool& pool = femalePool();
+  FigurineBuilderOptions by_scale;
+  by_scale.length_by_scale = true;
+  const FigurineBuilder scale_builder = std::move(FigurineBuilder::create(pool, by_scale)).value();
   std::vector<std::map<std::pair<std::uint32_t, std::uint32_t>, double>> member_angles;
   for (const PoolMember& m : pool.members) member_angles.push_back(edgeAngles(pool.mesh.indices, m.positions));
-  for (const char* size : {"34", "38", "46"}) {
+  for (const char* size : {"34", "38", "46"})
+    for (const bool scale : {false, true}) {
     const Person p = sizePerson(Sex::kFemale, size);
-    auto fig = builderFor(Sex::kFemale).build(p.value_cm, p.required);
+    auto fig = (scale ? scale_builder : builderFor(Sex::kFemale)).build(p.value_cm, p.required);
     ASSERT_TRUE(fig.isOk()) << fig.status().message();
     const auto built = edgeAngles(fig->pool.mesh.indices, fig->pool.mesh.positions);
     double worst = -1e9;
@@ -357,11 +370,15 @@ TEST(FigurineBuilder, TransitionsAreSmooth) {
       if (a - ref > worst) worst = a - ref, worst_edge = edge;
     }
     const glm::vec3 at = fig->pool.mesh.positions[worst_edge.first];
-    std::printf("size %s: largest dihedral increase over the members %.2f deg (edge %u-%u, areas %s/%s, at %.3f %.3f %.3f m)\n",
-                size, worst, worst_edge.first, worst_edge.second,
+    std::printf("size %s%s: largest dihedral increase over the members %.2f deg (edge %u-%u, areas %s/%s, at %.3f %.3f %.3f m)\n",
+                size, scale ? " (length by scale)" : "", worst, worst_edge.first, worst_edge.second,
                 pool.areas[pool.vertex_area[worst_edge.first]].name.c_str(),
                 pool.areas[pool.vertex_area[worst_edge.second]].name.c_str(), at.x, at.y, at.z);
-    EXPECT_LT(worst, kSmoothDeg) << "size " << size;
+    EXPECT_LT(worst, scale ? kSmoothScaleDeg : kSmoothDeg) << "size " << size << (scale ? " by scale" : "");
+    if (scale) {
+      const auto [err, name] = worstImposed(*fig);
+      EXPECT_LT(err, kAccuracyCm) << "length by scale, size " << size << ": " << name;
+    }
   }
 }
 

@@ -12,7 +12,8 @@
 //      interpolates the pool members (a streaming pass);
 //   3. vertical (§4.1): bone lengths from eq. 7, applied as linear blend skinning with a scale
 //      along each bone (cross-sections kept), then Gauss-Newton corrections of the bone scales
-//      until every imposed vertical measurement is met;
+//      (and of three lifts: hip joints, clavicles, neck base; the foot's height) until every
+//      imposed vertical measurement is met;
 //   4. correction: the girths are re-measured on the finished mesh (joint regions move under the
 //      bone scaling) and the plane targets corrected by fixed-point iterations.
 // update(figurine, id, value) redoes only what one changed measurement needs (a slider): the
@@ -76,6 +77,19 @@ struct PlaneSolution {
   std::string plane;
   double r_u = 0.0;  ///< chain factor along the tag axis u (widths), 0 .. members-1
   double r_v = 0.0;  ///< chain factor for the rest (girth, depth), 0 .. members-1
+  /// Scale of the hull along the plane's length axis (u for a width, v for a depth) that meets
+  /// the length of an E_ul plane with FigurineBuilderOptions::length_by_scale; 1 elsewhere.
+  double length_scale = 1.0;
+};
+
+/// Choices of FigurineBuilder::create().
+struct FigurineBuilderOptions {
+  /// E_ul planes (girth + width or depth): false (default) is the paper's eq. 19, a factor r_l
+  /// for the length axis and r_u for the other; true interpolates the hull with one factor and
+  /// scales it along the length axis to the wanted length (one member blend per vertex plus an
+  /// affine scale; PlaneSolution::length_scale). Both meet the measurements; neither is smoother
+  /// at the worst edge on the default pools (see bench/README.md), so the paper's stays default.
+  bool length_by_scale = false;
 };
 
 /// The individual figurine: a single-member pool (member "individual") in the pool file format,
@@ -107,6 +121,8 @@ class FigurineBuilder {
   /// builder needs (no members, a plane without near vertices, a vertical measurement whose
   /// landmarks are missing, ...), naming it.
   static core::Result<FigurineBuilder> create(const Pool& pool);
+  /// As above, with options.
+  static core::Result<FigurineBuilder> create(const Pool& pool, const FigurineBuilderOptions& options);
 
   FigurineBuilder(FigurineBuilder&&) noexcept;
   FigurineBuilder& operator=(FigurineBuilder&&) noexcept;
