@@ -308,6 +308,31 @@ TEST(RenderAnimCli, BadAnimationInput) {
   expectExit2({"render", kMannequin.string(), "--out", out, "--clip", "walk"}, "does not fit the skeleton of", dir);
 }
 
+// figurine view --clip plays the clip (1/30 s per frame with --quit-after-frames): the screenshot
+// after 1 frame (time 0) and after 10 frames (0.3 s into the walk) differ; a bad clip fails
+// before any window opens.
+TEST(RenderAnimCli, ViewPlaysAClip) {
+  REQUIRE_POOL();
+  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "xvfb-run is not installed (Debian: xvfb xauth): cannot open a window";
+  }
+  const fs::path dir = scratchDir("ranim_view");
+  auto view = [&](int frames, const fs::path& shot) {
+    const std::string cmd = "xvfb-run -a -s '-screen 0 1280x720x24' " + std::string(FIGURINE_BIN) + " view " +
+                            kPool.string() + " --clip walk --in-place --width 160 --height 256 --quit-after-frames " +
+                            std::to_string(frames) + " --screenshot " + shot.string() + " > " +
+                            (dir / "log.txt").string() + " 2>&1";
+    return std::system(cmd.c_str());
+  };
+  ASSERT_EQ(view(1, dir / "a.png"), 0);
+  ASSERT_EQ(view(10, dir / "b.png"), 0);
+  EXPECT_GT(diff(readPng(dir / "a.png"), readPng(dir / "b.png")).big_share, 0.005);
+  const CliResult r = runFigurine({"view", kPool.string(), "--clip", "moonwalk"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(lineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("--clip moonwalk"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace figurine::test
 #endif  // FIGURINE_HAVE_ENGINE

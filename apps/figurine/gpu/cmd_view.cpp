@@ -18,7 +18,10 @@ constexpr const char* kUsage =
     "usage: figurine view FILE.glb [--view front|side|back|three-quarter] [--wireframe] [--planes]\n"
     "                     [--morph NAME=WEIGHT]... [--width W] [--height H] [--device NAME]\n"
     "                     [--msaa 1|4] [--no-ground] [--no-vsync] [--screenshot FILE.png] [--quit-after-frames N]\n"
+    "                     [--clip NAME|FILE.bvh|FILE.glb[#ANIM] [--time S] [--in-place]]\n"
     "\n"
+    "--clip plays a clip from --time S on (as in `figurine render --help`), skinned on the GPU; the\n"
+    "camera follows the figurine's root motion. Space pauses and resumes.\n"
     "Mouse: left drag orbits, right/middle drag pans, wheel zooms.\n"
     "Keys: 1 front, 2 side, 3 back, 4 three-quarter, F frame, W wireframe, P planes, G ground,\n"
     "      C screenshot (to --screenshot FILE or figurine_view_N.png), Q / Esc quit.\n"
@@ -30,9 +33,9 @@ constexpr const char* kUsage =
 int cmdView(int argc, const char* const* argv) {
   ArgSpec spec;
   spec.command = "view";
-  spec.value_options = {"view", "width", "height", "device", "screenshot", "quit-after-frames", "msaa"};
+  spec.value_options = {"view", "width", "height", "device", "screenshot", "quit-after-frames", "msaa", "clip", "time"};
   spec.multi_options = {"morph"};
-  spec.flags = {"wireframe", "planes", "no-ground", "no-vsync", "help"};
+  spec.flags = {"wireframe", "planes", "no-ground", "no-vsync", "help", "in-place"};
   spec.max_positional = 1;
   auto args = Args::parse(spec, argc, argv, 2);
   if (!args) return failUsage("view", args.status());
@@ -86,11 +89,31 @@ int cmdView(int argc, const char* const* argv) {
   int shots = 0;
   auto t0 = std::chrono::steady_clock::now();
   long fps_frames = 0;
+  // Clip playback: wall-clock time, or 1/30 s per frame with --quit-after-frames (reproducible).
+  const bool animated = scene->animated();
+  bool paused = false;
+  double clip_s = 0.0;
+  auto last_tick = std::chrono::steady_clock::now();
+  glm::vec3 followed = scene->bounds().center();
   while (!win.shouldClose()) {
     const engine::WindowInput in = win.pollEvents();
     bool screenshot = false;
+    const auto now = std::chrono::steady_clock::now();
+    if (animated && !paused) {
+      if (frames > 0) clip_s += *quit_after ? 1.0 / 30.0 : std::chrono::duration<double>(now - last_tick).count();
+      if (auto s = scene->pose(static_cast<float>(clip_s)); !s) {
+        std::fprintf(stderr, "figurine view: %s\n", s.message().c_str());
+        return 1;
+      }
+      // Follow the root motion on the floor plane.
+      const glm::vec3 c = scene->bounds().center();
+      cam.target += glm::vec3(c.x - followed.x, 0.0f, c.z - followed.z);
+      followed = c;
+    }
+    last_tick = now;
     for (int key : in.keys) {
       switch (key) {
+        case ' ': paused = !paused; break;
         case '1': cam.setView(engine::View::kFront); cam.frame(scene->bounds(), aspect); break;
         case '2': cam.setView(engine::View::kSide); cam.frame(scene->bounds(), aspect); break;
         case '3': cam.setView(engine::View::kBack); cam.frame(scene->bounds(), aspect); break;

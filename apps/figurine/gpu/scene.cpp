@@ -824,10 +824,11 @@ Status Scene::poseInstance(Instance& inst) {
                                node.name.rfind(d.nodes[static_cast<size_t>(ch.node)].name + "#", 0) == 0;
       if (ch.node == inst.node || split_child) sampleWeights(ch, anim->clipTime(m_offset_s), inst.weights);
     }
-    const auto& user = m_spec.figurines[static_cast<size_t>(inst.figurine)].morph;
-    for (size_t t = 0; t < md.targets.size(); ++t) {
-      if (auto it = user.find(md.targets[t].name); it != user.end()) inst.weights[t] = it->second;
-    }
+  }
+  // The user's morph weights (--morph, scene "morph") override defaults and animation channels.
+  const auto& user = m_spec.figurines[static_cast<size_t>(inst.figurine)].morph;
+  for (size_t t = 0; t < md.targets.size() && t < inst.weights.size(); ++t) {
+    if (auto it = user.find(md.targets[t].name); it != user.end()) inst.weights[t] = it->second;
   }
   if (m_spec.cpu_skinning && !inst.joints.empty()) {
     // The reference path: morph on the CPU, then the avatar LBS job (avatar/skinning.hpp).
