@@ -136,7 +136,7 @@ TEST(FigurineBuilder, ReportsWhatItDoesNotImpose) {
 // Issue 5 evidence: people of the ANSUR II training split, the mandatory set entered and the
 // rest predicted (statistical model): every vertical measurement within 2 mm and every imposed
 // girth, width and depth within 1 mm; a vertical that is not imposed must say why (its errors
-// are printed as "vertical (not imposed)"), and every person outside the pool is printed with
+// are printed as "not imposed: NAME"), and every person outside the pool is printed with
 // the measurement that put them there.
 TEST(FigurineBuilder, AnsurPeopleWithinTwoMillimetres) {
   const char* env = std::getenv("FIGURINE_SHARED_DATA");
@@ -190,7 +190,7 @@ TEST(FigurineBuilder, AnsurPeopleWithinTwoMillimetres) {
         ASSERT_TRUE(o.measured_cm);
         const double e = std::abs(*o.measured_cm - o.wanted_cm);
         const MeasurementShape shape = measurementInfo(o.id).shape;
-        const std::string kind = vertical ? (o.imposed ? "vertical" : "vertical (not imposed)")
+        const std::string kind = vertical ? (o.imposed ? "vertical" : std::string("not imposed: ") + measurementName(o.id))
                                  : shape == MeasurementShape::kGirth ? "girth" : "width/depth";
         Stat& st = stats[kind];
         if (e > st.max_cm) st.max_cm = e, st.worst = measurementName(o.id);
