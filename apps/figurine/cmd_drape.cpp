@@ -24,7 +24,9 @@ void printHelp() {
       "\n"
       "Drapes garments on a figurine (from `figurine build`): each garment's panels in the size\n"
       "are meshed, wrapped around the body regions they belong to, sewn (seams shrink to zero and\n"
-      "stay welded) and draped to rest by the cloth solver.\n"
+      "stay welded) and draped to rest by the cloth solver. Garments are dressed in the order\n"
+      "given, each over the body and the ones before it (give the skirt before the T-shirt).\n"
+      "Waistbands are pinned round the waist, shoulder seams onto the shoulders.\n"
       "  --garment  NAME a shipped garment (assets/garments: tshirt, skirt, shorts, dress) or a\n"
       "             garment file; SIZE one of its size labels (e.g. tshirt:38)\n"
       "  --out      dressed figurine .glb: mesh 'body' plus one skinned mesh per garment\n"
@@ -35,8 +37,9 @@ void printHelp() {
       "  --edge-cm  cloth mesh edge length, 0.5..20 (default 2)\n"
       "  --threads  solver threads, 1..16 (default 2)\n"
       "  --quiet    no progress bar and no summary\n"
-      "Verdicts: too_tight when the 90th-percentile stretch near the ring > 10 %% or ease < 2 cm; loose when ease > 16 cm\n"
-      "(chest, waist, hip) or > 10 cm (upper arm, thigh); fits otherwise.\n");
+      "Verdicts per ring: too_tight when the garment is stretched round the body by > 4 %% (girth\n"
+      "strain) or the ease is < 2 cm; loose when the ease exceeds the pattern's intended ease for\n"
+      "the size by > 8 cm (no intended ease: > 16 cm at chest/waist/hip, > 10 cm at arm/thigh).\n");
 }
 
 }  // namespace
@@ -90,6 +93,7 @@ int cmdDrape(int argc, const char* const* argv) {
   opt.threads = static_cast<int>(threads->value_or(2));
   std::vector<garment::DrapedGarment> draped;
   std::vector<garment::FitReport> reports;
+  garment::Body layered = *body;
   for (const GarmentRequest& rq : requests) {
     const std::string label = rq.pattern.name + ":" + rq.size;
     if (!quiet) {
@@ -101,10 +105,15 @@ int cmdDrape(int argc, const char* const* argv) {
         std::fflush(stderr);
       };
     }
-    auto g = garment::drape(rq.pattern, rq.size, *body, opt);
+    auto g = garment::drape(rq.pattern, rq.size, layered, opt);
     if (!quiet) std::fprintf(stderr, "\n");
     if (!g) return failUsage(kCommand, g.status().withContext(label));
     reports.push_back(garment::measureFit(*g, rq.pattern, *body));
+    // Layering: the garments are dressed in the order given, each over the body and the ones
+    // before it (their draped triangles join the collision surface of the next garments).
+    const std::uint32_t base = static_cast<std::uint32_t>(layered.positions_m.size());
+    layered.positions_m.insert(layered.positions_m.end(), g->positions_m.begin(), g->positions_m.end());
+    for (std::uint32_t idx : g->mesh.triangles) layered.triangles.push_back(base + g->weld[idx]);
     if (!quiet)
       std::fprintf(stderr, "%s: %zu particles, %d frames (%s), %.2f s, %.2f ms/frame draped, max penetration %.1f mm\n",
                    label.c_str(), g->positions_m.size(), g->frames, g->settled ? "at rest" : "frame limit", g->wall_s,

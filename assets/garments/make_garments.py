@@ -77,14 +77,15 @@ def tshirt():
 
 
 def skirt():
-    # 0 hem L, 1 hem R, 2 hip R, 3 waist R, 4 waist L, 5 hip L.
-    pts = [[-32, 0], [32, 0], [26.25, 42], [20.25, 60], [-20.25, 60], [-26.25, 42]]
+    # 0 hem L, 1 hem R, 2 hip R, 3 waist R, 4 waist L, 5 hip L. The full hip width is reached
+    # 15 cm below the waist line, where the figurines' hip plane lies.
+    pts = [[-32, 0], [32, 0], [26.25, 45], [20.25, 60], [-20.25, 60], [-26.25, 45]]
     g = [[-0.8, 0], [0.8, 0], [0.625, 0], [1, 0], [-1, 0], [-0.625, 0]]
     panels = [panel("front", pts, g, "pelvis", "front", 60), panel("back", pts, g, "pelvis", "back", 60)]
     seams = [{"name": "left_side", "a": side("front", 1, 3), "b": side("back", 0, 4, True)},
              {"name": "right_side", "a": side("front", 0, 4, True), "b": side("back", 1, 3)}]
     measures = [{"name": "waist", "region": "waist", "y_cm": 59.5, "panels": ["front", "back"]},
-                {"name": "hip", "region": "hip", "y_cm": 42, "panels": ["front", "back"]}]
+                {"name": "hip", "region": "hip", "y_cm": 45, "panels": ["front", "back"]}]
     return {"name": "skirt", "description": "A-line skirt to the knee, front and back panels, side "
             "seams; 2 cm waist ease, 6 cm hip ease.", "fabric": WOVEN, "panels": panels,
             "seams": seams, "measures": measures}
@@ -170,6 +171,24 @@ def main():
     chart = json.load(open(os.path.join(HERE, "..", "size_charts", "default.json")))
     body = {s["label"]: s for s in chart["sizes"] if s["sex"] == "female" and s["system"] == "EU"}
     for g in (tshirt(), skirt(), shorts(), dress()):
+        rows = {label: [] for label in SIZES}
+        for m in g["measures"]:
+            ease = []
+            for label in SIZES:
+                step = SIZES.index(label) - SIZES.index("38")
+                total = 0.0
+                for pn in m["panels"]:
+                    p = next(p for p in g["panels"] if p["name"] == pn)
+                    pts = [[x + gx * step, y + gy * step]
+                           for (x, y), (gx, gy) in zip(p["points"], p["grade_cm_per_step"])]
+                    total += width_at(pts, m["y_cm"] + m.get("grade_y_cm_per_step", 0) * step)
+                b = body[label].get(m["region"] + "_girth")
+                rows[label].append(f"{m['name']} {total:.1f}" + (f" ({b})" if b else ""))
+                if b:
+                    ease.append(round(total - b, 1))
+            # The intended ease per size: what the fit verdict compares the draped ease with.
+            if len(ease) == len(SIZES):
+                m["design_ease_cm"] = ease
         doc = {"format": "figurine-garment", "version": 1, "name": g["name"],
                "description": g["description"], "units": "cm", "sex": "female",
                "size_chart": "assets/size_charts/default.json", "sizes": SIZES, "base_size": "38",
@@ -180,19 +199,7 @@ def main():
             f.write("\n")
         print(f"{g['name']}: finished girth (body girth) cm")
         for label in SIZES:
-            step = SIZES.index(label) - SIZES.index("38")
-            row = []
-            for m in g["measures"]:
-                total = 0.0
-                for pn in m["panels"]:
-                    p = next(p for p in g["panels"] if p["name"] == pn)
-                    pts = [[x + gx * step, y + gy * step]
-                           for (x, y), (gx, gy) in zip(p["points"], p["grade_cm_per_step"])]
-                    total += width_at(pts, m["y_cm"] + m.get("grade_y_cm_per_step", 0) * step)
-                b = body[label].get(m["region"] + "_girth")
-                row.append(f"{m['name']} {total:.1f}" + (f" ({b})" if b else ""))
-            print(f"  {label}: " + ", ".join(row))
-
+            print(f"  {label}: " + ", ".join(rows[label]))
 
 if __name__ == "__main__":
     main()

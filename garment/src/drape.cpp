@@ -44,6 +44,157 @@ struct TriangleGrid {
   int c(float v) const { return static_cast<int>(std::floor(v / cell)); }
 };
 
+// Ray-triangle intersection (Möller & Trumbore 1997, "Fast, Minimum Storage Ray/Triangle
+// Intersection"): the ray parameter t ≥ 0 of the hit, or a negative value for none.
+float rayTriangle(const glm::vec3& o, const glm::vec3& d, const glm::vec3& a, const glm::vec3& b,
+                  const glm::vec3& c) {
+  const glm::vec3 e1 = b - a, e2 = c - a;
+  const glm::vec3 pv = glm::cross(d, e2);
+  const float det = glm::dot(e1, pv);
+  if (std::abs(det) < 1e-12f) return -1.0f;
+  const float inv = 1.0f / det;
+  const glm::vec3 tv = o - a;
+  const float u = glm::dot(tv, pv) * inv;
+  if (u < 0.0f || u > 1.0f) return -1.0f;
+  const glm::vec3 qv = glm::cross(tv, e1);
+  const float v = glm::dot(d, qv) * inv;
+  if (v < 0.0f || u + v > 1.0f) return -1.0f;
+  const float t = glm::dot(e2, qv) * inv;
+  return t >= 0.0f ? t : -1.0f;
+}
+
+// Nearest ray hit on the body within max_t (metres), or a negative value.
+float nearestHit(const Body& body, const glm::vec3& o, const glm::vec3& d, float max_t) {
+  float best = -1.0f;
+  const auto& P = body.positions_m;
+  const auto& T = body.triangles;
+  for (std::size_t t = 0; t + 2 < T.size(); t += 3) {
+    const float h = rayTriangle(o, d, P[T[t]], P[T[t + 1]], P[T[t + 2]]);
+    if (h >= 0.0f && h <= max_t && (best < 0.0f || h < best)) best = h;
+  }
+  return best;
+}
+
+const BodyRing* findRing(const Body& body, const std::string& name) {
+  for (const BodyRing& r : body.rings)
+    if (r.name == name) return &r;
+  return nullptr;
+}
+
+// The pinned particles of a garment and where they go (see DrapeOptions::anchor).
+struct AnchorPlan {
+  std::vector<std::uint32_t> particles;
+  std::vector<glm::vec3> targets;
+};
+
+AnchorPlan planAnchors(const Pattern& pattern, const std::string& size, const std::vector<Panel>& panels,
+                       const PatternMesh& mesh, const std::vector<std::uint32_t>& weld,
+                       const std::vector<glm::vec3>& x, const Body& body, float offset_m) {
+  AnchorPlan plan;
+  const auto size_step = pattern.sizeStep(size);
+  const int step = size_step ? *size_step : 0;
+  const std::size_t n = mesh.points_cm.size();
+  std::vector<std::uint8_t> sewn(n, 0), shoulder(n, 0);
+  for (std::size_t k = 0; k < mesh.seam_pairs.size(); ++k) {
+    const bool sh = pattern.seams[mesh.seam_of_pair[k]].name.find("shoulder") != std::string::npos;
+    for (std::uint32_t v : mesh.seam_pairs[k]) {
+      sewn[v] = 1;
+      if (sh) shoulder[v] = 1;
+    }
+  }
+  std::vector<float> lo(panels.size(), 1e30f), hi(panels.size(), -1e30f);
+  for (std::size_t v = 0; v < n; ++v) {
+    lo[mesh.panel[v]] = std::min(lo[mesh.panel[v]], mesh.points_cm[v].y);
+    hi[mesh.panel[v]] = std::max(hi[mesh.panel[v]], mesh.points_cm[v].y);
+  }
+  // Welded particles share one target: computed once per representative.
+  std::vector<std::int64_t> rep_target(n, -1);
+  std::vector<glm::vec3> rep_pos(n, glm::vec3(0.0f));
+  std::vector<int> rep_cnt(n, 0);
+  for (std::size_t v = 0; v < n; ++v) { rep_pos[weld[v]] += x[v]; ++rep_cnt[weld[v]]; }
+  for (std::size_t v = 0; v < n; ++v)
+    if (rep_cnt[v] > 0) rep_pos[v] /= static_cast<float>(rep_cnt[v]);
+
+  // Waistband: the top edge of pelvis and leg panels, its waist measure line on the waist ring.
+  const BodyRing* waist = findRing(body, "waist");
+  std::vector<std::uint32_t> band;
+  std::vector<float> band_h;  // height of each band particle above the ring plane (m)
+  for (std::size_t v = 0; v < n && waist; ++v) {
+    const std::size_t p = mesh.panel[v];
+    const std::string& region = panels[p].placement.region;
+    if (region != "pelvis" && region != "left_leg" && region != "right_leg") continue;
+    const float y = mesh.points_cm[v].y;
+    if (!mesh.on_boundary[v] || y < 0.5f * (lo[p] + hi[p]) || y < hi[p] - 5.0f) continue;
+    if (sewn[v] && y < hi[p] - 1.0f) continue;  // side seams below the band's corners
+    float line = hi[p];
+    for (const Measure& m : pattern.measures)
+      if (m.region == "waist" && std::find(m.panels.begin(), m.panels.end(), panels[p].name) != m.panels.end())
+        line = m.y_cm + m.grade_y_cm_per_step * static_cast<float>(step);
+    band.push_back(static_cast<std::uint32_t>(v));
+    band_h.push_back((y - line) * 0.01f);
+  }
+  if (!band.empty()) {
+    const glm::vec3 nrm = glm::normalize(waist->normal);
+    std::vector<float> hit(band.size(), -1.0f);
+    std::vector<glm::vec3> dir(band.size());
+    std::vector<std::pair<float, glm::vec3>> loop;  // (angle, hit point) for the body perimeter
+    const glm::vec3 u = glm::normalize(glm::abs(nrm.x) < 0.9f ? glm::cross(nrm, glm::vec3(1, 0, 0))
+                                                              : glm::cross(nrm, glm::vec3(0, 1, 0)));
+    const glm::vec3 w = glm::cross(nrm, u);
+    for (std::size_t k = 0; k < band.size(); ++k) {
+      const glm::vec3 r = rep_pos[weld[band[k]]] - waist->center_m;
+      const glm::vec3 rp = r - nrm * glm::dot(r, nrm);
+      if (glm::length(rp) < 1e-4f) continue;
+      dir[k] = glm::normalize(rp);
+      const glm::vec3 o = waist->center_m + nrm * band_h[k];
+      hit[k] = nearestHit(body, o, dir[k], 1.0f);
+      if (hit[k] >= 0.0f && std::abs(band_h[k]) < 0.02f)
+        loop.emplace_back(std::atan2(glm::dot(dir[k], w), glm::dot(dir[k], u)), o + dir[k] * hit[k]);
+    }
+    // The band's rest girth (its waist measure on the flat pattern, else its edge lengths) against
+    // the body's girth at the skin offset: a band with ease stands off by ease / 2π all round.
+    float band_rest_m = 0.0f;
+    for (const Measure& m : pattern.measures)
+      if (m.region == "waist") {
+        const auto g = pattern.finishedGirth_cm(m, size);
+        if (g) band_rest_m = *g * 0.01f;
+        break;
+      }
+    std::sort(loop.begin(), loop.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    float body_m = 0.0f;
+    for (std::size_t k = 0; k < loop.size(); ++k)
+      body_m += glm::length(loop[(k + 1) % loop.size()].second - loop[k].second);
+    body_m += 2.0f * kPi * offset_m;
+    const float stand_off_m = loop.size() >= 8 && band_rest_m > body_m ? (band_rest_m - body_m) / (2.0f * kPi) : 0.0f;
+    for (std::size_t k = 0; k < band.size(); ++k) {
+      if (hit[k] < 0.0f) continue;
+      const glm::vec3 o = waist->center_m + nrm * band_h[k];
+      plan.particles.push_back(band[k]);
+      plan.targets.push_back(o + dir[k] * (hit[k] + offset_m + stand_off_m));
+    }
+  }
+
+  // Shoulder seams of torso panels: onto the body surface below them (the top-most hit of a
+  // vertical ray from 10 cm above, within 15 cm below the seam).
+  const glm::vec3 up(0.0f, 1.0f, 0.0f);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (!shoulder[v] || panels[mesh.panel[v]].placement.region != "torso") continue;
+    const std::uint32_t r = weld[v];
+    if (rep_target[r] < 0) {
+      const glm::vec3 o = rep_pos[r] + up * 0.10f;
+      const float h = nearestHit(body, o, -up, 0.25f);
+      if (h < 0.0f) continue;
+      rep_target[r] = static_cast<std::int64_t>(plan.targets.size());
+      plan.targets.push_back(o - up * h + up * offset_m);
+      plan.particles.push_back(static_cast<std::uint32_t>(v));
+    } else {
+      plan.targets.push_back(plan.targets[static_cast<std::size_t>(rep_target[r])]);
+      plan.particles.push_back(static_cast<std::uint32_t>(v));
+    }
+  }
+  return plan;
+}
+
 }  // namespace
 
 core::Status DrapeOptions::validate() const {
@@ -60,6 +211,12 @@ core::Status DrapeOptions::validate() const {
   if (!(dt_s > 0.0f && dt_s <= 0.1f)) return bad("dt_s", dt_s, "in (0, 0.1] s");
   if (substeps < 1 || substeps > 256) return bad("substeps", substeps, "in 1..256");
   if (threads < 1 || threads > 16) return bad("threads", threads, "in 1..16");
+  if (anchor_frames < 1 || anchor_frames > 1000) return bad("anchor_frames", anchor_frames, "in 1..1000");
+  if (!(tether_slack >= 0.0f && tether_slack <= 1.0f)) return bad("tether_slack", tether_slack, "in 0..1");
+  if (strain_limit_iterations < 0 || strain_limit_iterations > 16)
+    return bad("strain_limit_iterations", strain_limit_iterations, "in 0..16");
+  if (!(collision_margin_cm >= 1.0f && collision_margin_cm <= 500.0f))
+    return bad("collision_margin_cm", collision_margin_cm, "in 1..500 cm");
   return Status::ok();
 }
 
@@ -187,12 +344,40 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
   params.static_friction = pattern.fabric.friction;
   params.dynamic_friction = pattern.fabric.friction * 0.8f;
   params.skin_offset_m = std::clamp(pattern.fabric.thickness_mm * 1e-3f + 0.002f, 0.0f, 0.05f);
-  params.tethers = false;
+  params.tethers = true;  // they act only once anchors are pinned
+  params.tether_slack = options.tether_slack;
+  params.strain_limit_iterations = options.strain_limit_iterations;
   params.damping_per_s = 6.0f;
   const glm::vec3 gravity = params.gravity_m_s2;
   params.gravity_m_s2 = glm::vec3(0.0f);  // sewing happens without gravity, then it drapes
   FIG_RETURN_IF_ERROR(inst.setParams(params));
-  FIG_RETURN_IF_ERROR(inst.setBodyMesh(body.positions_m, body.triangles));
+
+  // Collision body: only the triangles near the placed garment (its bounding box grown by the
+  // margin); the solver's per-step body work scales with the triangles it is given.
+  {
+    glm::vec3 lo(1e30f), hi(-1e30f);
+    for (const glm::vec3& q : placed) { lo = glm::min(lo, q); hi = glm::max(hi, q); }
+    const glm::vec3 m(options.collision_margin_cm * 0.01f);
+    lo -= m;
+    hi += m;
+    std::vector<std::int64_t> remap(body.positions_m.size(), -1);
+    std::vector<glm::vec3> sub_x;
+    std::vector<std::uint32_t> sub_t;
+    const auto& P = body.positions_m;
+    const auto& T = body.triangles;
+    for (std::size_t t = 0; t + 2 < T.size(); t += 3) {
+      const glm::vec3 tlo = glm::min(glm::min(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
+      const glm::vec3 thi = glm::max(glm::max(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
+      if (glm::any(glm::lessThan(thi, lo)) || glm::any(glm::greaterThan(tlo, hi))) continue;
+      for (int e = 0; e < 3; ++e) {
+        const std::uint32_t v = T[t + static_cast<std::size_t>(e)];
+        if (remap[v] < 0) { remap[v] = static_cast<std::int64_t>(sub_x.size()); sub_x.push_back(P[v]); }
+        sub_t.push_back(static_cast<std::uint32_t>(remap[v]));
+      }
+    }
+    g.collision_triangles = sub_t.size() / 3;
+    FIG_RETURN_IF_ERROR(inst.setBodyMesh(sub_x, sub_t));
+  }
 
   std::vector<std::uint32_t> seams;
   std::vector<float> start_len;
@@ -203,7 +388,15 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
     start_len.push_back(len);
   }
   FIG_ASSIGN_OR_RETURN(cloth::Solver solver, cloth::Solver::create({options.threads}));
-  const int planned = options.sew_frames + options.max_settle_frames;
+  const int anchor_frames = options.anchor ? options.anchor_frames : 0;
+  const int planned = options.sew_frames + anchor_frames + options.max_settle_frames;
+  auto stepFrame = [&](const char* what) -> Status {
+    FIG_RETURN_IF_ERROR(solver.step(inst, options.dt_s).withContext(std::string(what) + " frame " +
+                                                                   std::to_string(g.frames + 1)));
+    ++g.frames;
+    if (options.progress) options.progress(g.frames, planned);
+    return Status::ok();
+  };
   const auto t0 = std::chrono::steady_clock::now();
   // Sewing: each seam's target length shrinks linearly to zero over sew_frames; at zero the two
   // particles are welded (rigid zero-length constraint, merged in the output mesh).
@@ -211,18 +404,30 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
     const float k = 1.0f - static_cast<float>(f) / options.sew_frames;
     for (std::size_t s = 0; s < seams.size(); ++s)
       FIG_RETURN_IF_ERROR(inst.setSeamLength(seams[s], start_len[s] * k));
-    FIG_RETURN_IF_ERROR(solver.step(inst, options.dt_s).withContext("sewing frame " + std::to_string(f)));
-    ++g.frames;
-    if (options.progress) options.progress(g.frames, planned);
+    FIG_RETURN_IF_ERROR(stepFrame("sewing"));
   }
   params.gravity_m_s2 = options.gravity ? gravity : glm::vec3(0.0f);
   FIG_RETURN_IF_ERROR(inst.setParams(params));
+  // Anchoring: pins move from where sewing left them to their targets on the body; pinning
+  // rebuilds the long-range attachments from every free particle to its nearest pins.
+  if (options.anchor) {
+    const std::vector<glm::vec3> sewn_x(inst.positions().begin(), inst.positions().end());
+    const AnchorPlan plan = planAnchors(pattern, size, panels, g.mesh, g.weld, sewn_x, body, params.skin_offset_m);
+    if (!plan.particles.empty()) {
+      FIG_RETURN_IF_ERROR(inst.setPinned(plan.particles));
+      g.anchors = plan.particles;
+    }
+    for (int f = 1; f <= anchor_frames; ++f) {
+      const float k = static_cast<float>(f) / static_cast<float>(anchor_frames);
+      for (std::size_t a = 0; a < plan.particles.size(); ++a)
+        FIG_RETURN_IF_ERROR(inst.movePinned(plan.particles[a], glm::mix(sewn_x[plan.particles[a]], plan.targets[a], k)));
+      FIG_RETURN_IF_ERROR(stepFrame("anchoring"));
+    }
+  }
   const auto t1 = std::chrono::steady_clock::now();
   int settle = 0;
   for (; settle < options.max_settle_frames; ++settle) {
-    FIG_RETURN_IF_ERROR(solver.step(inst, options.dt_s).withContext("drape frame " + std::to_string(g.frames + 1)));
-    ++g.frames;
-    if (options.progress) options.progress(g.frames, planned);
+    FIG_RETURN_IF_ERROR(stepFrame("drape"));
     if (settle >= 30 && inst.lastStats().max_speed_m_s < options.rest_speed_m_s) {
       g.settled = true;
       ++settle;
@@ -230,6 +435,7 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
     }
   }
   const auto t2 = std::chrono::steady_clock::now();
+  g.final_max_speed_m_s = inst.lastStats().max_speed_m_s;
   g.wall_s = std::chrono::duration<double>(t2 - t0).count();
   g.ms_per_frame_draped =
       settle > 0 ? std::chrono::duration<double, std::milli>(t2 - t1).count() / settle : 0.0;
@@ -251,91 +457,111 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
   return g;
 }
 
-namespace {
-
-float cross2(glm::vec2 o, glm::vec2 a, glm::vec2 b) {
-  return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
-}
-
-// Perimeter of the convex hull by Andrew's monotone chain (Andrew 1979).
-float hullPerimeter(std::vector<glm::vec2> p) {
-  if (p.size() < 3) return 0.0f;
-  std::sort(p.begin(), p.end(), [](glm::vec2 a, glm::vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
-  std::vector<glm::vec2> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross2(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross2(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  float per = 0.0f;
-  for (std::size_t i = 0; i < h.size(); ++i) per += glm::length(h[(i + 1) % h.size()] - h[i]);
-  return per;
-}
-
-}  // namespace
-
 FitReport measureFit(const DrapedGarment& draped, const Pattern& pattern, const Body& body,
                      const FitThresholds& th) {
   FitReport rep;
   rep.garment = draped.garment;
   rep.size = draped.size;
   const auto& X = draped.positions_m;
+  const auto& R = draped.mesh.points_cm;
   const auto& tri = draped.mesh.triangles;
   for (const BodyRing& ring : body.rings) {
     const glm::vec3 n = glm::normalize(ring.normal);
     const glm::vec3 u = glm::normalize(glm::abs(n.x) < 0.9f ? glm::cross(n, glm::vec3(1, 0, 0))
                                                             : glm::cross(n, glm::vec3(0, 1, 0)));
     const glm::vec3 w = glm::cross(n, u);
-    std::vector<glm::vec2> cut;
-    float max_strain = 0.0f;
-    std::vector<float> near_strain;
-    bool covered = false;
-    for (std::size_t t = 0; t + 2 < tri.size(); t += 3) {
-      const std::uint32_t v[3] = {tri[t], tri[t + 1], tri[t + 2]};
-      const std::string& reg = pattern.panels[draped.mesh.panel[v[0]]].placement.region;
-      if (std::find(ring.regions.begin(), ring.regions.end(), reg) == ring.regions.end()) continue;
-      float d[3];
-      for (int e = 0; e < 3; ++e) d[e] = glm::dot(X[v[e]] - ring.center_m, n);
-      for (int e = 0; e < 3; ++e) {
-        const int f = (e + 1) % 3;
-        if ((d[e] < 0) != (d[f] < 0)) {
-          const glm::vec3 p = X[v[e]] + (X[v[f]] - X[v[e]]) * (d[e] / (d[e] - d[f]));
-          cut.emplace_back(glm::dot(p - ring.center_m, u), glm::dot(p - ring.center_m, w));
-          covered = true;
+    auto inRegion = [&](std::uint32_t v) {
+      const std::string& reg = pattern.panels[draped.mesh.panel[v]].placement.region;
+      return std::find(ring.regions.begin(), ring.regions.end(), reg) != ring.regions.end();
+    };
+    // The cut of the region's triangles by the plane at `offset_m` along the normal: its length
+    // on the draped cloth and on the flat pattern (the same edge parameters), and whether it goes
+    // all the way round the ring centre (no angular gap over 45°).
+    struct Cut { float draped_m = 0.0f, rest_cm = 0.0f; bool closed = false; };
+    auto cutAt = [&](float offset_m) {
+      Cut c;
+      const glm::vec3 o = ring.center_m + n * offset_m;
+      std::vector<float> angles;
+      for (std::size_t t = 0; t + 2 < tri.size(); t += 3) {
+        const std::uint32_t v[3] = {tri[t], tri[t + 1], tri[t + 2]};
+        if (!inRegion(v[0])) continue;
+        float d[3];
+        for (int e = 0; e < 3; ++e) d[e] = glm::dot(X[v[e]] - o, n);
+        glm::vec3 p[2];
+        glm::vec2 r[2];
+        int k = 0;
+        for (int e = 0; e < 3 && k < 2; ++e) {
+          const int f = (e + 1) % 3;
+          if ((d[e] < 0) != (d[f] < 0)) {
+            const float s = d[e] / (d[e] - d[f]);
+            p[k] = X[v[e]] + (X[v[f]] - X[v[e]]) * s;
+            r[k] = R[v[e]] + (R[v[f]] - R[v[e]]) * s;
+            angles.push_back(std::atan2(glm::dot(p[k] - o, w), glm::dot(p[k] - o, u)));
+            ++k;
+          }
+        }
+        if (k == 2) {
+          c.draped_m += glm::length(p[1] - p[0]);
+          c.rest_cm += glm::length(r[1] - r[0]);
         }
       }
-      for (int e = 0; e < 3; ++e)
-        if (std::abs(d[e]) < 0.03f) {
-          max_strain = std::max(max_strain, draped.strain[v[e]]);
-          near_strain.push_back(draped.strain[v[e]]);
-        }
+      if (angles.size() >= 3) {
+        std::sort(angles.begin(), angles.end());
+        float gap = angles.front() + 2.0f * kPi - angles.back();
+        for (std::size_t i = 1; i < angles.size(); ++i) gap = std::max(gap, angles[i] - angles[i - 1]);
+        c.closed = gap < kPi / 4.0f;
+      }
+      return c;
+    };
+    // The ring plane itself, else the nearest plane within ±3 cm (0.5 cm steps) that cuts the
+    // garment all the way round: a waistband sewn at the waist line may end just below the plane.
+    Cut cut;
+    float offset_cm = 0.0f;
+    for (int k = 0; k <= 12 && !cut.closed; ++k) {
+      const float o = 0.5f * static_cast<float>((k + 1) / 2) * (k % 2 == 1 ? -1.0f : 1.0f);
+      const Cut c = cutAt(o * 0.01f);
+      if (c.closed) { cut = c; offset_cm = o; }
     }
-    if (!covered) continue;
+    if (!cut.closed || !(cut.rest_cm > 0.0f)) continue;
+    // Vertex strain near the (used) plane, for max_strain.
+    float max_strain = 0.0f;
+    std::vector<float> near_strain;
+    const glm::vec3 o = ring.center_m + n * (offset_cm * 0.01f);
+    for (std::size_t v = 0; v < X.size(); ++v)
+      if (inRegion(static_cast<std::uint32_t>(v)) && std::abs(glm::dot(X[v] - o, n)) < 0.03f) {
+        max_strain = std::max(max_strain, draped.strain[v]);
+        near_strain.push_back(draped.strain[v]);
+      }
     RegionFit rf;
     rf.region = ring.name;
-    rf.garment_girth_cm = hullPerimeter(cut) * 100.0f;
+    rf.garment_girth_cm = cut.draped_m * 100.0f;
+    rf.rest_girth_cm = cut.rest_cm;
+    rf.girth_strain = cut.draped_m * 100.0f / cut.rest_cm - 1.0f;
     rf.body_girth_cm = ring.girth_m * 100.0f;
     rf.ease_cm = rf.garment_girth_cm - rf.body_girth_cm;
     rf.max_strain = max_strain;
+    rf.plane_offset_cm = offset_cm;
+    for (const Measure& m : pattern.measures)
+      if (m.region == ring.name && !m.design_ease_cm.empty()) { rf.design_ease_cm = m.designEase_cm(pattern.sizes, draped.size); break; }
     const bool torso = std::find(ring.regions.begin(), ring.regions.end(), "torso") != ring.regions.end() ||
                        std::find(ring.regions.begin(), ring.regions.end(), "pelvis") != ring.regions.end();
     const float loose = torso ? th.loose_ease_torso_cm : th.loose_ease_limb_cm;
-    // The verdict uses the 90th percentile of the strain near the ring: single spikes at seam
-    // ends and welded corners do not make a garment tight, a stretched band does.
+    // The 90th percentile of the vertex strain near the ring: single spikes at seam ends and
+    // welded corners do not make a garment tight, a stretched band does.
     float p90 = 0.0f;
     if (!near_strain.empty()) {
       const std::size_t k = near_strain.size() * 9 / 10;
       std::nth_element(near_strain.begin(), near_strain.begin() + static_cast<std::ptrdiff_t>(k), near_strain.end());
       p90 = near_strain[k];
     }
-    rf.verdict = (p90 > th.tight_strain || rf.ease_cm < th.tight_ease_cm) ? "too_tight"
-                 : rf.ease_cm > loose                                            ? "loose"
-                                                                                 : "fits";
+    // Too tight: the fabric is stretched round the body there, or the ease is below the least
+    // wearing ease. Loose: the ease exceeds the pattern's intended ease for this size by more
+    // than two size steps (absolute thresholds where the pattern gives none).
+    const bool stretched = rf.girth_strain > th.tight_girth_strain || p90 > th.tight_strain;
+    const bool too_loose = std::isfinite(rf.design_ease_cm)
+                               ? rf.ease_cm - rf.design_ease_cm > th.loose_above_design_cm
+                               : rf.ease_cm > loose;
+    rf.verdict = (stretched || rf.ease_cm < th.tight_ease_cm) ? "too_tight" : too_loose ? "loose" : "fits";
     rep.regions.push_back(rf);
   }
   const std::vector<float> sd = signedDistanceToBody(body, X);
@@ -361,6 +587,10 @@ std::string fitReportJson(const std::vector<FitReport>& reports) {
       j["ease_cm"] = r1(f.ease_cm);
       j["max_strain"] = std::round(static_cast<double>(f.max_strain) * 1000.0) / 1000.0;
       j["verdict"] = f.verdict;
+      j["girth_strain"] = std::round(static_cast<double>(f.girth_strain) * 1000.0) / 1000.0;
+      j["rest_girth_cm"] = r1(f.rest_girth_cm);
+      if (std::isfinite(f.design_ease_cm)) j["design_ease_cm"] = r1(f.design_ease_cm);
+      j["plane_offset_cm"] = r1(f.plane_offset_cm);
       g["regions"].push_back(j);
     }
     g["max_penetration_mm"] = r1(r.max_penetration_mm);

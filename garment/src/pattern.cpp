@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -268,6 +269,20 @@ Result<Pattern> parseJson(const Json& root) {
       FIG_ASSIGN_OR_RETURN(m.region, getString(jm, "region", mp, m.name));
       FIG_ASSIGN_OR_RETURN(m.y_cm, getFloat(jm, "y_cm", mp));
       FIG_ASSIGN_OR_RETURN(m.grade_y_cm_per_step, getFloat(jm, "grade_y_cm_per_step", mp, 0.0f));
+      if (jm.contains("design_ease_cm")) {
+        const Json& je = jm["design_ease_cm"];
+        if (!je.is_array() || je.size() != p.sizes.size())
+          return Status::parseError(mp + ".design_ease_cm must be an array of " +
+                                    std::to_string(p.sizes.size()) + " numbers (one per size)");
+        for (std::size_t k = 0; k < je.size(); ++k) {
+          if (!je[k].is_number() || !std::isfinite(je[k].get<float>()))
+            return Status::parseError(mp + ".design_ease_cm[" + std::to_string(k) + "] = " + je[k].dump() +
+                                      " must be a number");
+          const float e = je[k].get<float>();
+          FIG_RETURN_IF_ERROR(range(e, -20.0f, 60.0f, mp + ".design_ease_cm[" + std::to_string(k) + "]", "cm"));
+          m.design_ease_cm.push_back(e);
+        }
+      }
       FIG_RETURN_IF_ERROR(need(jm, "panels", mp));
       if (!jm["panels"].is_array()) return Status::parseError(mp + ".panels must be an array");
       for (const Json& n : jm["panels"]) {
@@ -281,6 +296,13 @@ Result<Pattern> parseJson(const Json& root) {
 }
 
 }  // namespace
+
+float Measure::designEase_cm(const std::vector<std::string>& size_labels, std::string_view label) const {
+  const auto it = std::find(size_labels.begin(), size_labels.end(), label);
+  if (it == size_labels.end() || design_ease_cm.size() != size_labels.size())
+    return std::numeric_limits<float>::quiet_NaN();
+  return design_ease_cm[static_cast<std::size_t>(it - size_labels.begin())];
+}
 
 int Pattern::panelIndex(std::string_view panel_name) const {
   for (std::size_t i = 0; i < panels.size(); ++i)

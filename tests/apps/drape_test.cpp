@@ -1,6 +1,8 @@
 // figurine drape: bad input fails with exit 2, one stderr line, nothing on stdout and no file;
 // a coarse drape of the skirt on the female pool's base member writes the dressed glTF and a fit
-// report of the documented shape.
+// report of the documented shape; on the default person (women's size 38) the T-shirt and skirt
+// of size 38 fit, one size smaller is too tight where it should be, a much larger skirt is loose,
+// and no garment vertex lies inside the body by more than the skin offset.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -70,6 +72,51 @@ TEST(DrapeCli, SkirtOnTheFemaleFigurine) {
     EXPECT_TRUE(v == "too_tight" || v == "fits" || v == "loose") << v;
   }
   EXPECT_TRUE(j[0].contains("max_penetration_mm"));
+}
+
+// Verdicts on the default person's figurine (women's size 38: chest 88, waist 79, hip 99 cm).
+TEST(DrapeCli, VerdictsOnTheDefaultPerson) {
+  const auto dir = scratchDir("drape_verdicts");
+  const auto fig = dir / "female38.glb";
+  const CliResult b = runFigurine({"build", "--sex", "female", "--size", "38", "--out", fig.string(), "--quiet"});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  // One run per garment: garments given together are layered, these are alternatives.
+  nlohmann::json j = nlohmann::json::array();
+  for (const char* g : {"tshirt:38", "tshirt:34", "skirt:38", "skirt:36", "skirt:46"}) {
+    const auto rep = dir / "fit.json";
+    const CliResult r = runFigurine({"drape", fig.string(), "--garment", g, "--edge-cm", "3", "--report",
+                                     rep.string(), "--quiet"});
+    ASSERT_EQ(r.exit_code, 0) << g << ": " << r.err;
+    std::ifstream f(rep);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    const nlohmann::json one = nlohmann::json::parse(ss.str());
+    ASSERT_EQ(one.size(), 1u);
+    j.push_back(one[0]);
+  }
+  auto region = [&](int g, const std::string& name) -> nlohmann::json {
+    for (const auto& reg : j[static_cast<std::size_t>(g)]["regions"])
+      if (reg["region"] == name) return reg;
+    ADD_FAILURE() << j[static_cast<std::size_t>(g)]["garment"] << " has no region " << name << ": " << j.dump(1);
+    return nlohmann::json{{"verdict", "missing"}, {"girth_strain", 0.0}, {"ease_cm", 0.0}};
+  };
+  enum { kT34 = 1, kT38 = 0, kS38 = 2, kS36 = 3, kS46 = 4 };
+  for (const char* reg : {"chest", "waist", "hip"}) EXPECT_EQ(region(kT38, reg)["verdict"], "fits") << "tshirt:38 " << reg;
+  for (const char* reg : {"waist", "hip"}) EXPECT_EQ(region(kS38, reg)["verdict"], "fits") << "skirt:38 " << reg;
+  // Smaller sizes: the skirt one size smaller is stretched round the waist; the T-shirt 36 still
+  // has 4.6 cm chest ease (92.6 cm on 88), so the tight T-shirt is 34 (0.6 cm ease): too tight
+  // at the chest.
+  EXPECT_EQ(region(kT34, "chest")["verdict"], "too_tight");
+  EXPECT_GT(region(kT34, "chest")["girth_strain"].get<double>(), region(kT38, "chest")["girth_strain"].get<double>());
+  EXPECT_LT(region(kT34, "chest")["ease_cm"].get<double>(), region(kT38, "chest")["ease_cm"].get<double>() - 3.0);
+  EXPECT_EQ(region(kS36, "waist")["verdict"], "too_tight");
+  EXPECT_GT(region(kS36, "waist")["girth_strain"].get<double>(), region(kS38, "waist")["girth_strain"].get<double>() + 0.01);
+  // Four sizes larger: loose at the hip (and at the waist, which its band holds with 16 cm ease).
+  EXPECT_EQ(region(kS46, "hip")["verdict"], "loose");
+  EXPECT_GT(region(kS46, "hip")["ease_cm"].get<double>(), region(kS38, "hip")["ease_cm"].get<double>() + 6.0);
+  // Exact signed distance of every draped vertex to the body (closest triangle, independent of
+  // the solver): none deeper than the skin offset (fabric thickness 1 mm + 2 mm).
+  for (const auto& g : j) EXPECT_LE(g["max_penetration_mm"].get<double>(), 3.0) << g["garment"] << ":" << g["size"];
 }
 
 }  // namespace

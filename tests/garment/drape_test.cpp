@@ -40,8 +40,8 @@ Body revolvedBody() {
   return b;
 }
 
-// A tube top of the given girth, 30 cm long.
-Pattern tube(float girth_cm) {
+// A tube of the given girth, 30 cm long, wrapped around `region`.
+Pattern tube(float girth_cm, const char* region = "torso") {
   const float w = girth_cm / 4.0f;
   Json j = Json::parse(R"({
     "format": "figurine-garment", "version": 1, "name": "tube", "sizes": ["S"], "base_size": "S",
@@ -57,7 +57,7 @@ Pattern tube(float girth_cm) {
     p["name"] = side;
     p["points"] = Json::array({Json::array({-w, 0}), Json::array({w, 0}), Json::array({w, 30}),
                                Json::array({-w, 30})});
-    p["placement"] = {{"region", "torso"}, {"side", side}, {"anchor_y_cm", 30}};
+    p["placement"] = {{"region", region}, {"side", side}, {"anchor_y_cm", 30}};
     j["panels"].push_back(p);
   }
   auto r = parsePattern(j.dump(), "tube");
@@ -125,6 +125,39 @@ TEST(Drape, TightTubeIsTooTightLooseTubeIsLoose) {
     for (float s : sd) worst = std::min(worst, s);
     EXPECT_GT(worst, -0.003f) << g->garment << ": a vertex lies " << -worst * 1000 << " mm inside";
   }
+}
+
+// A tube skirt on the straight part of the synthetic body: with anchoring its top edge (the
+// waistband) is pinned round the "waist" ring and stays there; without, it slides down.
+TEST(Drape, WaistbandHoldsAtTheWaist) {
+  Body body = revolvedBody();
+  const float waist_y = 0.85f;
+  body.regions.push_back({"pelvis", {0.0f, waist_y, 0.0f}, {0, 1, 0}, {0, 0, 1}, kBodyRadius_m});
+  body.rings.push_back({"waist", {"pelvis"}, {0.0f, waist_y, 0.0f}, {0, 1, 0},
+                        2.0f * 3.14159265f * kBodyRadius_m});
+  const Pattern p = tube(104.0f, "pelvis");
+  auto topY = [](const DrapedGarment& g) {
+    float sum = 0.0f;
+    int n = 0;
+    for (std::size_t v = 0; v < g.positions_m.size(); ++v)
+      if (g.mesh.on_boundary[v] && g.mesh.points_cm[v].y > 29.9f) { sum += g.positions_m[v].y; ++n; }
+    return n > 0 ? sum / static_cast<float>(n) : 0.0f;
+  };
+  DrapeOptions o = fastOptions();
+  auto held = drape(p, "S", body, o);
+  ASSERT_TRUE(held.isOk()) << held.status().message();
+  EXPECT_FALSE(held->anchors.empty());
+  EXPECT_NEAR(topY(*held), waist_y, 0.01f);
+  o.anchor = false;
+  auto loose = drape(p, "S", body, o);
+  ASSERT_TRUE(loose.isOk()) << loose.status().message();
+  EXPECT_TRUE(loose->anchors.empty());
+  EXPECT_LT(topY(*loose), waist_y - 0.05f) << "without the waistband pins the tube should slide down";
+  // Anchored, the tube does not stretch under its weight: the girth strain at the waist stays
+  // within the tethers' slack.
+  const FitReport fit = measureFit(*held, p, body);
+  ASSERT_FALSE(fit.regions.empty());
+  for (const RegionFit& r : fit.regions) EXPECT_LT(r.girth_strain, 0.02f) << r.region;
 }
 
 TEST(Drape, SeamsAreClosedAfterSewing) {

@@ -121,6 +121,19 @@ TEST(Pattern, RejectsGradingThatBreaksASeamInAnotherSize) {
   expectRejected(j, "seam 'left' (size 36)");
 }
 
+TEST(Pattern, DesignEasePerSize) {
+  Json j = tubeJson();
+  j["measures"][0]["design_ease_cm"] = Json::array({5.0, 6.0, 7.0});
+  auto p = parse(j);
+  ASSERT_TRUE(p.isOk()) << p.status().message();
+  EXPECT_FLOAT_EQ(p->measures[0].designEase_cm(p->sizes, "40"), 7.0f);
+  EXPECT_TRUE(std::isnan(p->measures[0].designEase_cm(p->sizes, "52")));
+  j["measures"][0]["design_ease_cm"] = Json::array({5.0, 6.0});
+  expectRejected(j, "design_ease_cm must be an array of 3 numbers");
+  j["measures"][0]["design_ease_cm"] = Json::array({5.0, 6.0, 99.0});
+  expectRejected(j, "design_ease_cm[2] = 99 cm must be in -20..60");
+}
+
 TEST(Pattern, RejectsUnknownPanelsAndSizes) {
   Json j = tubeJson();
   j["seams"][0]["b"]["panel"] = "sleeve";

@@ -23,7 +23,8 @@ void printHelp() {
       "\n"
       "Builds the person's figurine (as `figurine build`), drapes the garments on it (as\n"
       "`figurine drape`) and renders the dressed figurine (as `figurine render`). Writes into DIR:\n"
-      "figurine.glb, dressed.glb, fit.json and dressed_{front,side,back,three-quarter}.png.\n"
+      "figurine.glb, dressed.glb, fit.json and dressed_{front,side,back,three-quarter}.png, and\n"
+      "lists them on stdout. Garments are layered in the order given (skirt before T-shirt).\n"
       "Person options as in `figurine fill --help` (default: women's size 38).\n"
       "  --fit-map  colour garments by strain (blue 0 %%, green 2 %%, red >= 6 %%)\n");
 }
@@ -88,12 +89,19 @@ int cmdTryon(int argc, const char* const* argv) {
   if (args->has("quiet")) drape.push_back("--quiet");
   if (const int rc = run(drape)) return rc;
 
+  std::vector<std::string> written = {(dir / "figurine.glb").string(), (dir / "dressed.glb").string(),
+                                      (dir / "fit.json").string()};
   for (const char* view : {"front", "side", "back", "three-quarter"}) {
     const std::string png = (dir / (std::string("dressed_") + view + ".png")).string();
-    if (const int rc = run({"figurine", "render", (dir / "dressed.glb").string(), "--view", view, "--out", png}))
-      return rc;
+    std::vector<std::string> render{"figurine", "render", (dir / "dressed.glb").string(), "--view", view, "--out", png};
+    if (const int rc = run(render)) return rc;
+    written.push_back(png);
   }
-  if (!args->has("quiet")) std::printf("%s\n", (dir / "fit.json").string().c_str());
+  // Where everything went: stdout, one path per line.
+  if (!args->has("quiet")) {
+    std::printf("wrote:\n");
+    for (const std::string& w : written) std::printf("  %s\n", w.c_str());
+  }
   return 0;
 }
 

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -58,6 +59,22 @@ struct DrapeOptions {
   /// Gravity during the drape phase (off: the garment keeps the shape sewing gave it; for tests
   /// of the fit measurement that must not depend on how a garment hangs).
   bool gravity = true;
+  /// Anchoring after sewing ("friction + pinning to the body"): the waistband of pelvis and leg
+  /// garments is pinned round the body's "waist" ring (its waist measure line on the ring plane,
+  /// standing off by the band's ease), the shoulder seams of torso garments are pinned onto the
+  /// shoulders below them; every other particle is tied to its two nearest pins by long-range
+  /// attachments (Kim 2012, LRA) so the fabric cannot sag-stretch under its weight. Off: the
+  /// garment hangs on friction alone.
+  bool anchor = true;
+  /// Frames over which pinned particles move from where sewing left them to their targets (1..1000).
+  int anchor_frames = 20;
+  /// Slack of the long-range attachments over the rest distance (fraction, 0..1).
+  float tether_slack = 0.01f;
+  /// Strain-limiting sweeps per frame (cloth::SimParams::strain_limit_iterations, 0..16).
+  int strain_limit_iterations = 4;
+  /// Only body triangles within this distance of the placed garment's bounding box take part in
+  /// collision (cm, 1..500): the rest of the body is out of the garment's reach.
+  float collision_margin_cm = 10.0f;
   /// Called after every frame with (frame, total frames planned); may be empty.
   std::function<void(int, int)> progress;
 
@@ -78,6 +95,9 @@ struct DrapedGarment {
   bool settled = false;                 ///< reached rest before max_settle_frames
   double wall_s = 0.0;                  ///< wall time of the simulation
   double ms_per_frame_draped = 0.0;     ///< mean solver time per frame over the settle phase
+  std::vector<std::uint32_t> anchors;   ///< pinned particles (waistband, shoulder seams)
+  std::size_t collision_triangles = 0;  ///< body triangles the solver collided against
+  float final_max_speed_m_s = 0.0f;     ///< fastest particle after the last frame (rest check)
 };
 
 /// Places the panels of `pattern` in size `size` around `body` (each on a cylinder around its
@@ -104,14 +124,28 @@ struct RegionFit {
   float ease_cm = 0.0f;     ///< garment − body
   float max_strain = 0.0f;  ///< largest vertex strain within ±3 cm of the ring plane
   std::string verdict;      ///< "too_tight", "fits" or "loose"
+  /// Girth stretch: length of the garment's cut along the cloth, draped / rest (from the flat
+  /// pattern) − 1. Positive = the garment is stretched round the body there.
+  float girth_strain = 0.0f;
+  float rest_girth_cm = 0.0f;   ///< length of the same cut on the flat pattern (cm)
+  float design_ease_cm = std::numeric_limits<float>::quiet_NaN();  ///< pattern's intended ease
+  float plane_offset_cm = 0.0f; ///< where the cut was taken, along the ring normal from the ring
 };
 
 /// Thresholds of the verdicts (documented in assets/garments/README.md).
 struct FitThresholds {
-  float tight_strain = 0.10f;   ///< 90th-percentile stretch near the ring above this: too_tight
-  float tight_ease_cm = 2.0f;   ///< ease below this: too_tight
+  /// 90th-percentile vertex stretch near the ring above this: too_tight (a gross local
+  /// over-stretch; the girth strain below is the measure of a garment pulling round the body).
+  float tight_strain = 0.25f;
+  float tight_ease_cm = 2.0f;   ///< ease below this (least wearing ease): too_tight
   float loose_ease_torso_cm = 16.0f;  ///< chest, waist, hip: ease above this is loose
   float loose_ease_limb_cm = 10.0f;   ///< arm and leg rings: ease above this is loose
+  /// Girth stretch (RegionFit::girth_strain) above this: too_tight. Above the solver's baseline:
+  /// garments in the wearer's size show 0.3-3.2 % (assets/garments/README.md).
+  float tight_girth_strain = 0.04f;
+  /// With a design ease (Measure::design_ease_cm): ease more than this above it is loose (two
+  /// 4 cm chest/waist size steps); without one, loose_ease_torso_cm / loose_ease_limb_cm apply.
+  float loose_above_design_cm = 8.0f;
 };
 
 /// The fit report of one draped garment.
@@ -122,9 +156,11 @@ struct FitReport {
   float max_penetration_mm = 0.0f;  ///< deepest garment vertex inside the body (0 if none)
 };
 
-/// Measures the fit on every ring of `body` whose region the garment covers: garment girth =
-/// perimeter of the convex hull (Andrew 1979, monotone chain) of the garment's intersection with
-/// the ring plane (that region's panels only), strain from the draped edges.
+/// Measures the fit on every ring of `body` whose region the garment covers (that region's panels
+/// cut by the ring plane all the way round; where the plane misses the garment's edge, the nearest
+/// plane within ±3 cm that does): garment girth = length of the cut along the draped cloth, its
+/// rest length from the same cut on the flat pattern, girth strain = draped / rest − 1; vertex
+/// strain from the draped edges. Verdicts: see FitThresholds and assets/garments/README.md.
 FitReport measureFit(const DrapedGarment& draped, const Pattern& pattern, const Body& body,
                      const FitThresholds& thresholds = {});
 

@@ -72,6 +72,12 @@ struct Measure {
   float y_cm = 0.0f;
   float grade_y_cm_per_step = 0.0f;
   std::vector<std::string> panels;
+  /// Intended ease (cm) per size (same order as Pattern::sizes): finished girth minus the size
+  /// chart's body girth of that size. The fit verdict compares the draped ease with it; empty =
+  /// not given (absolute thresholds are used). Each −20..60 cm.
+  std::vector<float> design_ease_cm;
+  /// Intended ease in size `label` (NaN when not given or the label is unknown).
+  float designEase_cm(const std::vector<std::string>& sizes, std::string_view label) const;
 };
 
 /// A whole garment pattern in its base size with grading rules.
