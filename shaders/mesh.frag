@@ -23,22 +23,21 @@ layout(location = 0) in vec3 in_world;
 layout(location = 1) in vec3 in_normal;
 layout(location = 2) in vec2 in_uv;
 layout(location = 3) in vec4 in_color;
+layout(location = 4) in vec3 in_light;  // light-space shadow coordinates (mesh.vert)
 layout(location = 0) out vec4 out_color;
 
 const float kPi = 3.14159265;
 
 // taps = 4: four bilinear compare taps (a 3x3 texel footprint, 16 depth compares); taps = 1: one
 // bilinear compare tap (2x2 PCF), a quarter of the cost, for the large ground area.
-float shadowFactor(vec3 world, vec3 n, vec3 l, const int taps) {
-  // Normal-offset and slope-scaled bias against acne (the map is rendered without culling).
+float shadowFactor(vec3 n, vec3 l, const int taps) {
+  // Slope-scaled bias against acne (the map is rendered without culling); the normal offset is
+  // applied per vertex (mesh.vert: out_light).
   const float texel = frame.ground.z;
-  const vec3 offset_world = world + n * (texel * 2.0);
-  vec4 lp = frame.light_view_proj * vec4(offset_world, 1.0);
-  lp.xyz /= lp.w;
-  const vec2 uv = lp.xy * 0.5 + 0.5;
-  if (uv.x <= 0.0 || uv.x >= 1.0 || uv.y <= 0.0 || uv.y >= 1.0 || lp.z >= 1.0) return 1.0;
+  const vec2 uv = in_light.xy;
+  if (uv.x <= 0.0 || uv.x >= 1.0 || uv.y <= 0.0 || uv.y >= 1.0 || in_light.z >= 1.0) return 1.0;
   const float bias = 0.0015 + 0.003 * (1.0 - clamp(dot(n, l), 0.0, 1.0));
-  const float ref = lp.z - bias;
+  const float ref = in_light.z - bias;
   if (taps == 1) return mix(1.0, texture(shadow_map, vec3(uv, ref)), frame.ambient.a);
   float sum = 0.0;
   for (int y = 0; y < 2; ++y) {
@@ -61,7 +60,13 @@ float smithVisibility(float n_v, float n_l, float a) {
   return 0.25 / ((n_l * (1.0 - k) + k) * (n_v * (1.0 - k) + k));
 }
 
-vec3 fresnel(float v_h, vec3 f0) { return f0 + (1.0 - f0) * pow(1.0 - v_h, 5.0); }
+// (1 - v.h)^5 by multiplication: llvmpipe evaluates pow() as exp2(y * log2(x)).
+float schlickWeight(float v_h) {
+  const float m = 1.0 - v_h;
+  const float m2 = m * m;
+  return m2 * m2 * m;
+}
+vec3 fresnel(float v_h, vec3 f0) { return f0 + (1.0 - f0) * schlickWeight(v_h); }
 
 float charlie(float n_h, float a) {
   const float inv_a = 1.0 / max(a, 1e-3);
@@ -81,7 +86,8 @@ vec3 shade(uint kind, vec3 base, vec3 n, vec3 v, vec3 l, vec3 light, float rough
     // Red light scatters furthest under the skin: wider wrap for red than green and blue.
     const vec3 wrap = vec3(0.2, 0.09, 0.06);
     const vec3 diffuse = clamp((vec3(n_l) + wrap) / (1.0 + wrap), 0.0, 1.0);
-    const vec3 spec = vec3(ggx(n_h, a) * smithVisibility(n_v, cl, a)) * fresnel(v_h, vec3(0.028)) * cl;
+    // Skin's F0 = 0.028 is grey: the Fresnel term is a scalar.
+    const float spec = ggx(n_h, a) * smithVisibility(n_v, cl, a) * (0.028 + 0.972 * schlickWeight(v_h)) * cl;
     return (base * diffuse + spec) * light;
   }
   if (kind == kShadingFabric) {
@@ -104,7 +110,7 @@ vec3 studio(vec3 base, vec3 n, vec3 v) {
   const float n_v = clamp(dot(n, v), 0.0, 1.0);
   float fill = n_v;
   if (kShading == kShadingSkin) fill = (n_v + 0.15) / 1.15;
-  const float rim = pow(1.0 - n_v, 3.0);
+  const float rim = (1.0 - n_v) * (1.0 - n_v) * (1.0 - n_v);
   return base * (frame.studio.x * fill) * frame.ambient.rgb + frame.studio.y * rim * frame.ambient.rgb;
 }
 
@@ -127,11 +133,11 @@ void main() {
     const float line = 1.0 - min(min(g.x, g.y), 1.0);
     const vec3 base = draw.base_color.rgb * (1.0 - 0.12 * line);
     const vec3 up = vec3(0.0, 1.0, 0.0);
-    const vec3 l0 = normalize(frame.light_dir[0].xyz);
-    const vec3 l1 = normalize(frame.light_dir[1].xyz);
+    const vec3 l0 = frame.light_dir[0].xyz;  // unit length (normalised on the host)
+    const vec3 l1 = frame.light_dir[1].xyz;
     vec3 light = frame.ambient.rgb;
     if (frame.light_dir[0].w > 0.0) {
-      light += shadowFactor(in_world, up, l0, 1) * max(l0.y, 0.0) * frame.light_color[0].rgb * frame.light_dir[0].w;
+      light += shadowFactor(up, l0, 1) * max(l0.y, 0.0) * frame.light_color[0].rgb * frame.light_dir[0].w;
     }
     if (frame.light_dir[1].w > 0.0) light += max(l1.y, 0.0) * frame.light_color[1].rgb * frame.light_dir[1].w;
     // The ground quad carries its local coordinates in [-1, 1] as uv: fade into the background.
@@ -148,13 +154,13 @@ void main() {
   // The first light casts the shadow; the second is unshadowed (written out rather than looped:
   // under lavapipe's masking a loop would take the shadow taps for both).
   vec3 color = vec3(0.0);
-  const vec3 l0 = normalize(frame.light_dir[0].xyz);
+  const vec3 l0 = frame.light_dir[0].xyz;  // unit length (normalised on the host)
   if (frame.light_dir[0].w > 0.0) {
-    color += shadowFactor(in_world, n, l0, 4) *
+    color += shadowFactor(n, l0, 4) *
              shade(kShading, base.rgb, n, v, l0, frame.light_color[0].rgb * frame.light_dir[0].w, rough, draw.params.y);
   }
   if (frame.light_dir[1].w > 0.0) {
-    const vec3 l1 = normalize(frame.light_dir[1].xyz);
+    const vec3 l1 = frame.light_dir[1].xyz;
     color += shade(kShading, base.rgb, n, v, l1, frame.light_color[1].rgb * frame.light_dir[1].w, rough, draw.params.y);
   }
   // Hemisphere ambient: sky from above, a darker bounce from below.

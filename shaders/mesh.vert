@@ -16,6 +16,10 @@ layout(location = 0) out vec3 out_world;
 layout(location = 1) out vec3 out_normal;
 layout(location = 2) out vec2 out_uv;
 layout(location = 3) out vec4 out_color;
+// Light-space shadow coordinates (xy: map uv, z: depth) of the normal-offset position. The light
+// projection is orthographic (affine), so interpolating them is exact; only the normal offset uses
+// the vertex normal instead of the pixel's (a 2-texel offset: no visible difference).
+layout(location = 4) out vec3 out_light;
 
 void main() {
   vec3 p = in_position;
@@ -37,4 +41,8 @@ void main() {
   out_normal = (dot(m[0], cofactor[0]) < 0.0 ? -1.0 : 1.0) * (cofactor * n);
   out_uv = in_uv;
   out_color = in_color;
+  // Normal-offset shadow lookup (offset of 2 shadow texels along the normal against acne).
+  const vec3 nw = normalize(out_normal);
+  const vec4 lp = frame.light_view_proj * vec4(world.xyz + nw * (frame.ground.z * 2.0), 1.0);
+  out_light = vec3(lp.xy / lp.w * 0.5 + 0.5, lp.z / lp.w);
 }
