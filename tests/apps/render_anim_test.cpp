@@ -231,6 +231,46 @@ TEST(RenderAnimCli, GltfAnimationInTheFileOrInAnotherFile) {
               "has no animation 'nope' (it has wave)", bad);
 }
 
+// Morph-weight channels of a glTF animation in the file (as `figurine animate` bakes cloth): a
+// STEP channel switching the mannequin's "belly" target on at 1 s.
+TEST(RenderAnimCli, MorphWeightChannelsPlay) {
+  const fs::path dir = scratchDir("ranim_weights");
+  auto doc = core::gltf::load(kMannequin);
+  ASSERT_TRUE(doc.isOk()) << doc.status().message();
+  int body = -1;
+  for (size_t n = 0; n < doc->nodes.size(); ++n) {
+    if (doc->nodes[n].mesh >= 0) body = static_cast<int>(n);
+  }
+  ASSERT_GE(body, 0);
+  const auto& targets = doc->meshes[static_cast<size_t>(doc->nodes[static_cast<size_t>(body)].mesh)].targets;
+  ASSERT_EQ(targets.size(), 1u);
+  ASSERT_EQ(targets[0].name, "belly");
+  core::gltf::Animation a;
+  a.name = "grow";
+  core::gltf::AnimChannel ch;
+  ch.node = body;
+  ch.path = core::gltf::AnimPath::kWeights;
+  ch.interpolation = core::gltf::AnimInterpolation::kStep;
+  ch.times_s = {0.0f, 1.0f};
+  ch.values = {0.0f, 1.0f};
+  a.channels.push_back(ch);
+  doc->animations.push_back(a);
+  ASSERT_TRUE(core::gltf::save(*doc, dir / "grow.glb").isOk());
+  fs::create_directories(dir / "img");
+  ASSERT_EQ(render(kMannequin, dir / "img" / "plain.png", {}).exit_code, 0);
+  ASSERT_EQ(render(kMannequin, dir / "img" / "belly.png", {"--morph", "belly=1"}).exit_code, 0);
+  const CliResult r = render(dir / "grow.glb", dir / "img" / "t1.png", {"--clip", "grow", "--time", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(render(dir / "grow.glb", dir / "img" / "t05.png", {"--clip", "grow", "--time", "0.5"}).exit_code, 0);
+  const Png plain = readPng(dir / "img" / "plain.png"), belly = readPng(dir / "img" / "belly.png");
+  ASSERT_GT(diff(plain, belly).big_share, 0.002) << "the morph target must show";
+  EXPECT_LE(diff(readPng(dir / "img" / "t1.png"), belly).mean_abs, 0.01);
+  EXPECT_LE(diff(readPng(dir / "img" / "t05.png"), plain).mean_abs, 0.01) << "STEP holds the first key";
+  // --morph overrides the channel.
+  ASSERT_EQ(render(dir / "grow.glb", dir / "img" / "o.png", {"--clip", "grow", "--time", "1", "--morph", "belly=0"}).exit_code, 0);
+  EXPECT_LE(diff(readPng(dir / "img" / "o.png"), plain).mean_abs, 0.01);
+}
+
 TEST(RenderAnimCli, RetargetedBvhFromTheSharedData) {
   REQUIRE_POOL();
   const char* shared = std::getenv("FIGURINE_SHARED_DATA");

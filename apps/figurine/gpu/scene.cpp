@@ -401,7 +401,10 @@ Status bindClip(const SceneAnimation& a, const gltf::Document& d, const std::str
     clip = std::move(c).value();
     // Morph-weight channels (e.g. garments baked per frame) are sampled here, not by the clip.
     for (const gltf::AnimChannel& ch : d.animations[static_cast<size_t>(own)].channels) {
-      if (ch.path == gltf::AnimPath::kWeights) anim.weight_channels.push_back(ch);
+      if (ch.path != gltf::AnimPath::kWeights) continue;
+      anim.weight_channels.push_back(ch);
+      // The clip's duration counts only joint channels; weights keys extend it.
+      if (!ch.times_s.empty()) clip->duration_s = std::max(clip->duration_s, ch.times_s.back());
     }
     warning.clear();
   } else if (!isClipFile(a.clip)) {
