@@ -200,6 +200,8 @@ Status MotionCheckOptions::validate() const {
   if (!(allowed_depth_m >= 0.0f && allowed_depth_m <= 0.1f)) return bad("allowed_depth_m", allowed_depth_m, "in 0..0.1");
   if (!(anchor_search_m >= 0.01f && anchor_search_m <= 1.0f)) return bad("anchor_search_m", anchor_search_m, "in 0.01..1");
   if (!(max_edge_ratio > 1.0f && std::isfinite(max_edge_ratio))) return bad("max_edge_ratio", max_edge_ratio, "finite and > 1");
+  if (!(tunnel_min_thickness_m >= 0.0f && tunnel_min_thickness_m <= 0.1f))
+    return bad("tunnel_min_thickness_m", tunnel_min_thickness_m, "in 0..0.1");
   return Status::ok();
 }
 
@@ -277,50 +279,85 @@ void MotionCheck::buildGrid(std::span<const glm::vec3> body) {
   }
 }
 
-void MotionCheck::anchor(std::span<const glm::vec3> body, std::span<const glm::vec3> garment) {
-  m_anchor_tri.assign(garment.size(), kNoAnchor);
-  m_anchor_bary.assign(garment.size(), glm::vec3(0.0f));
-  const int max_ring = static_cast<int>(std::ceil(m_options.anchor_search_m / m_cell_m));
-  for (std::size_t g = 0; g < garment.size(); ++g) {
-    const glm::vec3 p = garment[g];
-    if (!finite(p)) continue;
-    const glm::ivec3 c(glm::floor((p - m_grid_min) / m_cell_m));
-    float best = m_options.anchor_search_m * m_options.anchor_search_m;
-    std::uint32_t best_t = kNoAnchor;
-    glm::vec3 best_q(0.0f);
-    ++m_query;
-    // Shells of cells at Chebyshev distance r; stop once the best point is closer than the
-    // nearest cell the next shell could hold.
-    for (int r = 0; r <= max_ring; ++r) {
-      const float reach = (static_cast<float>(r) - 1.0f) * m_cell_m;
-      if (best_t != kNoAnchor && reach > 0.0f && reach * reach > best) break;
-      for (int z = c.z - r; z <= c.z + r; ++z)
-        for (int y = c.y - r; y <= c.y + r; ++y)
-          for (int x = c.x - r; x <= c.x + r; ++x) {
-            if (std::max({std::abs(x - c.x), std::abs(y - c.y), std::abs(z - c.z)}) != r) continue;
-            if (x < 0 || y < 0 || z < 0 || x >= m_nx || y >= m_ny || z >= m_nz) continue;
-            const std::size_t cell = (std::size_t(z) * m_ny + y) * m_nx + x;
-            for (std::uint32_t k = m_cell_start[cell]; k < m_cell_start[cell + 1]; ++k) {
-              const std::uint32_t t = m_cell_tris[k];
-              if (m_stamp[t] == m_query) continue;
-              m_stamp[t] = m_query;
-              const glm::vec3& a = body[m_triangles[3 * t]];
-              const glm::vec3& b = body[m_triangles[3 * t + 1]];
-              const glm::vec3& cc = body[m_triangles[3 * t + 2]];
-              const glm::vec3 q = cloth::closestPointOnTriangle(p, a, b, cc);
-              const float d2 = glm::dot(q - p, q - p);
-              if (d2 < best) { best = d2; best_t = t; best_q = q; }
+std::uint32_t MotionCheck::closest(std::span<const glm::vec3> body, const glm::vec3& p, float radius_m,
+                                   std::uint32_t skip, glm::vec3& q_out) {
+  const glm::ivec3 c(glm::floor((p - m_grid_min) / m_cell_m));
+  const int max_ring = static_cast<int>(std::ceil(radius_m / m_cell_m));
+  float best = radius_m * radius_m;
+  std::uint32_t best_t = kNoAnchor;
+  ++m_query;
+  // Shells of cells at Chebyshev distance r; stop once the best point is closer than the
+  // nearest cell the next shell could hold.
+  for (int r = 0; r <= max_ring; ++r) {
+    const float reach = (static_cast<float>(r) - 1.0f) * m_cell_m;
+    if (best_t != kNoAnchor && reach > 0.0f && reach * reach > best) break;
+    for (int z = c.z - r; z <= c.z + r; ++z)
+      for (int y = c.y - r; y <= c.y + r; ++y)
+        for (int x = c.x - r; x <= c.x + r; ++x) {
+          if (std::max({std::abs(x - c.x), std::abs(y - c.y), std::abs(z - c.z)}) != r) continue;
+          if (x < 0 || y < 0 || z < 0 || x >= m_nx || y >= m_ny || z >= m_nz) continue;
+          const std::size_t cell = (std::size_t(z) * m_ny + y) * m_nx + x;
+          for (std::uint32_t k = m_cell_start[cell]; k < m_cell_start[cell + 1]; ++k) {
+            const std::uint32_t t = m_cell_tris[k];
+            if (m_stamp[t] == m_query || t == skip) continue;
+            m_stamp[t] = m_query;
+            const glm::vec3 q = cloth::closestPointOnTriangle(p, body[m_triangles[3 * t]], body[m_triangles[3 * t + 1]],
+                                                              body[m_triangles[3 * t + 2]]);
+            const float d2 = glm::dot(q - p, q - p);
+            if (d2 < best) {
+              best = d2;
+              best_t = t;
+              q_out = q;
             }
           }
+        }
+  }
+  return best_t;
+}
+
+glm::vec3 MotionCheck::triangleNormal(std::span<const glm::vec3> body, std::uint32_t t) const {
+  const glm::vec3& p0 = body[m_triangles[3 * t]];
+  const glm::vec3 n = glm::cross(body[m_triangles[3 * t + 1]] - p0, body[m_triangles[3 * t + 2]] - p0);
+  const float l = glm::length(n);
+  return l > 1e-20f ? n / l : glm::vec3(0.0f);
+}
+
+void MotionCheck::findBuried(std::span<const glm::vec3> body) {
+  // A triangle is buried when a point 1 mm above its centroid lies inside another part of the
+  // body: skinning made two parts overlap there (armpit, groin). Cloth cannot be outside such a
+  // surface, so contacts with it are not counted against the garment.
+  const std::size_t n = m_triangles.size() / 3;
+  m_buried.assign(n, 0);
+  m_buried_count = 0;
+  if (!m_options.ignore_self_intersections) return;
+  for (std::size_t t = 0; t < n; ++t) {
+    const glm::vec3 nt = triangleNormal(body, static_cast<std::uint32_t>(t));
+    const glm::vec3 c = (body[m_triangles[3 * t]] + body[m_triangles[3 * t + 1]] + body[m_triangles[3 * t + 2]]) / 3.0f +
+                        nt * kAnchorLiftM;
+    glm::vec3 q(0.0f);
+    const std::uint32_t o = closest(body, c, 0.03f, static_cast<std::uint32_t>(t), q);
+    if (o != kNoAnchor && glm::dot(c - q, triangleNormal(body, o)) < 0.0f) {
+      m_buried[t] = 1;
+      ++m_buried_count;
     }
-    if (best_t == kNoAnchor) continue;
-    m_anchor_tri[g] = best_t;
-    m_anchor_bary[g] = barycentric(best_q, body[m_triangles[3 * best_t]], body[m_triangles[3 * best_t + 1]],
-                                   body[m_triangles[3 * best_t + 2]]);
   }
 }
 
-int MotionCheck::crossings(std::span<const glm::vec3> body, const glm::vec3& a, const glm::vec3& b) {
+void MotionCheck::anchor(std::span<const glm::vec3> body, std::span<const glm::vec3> garment) {
+  m_anchor_tri.assign(garment.size(), kNoAnchor);
+  m_anchor_bary.assign(garment.size(), glm::vec3(0.0f));
+  for (std::size_t g = 0; g < garment.size(); ++g) {
+    const glm::vec3 p = garment[g];
+    if (!finite(p)) continue;
+    glm::vec3 q(0.0f);
+    const std::uint32_t t = closest(body, p, m_options.anchor_search_m, kNoAnchor, q);
+    if (t == kNoAnchor) continue;
+    m_anchor_tri[g] = t;
+    m_anchor_bary[g] = barycentric(q, body[m_triangles[3 * t]], body[m_triangles[3 * t + 1]], body[m_triangles[3 * t + 2]]);
+  }
+}
+
+int MotionCheck::passes(std::span<const glm::vec3> body, const glm::vec3& a, const glm::vec3& b, float min_inside_m) {
   const glm::vec3 d = b - a;
   const float len = glm::length(d);
   if (!(len > 1e-6f)) return 0;
@@ -340,19 +377,27 @@ int MotionCheck::crossings(std::span<const glm::vec3> body, const glm::vec3& a, 
           m_stamp[t] = m_query;
           const float th = segmentTriangle(a, d, body[m_triangles[3 * t]], body[m_triangles[3 * t + 1]],
                                            body[m_triangles[3 * t + 2]]);
-          if (th >= 0.0f) m_hits.push_back(th);
+          if (th >= 0.0f) m_hits.push_back({th, t});
         }
       }
   // A segment through a shared edge or vertex hits several triangles at the same point: count it
-  // once (hits closer than 0.05 mm along the segment merge).
-  std::sort(m_hits.begin(), m_hits.end());
-  int n = 0;
+  // once (hits closer than 0.05 mm along the segment merge). The segment starts outside, so
+  // hits 0-1, 2-3, ... bound the stretches inside the body; a stretch counts when it is thicker
+  // than min_inside_m (two body surfaces pressed together, e.g. the inner thighs, leave inside
+  // stretches of a millimetre or so, which are not a limb) and neither of its ends is buried.
+  std::sort(m_hits.begin(), m_hits.end(), [](const Hit& x, const Hit& y) { return x.t < y.t; });
+  int n = 0, through = 0;
   float last = -1.0f;
-  for (float t : m_hits) {
-    if (n == 0 || (t - last) * len > 5e-5f) ++n;
-    last = t;
+  Hit entered{0.0f, 0};
+  for (const Hit& h : m_hits) {
+    if (n == 0 || (h.t - last) * len > 5e-5f) {
+      if (n % 2 == 0) entered = h;
+      else if ((h.t - entered.t) * len > min_inside_m && !m_buried[entered.tri] && !m_buried[h.tri]) ++through;
+      ++n;
+    }
+    last = h.t;
   }
-  return n;
+  return through;
 }
 
 Status MotionCheck::begin(std::span<const glm::vec3> body_positions_m, std::span<const glm::vec3> garment_positions_m) {
@@ -385,13 +430,22 @@ core::Result<FrameCheck> MotionCheck::check(std::span<const glm::vec3> body_posi
   posed.triangles = m_triangles;
   const std::vector<float> sd = signedDistanceToBody(
       posed, std::vector<glm::vec3>(garment_positions_m.begin(), garment_positions_m.end()), 0.1f);
-  for (float d : sd) {
-    fc.max_penetration_m = std::max(fc.max_penetration_m, -d);
-    if (-d > m_options.allowed_depth_m) ++fc.penetrating;
+  buildGrid(body_positions_m);
+  findBuried(body_positions_m);
+  fc.buried_triangles = m_buried_count;
+  for (std::size_t g = 0; g < sd.size(); ++g) {
+    if (!(sd[g] < 0.0f)) continue;
+    glm::vec3 q(0.0f);
+    const std::uint32_t t = closest(body_positions_m, garment_positions_m[g], 0.1f, kNoAnchor, q);
+    if (t != kNoAnchor && m_buried[t]) continue;  // inside where the body overlaps itself
+    fc.max_penetration_m = std::max(fc.max_penetration_m, -sd[g]);
+    if (-sd[g] > m_options.allowed_depth_m) {
+      ++fc.penetrating;
+      fc.penetrating_vertices.push_back(static_cast<std::uint32_t>(g));
+    }
   }
 
   // Tunnelling: from each anchor, carried along with the body, to the vertex's new position.
-  buildGrid(body_positions_m);
   for (std::size_t g = 0; g < garment_positions_m.size(); ++g) {
     const std::uint32_t t = m_anchor_tri[g];
     if (t == kNoAnchor) continue;
@@ -400,11 +454,14 @@ core::Result<FrameCheck> MotionCheck::check(std::span<const glm::vec3> body_posi
     const glm::vec3& p1 = body_positions_m[m_triangles[3 * t + 1]];
     const glm::vec3& p2 = body_positions_m[m_triangles[3 * t + 2]];
     // The anchor lifted 1 mm off the surface along its triangle's outward normal, so the segment
-    // starts outside: an even, non-zero number of crossings means it passed through the body.
+    // starts outside: a stretch inside the body between two crossings means it passed through.
     const glm::vec3 nrm = glm::cross(p1 - p0, p2 - p0);
     const float nl = glm::length(nrm);
     const glm::vec3 a = p0 * w.x + p1 * w.y + p2 * w.z + (nl > 1e-20f ? nrm * (kAnchorLiftM / nl) : glm::vec3(0.0f));
-    if (crossings(body_positions_m, a, garment_positions_m[g]) >= 2) ++fc.tunnelled;
+    if (passes(body_positions_m, a, garment_positions_m[g], m_options.tunnel_min_thickness_m) > 0) {
+      ++fc.tunnelled;
+      fc.tunnelled_vertices.push_back(static_cast<std::uint32_t>(g));
+    }
   }
   anchor(body_positions_m, garment_positions_m);
   return fc;

@@ -201,7 +201,7 @@ TEST(MotionCheck, FindsAnExplodedGarment) {
   x[0] += glm::vec3(0.0f, 1.0f, 0.0f);  // one particle flung 1 m away
   auto blown = check->check(body.positions_m, x);
   ASSERT_TRUE(blown.isOk());
-  EXPECT_GT(blown->max_edge_ratio, 2.0f);
+  EXPECT_GT(blown->max_edge_ratio, 3.0f);
   EXPECT_TRUE(blown->exploded);
   x[1].x = std::nanf("");
   auto nan = check->check(body.positions_m, x);

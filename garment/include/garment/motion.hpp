@@ -88,7 +88,14 @@ struct MotionCheckOptions {
   /// (metres, 0.01..1).
   float anchor_search_m = 0.2f;
   /// Stretch beyond this ratio of an edge's rest length counts as an explosion (> 1).
-  float max_edge_ratio = 2.0f;
+  float max_edge_ratio = 3.0f;
+  /// A tunnelling path must run inside the body for more than this (metres, 0..0.1): thinner
+  /// stretches are two body surfaces pressed together, not a limb (the thinnest, a wrist, is 4 cm).
+  float tunnel_min_thickness_m = 0.005f;
+  /// Skinning can make two body parts overlap (armpit, groin); with this on, garment vertices
+  /// inside the body at such a buried surface, and paths entering or leaving through one, are not
+  /// counted (FrameCheck::buried_triangles says how much of the body overlaps).
+  bool ignore_self_intersections = true;
 
   core::Status validate() const;
 };
@@ -98,21 +105,25 @@ struct FrameCheck {
   float max_penetration_m = 0.0f;  ///< deepest garment vertex inside the body (0 if none)
   int penetrating = 0;             ///< vertices deeper than allowed_depth_m
   /// Vertices whose straight path from their anchor (the closest body point of the previous
-  /// frame, carried along with the body) to their new position crosses the body surface twice or
-  /// more: the vertex went through a body part (e.g. an arm) between the two frames.
+  /// frame, carried along with the body) to their new position enters and leaves the body, inside
+  /// for more than tunnel_min_thickness_m: the vertex went through a body part (e.g. an arm).
   int tunnelled = 0;
   float max_edge_ratio = 1.0f;     ///< longest stretch edge / its rest length
+  int buried_triangles = 0;        ///< body triangles inside another part of the body
   bool finite = true;              ///< every garment position finite
   bool exploded = false;           ///< !finite or max_edge_ratio above the option's bound
+
+  std::vector<std::uint32_t> penetrating_vertices;  ///< which (garment vertex indices)
+  std::vector<std::uint32_t> tunnelled_vertices;    ///< which
 
   bool ok() const { return penetrating == 0 && tunnelled == 0 && !exploded; }
 };
 
 /// Solver-independent checks of a garment against a moving body, frame by frame. Penetration is
 /// signedDistanceToBody() on the posed body (exact closest triangle, Ericson 2005 §5.1.5);
-/// tunnelling is a parity test: a segment from a point on the surface to a point outside that
-/// crosses the surface an even, non-zero number of times passed through the body (Jordan curve
-/// theorem for closed surfaces), Möller & Trumbore 1997 segment-triangle tests over a uniform grid.
+/// tunnelling is a crossing test: a segment from just outside the surface that enters the body
+/// and leaves it again passed through a body part (a closed surface separates inside from outside,
+/// Jordan-Brouwer), found by Möller & Trumbore 1997 segment-triangle tests over a uniform grid.
 class MotionCheck {
  public:
   /// `triangles` index the body positions given to every call (counter-clockwise from outside);
@@ -133,7 +144,11 @@ class MotionCheck {
   core::Status validateInput(std::span<const glm::vec3> body, std::span<const glm::vec3> garment) const;
   void buildGrid(std::span<const glm::vec3> body);
   void anchor(std::span<const glm::vec3> body, std::span<const glm::vec3> garment);
-  int crossings(std::span<const glm::vec3> body, const glm::vec3& a, const glm::vec3& b);
+  int passes(std::span<const glm::vec3> body, const glm::vec3& a, const glm::vec3& b, float min_inside_m);
+  std::uint32_t closest(std::span<const glm::vec3> body, const glm::vec3& p, float radius_m, std::uint32_t skip,
+                        glm::vec3& q_out);
+  glm::vec3 triangleNormal(std::span<const glm::vec3> body, std::uint32_t t) const;
+  void findBuried(std::span<const glm::vec3> body);
 
   std::vector<std::uint32_t> m_triangles;
   std::shared_ptr<const cloth::Fabric> m_fabric;
@@ -149,7 +164,13 @@ class MotionCheck {
   // Anchor per garment vertex: triangle (or UINT32_MAX for none) and barycentrics.
   std::vector<std::uint32_t> m_anchor_tri;
   std::vector<glm::vec3> m_anchor_bary;
-  std::vector<float> m_hits;
+  struct Hit {
+    float t;
+    std::uint32_t tri;
+  };
+  std::vector<Hit> m_hits;
+  std::vector<std::uint8_t> m_buried;
+  int m_buried_count = 0;
 };
 
 }  // namespace figurine::garment

@@ -1,0 +1,516 @@
+// The frame loop of `figurine animate`: clip -> pose -> CPU skinning -> cloth on the moving body
+// -> check; animated glTF writing and frame rendering. See animate_sim.hpp.
+#include "animate_sim.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
+#include <nlohmann/json.hpp>
+
+#include "avatar/animation_gltf.hpp"
+#include "avatar/bvh.hpp"
+#include "avatar/clip_library.hpp"
+#include "avatar/retarget.hpp"
+#include "avatar/skinning.hpp"
+#include "core/file_io.hpp"
+#include "core/gltf.hpp"
+#include "engine/image.hpp"
+#include "engine/renderer.hpp"
+
+namespace figurine::app {
+
+using core::Status;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+std::string num(float v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", static_cast<double>(v));
+  return b;
+}
+
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Smooth blend-in weight (cubic smoothstep, C1 at both ends).
+float smoothstep01(float x) {
+  x = std::clamp(x, 0.0f, 1.0f);
+  return x * x * (3.0f - 2.0f * x);
+}
+
+struct LoadedClip {
+  avatar::Clip clip;
+  bool loop = false;
+};
+
+core::Result<LoadedClip> loadClip(const std::string& spec, const avatar::Skeleton& skeleton, float fps) {
+  LoadedClip lc;
+  const std::filesystem::path p(spec);
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext == ".bvh") {
+    FIG_ASSIGN_OR_RETURN(avatar::BvhMotion motion, avatar::loadBvh(p));
+    avatar::RetargetOptions ro;
+    ro.fps = fps;
+    ro.name = p.stem().string();
+    FIG_ASSIGN_OR_RETURN(lc.clip, avatar::retargetBvh(motion, skeleton, avatar::cmuBoneMap(), ro));
+    lc.loop = false;
+    return lc;
+  }
+  auto clip = avatar::makeGeneratedClip(spec);
+  if (!clip) return Status::notFound("--clip " + spec + ": neither a .bvh file nor a generated clip (" +
+                                     [] {
+                                       std::string names;
+                                       for (const auto& c : avatar::generatedClips()) names += (names.empty() ? "" : ", ") + c.name;
+                                       return names;
+                                     }() + ")");
+  lc.clip = std::move(*clip);
+  for (const auto& info : avatar::generatedClips())
+    if (info.name == spec) lc.loop = info.loops;
+  return lc;
+}
+
+struct Poser {
+  const avatar::Pool* pool = nullptr;
+  const avatar::Animation* animation = nullptr;
+  bool loop = false;
+  std::vector<avatar::Transform> rest, sampled, local;
+  std::vector<glm::mat4> model, skin;
+
+  Status pose(float t, float blend_w) {
+    avatar::SamplingJob sj;
+    sj.animation = animation;
+    sj.time_s = t;
+    sj.loop = loop;
+    sj.output = sampled;
+    FIG_RETURN_IF_ERROR(sj.run());
+    avatar::BlendingJob bj;
+    bj.a = rest;
+    bj.b = sampled;
+    bj.weight = blend_w;
+    bj.output = local;
+    FIG_RETURN_IF_ERROR(bj.run());
+    avatar::LocalToModelJob lm;
+    lm.skeleton = &pool->skeleton;
+    lm.input = local;
+    lm.output = model;
+    FIG_RETURN_IF_ERROR(lm.run());
+    return avatar::skinningMatrices(pool->skeleton, model, skin);
+  }
+  Status skinBody(std::span<const glm::vec3> rest_positions, std::span<glm::vec3> out) const {
+    avatar::SkinningJob job;
+    job.joint_matrices = skin;
+    job.in_positions = rest_positions;
+    job.joints = pool->mesh.joints;
+    job.weights = pool->mesh.weights;
+    job.out_positions = out;
+    return job.run();
+  }
+};
+
+// The welded garment mesh (as writeDressedGltf builds it) at `particles` positions.
+core::Mesh weldedMesh(const garment::DrapedGarment& g, const std::vector<std::uint32_t>& order,
+                      std::span<const glm::vec3> particles) {
+  std::vector<std::int64_t> remap(g.positions_m.size(), -1);
+  for (std::size_t o = 0; o < order.size(); ++o) remap[order[o]] = static_cast<std::int64_t>(o);
+  core::Mesh m;
+  m.positions.reserve(order.size());
+  for (std::uint32_t r : order) m.positions.push_back(particles[r]);
+  for (std::size_t t = 0; t + 2 < g.mesh.triangles.size(); t += 3) {
+    const auto a = static_cast<std::uint32_t>(remap[g.weld[g.mesh.triangles[t]]]);
+    const auto b = static_cast<std::uint32_t>(remap[g.weld[g.mesh.triangles[t + 1]]]);
+    const auto c = static_cast<std::uint32_t>(remap[g.weld[g.mesh.triangles[t + 2]]]);
+    if (a != b && b != c && a != c) m.indices.insert(m.indices.end(), {a, b, c});
+  }
+  core::computeVertexNormals(m);
+  return m;
+}
+
+}  // namespace
+
+void StageTime::add(double ms, int frames) {
+  mean_ms += ms / std::max(1, frames);
+  max_ms = std::max(max_ms, ms);
+}
+
+std::vector<std::uint32_t> weldedOutputParticles(const garment::DrapedGarment& g) {
+  std::vector<std::uint32_t> order;
+  std::vector<char> seen(g.positions_m.size(), 0);
+  for (std::size_t v = 0; v < g.positions_m.size(); ++v) {
+    const std::uint32_t r = g.weld[v];
+    if (!seen[r]) {
+      seen[r] = 1;
+      order.push_back(r);
+    }
+  }
+  return order;
+}
+
+core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
+  if (!(rq.seconds > 0.0f && rq.seconds <= 60.0f))
+    return Status::invalidArgument("--seconds " + num(rq.seconds) + ": must be in (0, 60]");
+  if (!(rq.fps >= 1.0f && rq.fps <= 120.0f))
+    return Status::invalidArgument("--fps " + num(rq.fps) + ": must be in 1..120");
+  AnimatedFigurine an;
+  an.fps = rq.fps;
+  an.frames = static_cast<int>(std::floor(rq.seconds * rq.fps + 0.5f)) + 1;
+  if (an.frames < 2)
+    return Status::invalidArgument("--seconds " + num(rq.seconds) + " at --fps " + num(rq.fps) +
+                                   " gives no frame after the first: at least 1 / fps seconds");
+  FIG_ASSIGN_OR_RETURN(an.pool, avatar::loadPool(rq.figurine));
+  FIG_ASSIGN_OR_RETURN(an.rest_body, bodyFromFigurine(an.pool, an.pool.base_member));
+  an.figurine_path = rq.figurine;
+  FIG_ASSIGN_OR_RETURN(LoadedClip lc, loadClip(rq.clip, an.pool.skeleton, rq.fps));
+  an.clip_name = lc.clip.name;
+  avatar::AnimationBuildOptions bo;
+  bo.ignore_unknown_bones = true;
+  FIG_ASSIGN_OR_RETURN(const avatar::Animation animation, avatar::buildAnimation(lc.clip, an.pool.skeleton, bo));
+
+  const std::size_t bones = an.pool.skeleton.bones.size();
+  Poser poser;
+  poser.pool = &an.pool;
+  poser.animation = &animation;
+  poser.loop = lc.loop;
+  poser.rest.resize(bones);
+  poser.sampled.resize(bones);
+  poser.local.resize(bones);
+  poser.model.resize(bones);
+  poser.skin.resize(bones);
+  FIG_RETURN_IF_ERROR(avatar::restLocalPose(an.pool.skeleton, poser.rest));
+  an.rest_pose = poser.rest;
+  const std::vector<glm::vec3>& rest_x = an.rest_body.positions_m;
+  std::vector<glm::vec3> body_x(rest_x.size());
+
+  // Blend in from the rest pose (where the garments were draped) when the clip's first frame
+  // moves the body by more than 1 cm.
+  FIG_RETURN_IF_ERROR(poser.pose(0.0f, 1.0f));
+  FIG_RETURN_IF_ERROR(poser.skinBody(rest_x, body_x));
+  float first_move = 0.0f;
+  for (std::size_t v = 0; v < rest_x.size(); ++v) first_move = std::max(first_move, glm::length(body_x[v] - rest_x[v]));
+  an.blended_in = first_move > 0.01f && rq.blend_in_s > 0.0f;
+
+  // Drape every garment at rest.
+  std::vector<garment::GarmentMotion> motions;
+  std::vector<garment::MotionCheck> checks;
+  for (const GarmentRequest& g : rq.garments) {
+    const std::string label = g.pattern.name + ":" + g.size;
+    garment::DrapeOptions dopt;
+    dopt.edge_cm = rq.edge_cm;
+    dopt.threads = rq.threads;
+    if (rq.progress) dopt.progress = [&](int f, int total) { rq.progress("drape " + label, f, total); };
+    auto draped = garment::drape(g.pattern, g.size, an.rest_body, dopt);
+    if (!draped) return draped.status().withContext(label);
+    garment::DrapedGarment d = std::move(*draped);
+    garment::MotionOptions mo;
+    mo.threads = rq.threads;
+    auto gm = garment::GarmentMotion::create(d, g.pattern, an.rest_body, mo);
+    if (!gm) return gm.status().withContext(label);
+    garment::MotionCheckOptions co;
+    co.allowed_depth_m = gm->skinOffsetM();
+    auto mc = garment::MotionCheck::create(an.rest_body.triangles, d.fabric, co);
+    if (!mc) return mc.status().withContext(label);
+    FIG_RETURN_IF_ERROR(mc->begin(rest_x, gm->positions()));
+    GarmentMotionFigures fig;
+    fig.garment = g.pattern.name;
+    fig.size = g.size;
+    fig.skin_offset_mm = gm->skinOffsetM() * 1e3f;
+    an.figures.push_back(fig);
+    an.garment_frames.emplace_back();
+    an.garment_frames.back().reserve(static_cast<std::size_t>(an.frames));
+    an.garment_frames.back().emplace_back(d.positions_m);
+    an.draped.push_back(std::move(d));
+    motions.push_back(std::move(*gm));
+    checks.push_back(std::move(*mc));
+  }
+
+  const float dt = 1.0f / rq.fps;
+  auto advanceGarments = [&](int k, float t) -> Status {
+    for (std::size_t g = 0; g < motions.size(); ++g) {
+      const Status s = motions[g].advance(body_x, dt);
+      if (!s) return s.withContext(an.figures[g].garment + ":" + an.figures[g].size + " at frame " + std::to_string(k) +
+                                   " (t = " + num(t) + " s)");
+    }
+    return Status::ok();
+  };
+  // Pre-roll (not part of the result): when the clip's first frame is far from the rest pose the
+  // garments were draped in, the body is blended from rest to that frame (slerp per bone, the
+  // hands moving at most ~0.5 m/s, at least over blend_in_s) and held for 0.25 s so the cloth
+  // follows and settles; the result then starts on the clip's own first frame and loops cleanly.
+  if (an.blended_in) {
+    an.preroll_s = std::max(rq.blend_in_s, first_move / 0.5f);
+    const int blend_frames = std::max(1, static_cast<int>(std::ceil(an.preroll_s * rq.fps)));
+    const int hold_frames = static_cast<int>(std::ceil(0.25f * rq.fps));
+    for (int k = 1; k <= blend_frames + hold_frames; ++k) {
+      const float w = smoothstep01(static_cast<float>(k) / static_cast<float>(blend_frames));
+      FIG_RETURN_IF_ERROR(poser.pose(0.0f, w));
+      FIG_RETURN_IF_ERROR(poser.skinBody(rest_x, body_x));
+      FIG_RETURN_IF_ERROR(advanceGarments(k - blend_frames - hold_frames, 0.0f).withContext("blend-in from the rest pose"));
+      if (rq.progress) rq.progress("blend in", k, blend_frames + hold_frames);
+    }
+    an.preroll_s = static_cast<float>(blend_frames + hold_frames) / rq.fps;
+    for (std::size_t g = 0; g < motions.size(); ++g) {
+      an.garment_frames[g][0].assign(motions[g].positions().begin(), motions[g].positions().end());
+      FIG_RETURN_IF_ERROR(checks[g].begin(body_x, motions[g].positions()));
+    }
+  }
+  for (int k = 0; k < an.frames; ++k) {
+    const float t = static_cast<float>(k) * dt;
+    const float w = 1.0f;
+    auto t0 = Clock::now();
+    FIG_RETURN_IF_ERROR(poser.pose(t, w).withContext("frame " + std::to_string(k)));
+    an.sampling.add(msSince(t0), an.frames);
+    t0 = Clock::now();
+    FIG_RETURN_IF_ERROR(poser.skinBody(rest_x, body_x));
+    an.skinning_cpu.add(msSince(t0), an.frames);
+    an.poses.push_back(poser.local);
+    an.skinning.push_back(poser.skin);
+    for (const glm::vec3& p : body_x) an.body_bounds.add(p);
+    if (k > 0) {
+      double coll = 0.0, cl = 0.0;
+      FIG_RETURN_IF_ERROR(advanceGarments(k, t));
+      for (std::size_t g = 0; g < motions.size(); ++g) {
+        coll += motions[g].lastTimings().collider_ms;
+        cl += motions[g].lastTimings().cloth_ms;
+        FIG_ASSIGN_OR_RETURN(const garment::FrameCheck fc, checks[g].check(body_x, motions[g].positions()));
+        GarmentMotionFigures& f = an.figures[g];
+        f.max_penetration_mm = std::max(f.max_penetration_mm, fc.max_penetration_m * 1e3f);
+        f.penetrating_vertex_frames += fc.penetrating;
+        f.tunnelled_vertex_frames += fc.tunnelled;
+        f.max_edge_ratio = std::max(f.max_edge_ratio, fc.max_edge_ratio);
+        f.exploded = f.exploded || fc.exploded;
+        f.max_buried_triangles = std::max(f.max_buried_triangles, fc.buried_triangles);
+        f.vertex_frames += static_cast<int>(motions[g].positions().size());
+        an.garment_frames[g].emplace_back(motions[g].positions().begin(), motions[g].positions().end());
+      }
+      an.collider.add(coll, an.frames - 1);
+      an.cloth.add(cl, an.frames - 1);
+    }
+    if (rq.progress) rq.progress("animate", k + 1, an.frames);
+  }
+  return an;
+}
+
+Status writeAnimatedGltf(const AnimatedFigurine& an, const std::filesystem::path& out) {
+  // The dressed figurine as `figurine drape` writes it, read back to add the animation.
+  std::filesystem::path tmp = core::tempPathFor(out);
+  tmp += ".dressed.glb";
+  const Status ws = writeDressedGltf(an.figurine_path, an.draped, false, tmp);
+  auto loaded = ws ? core::gltf::load(tmp) : core::Result<core::gltf::Document>(ws);
+  std::error_code ec;
+  std::filesystem::remove(tmp, ec);
+  FIG_ASSIGN_OR_RETURN(core::gltf::Document doc, std::move(loaded));
+
+  // Skeletal animation: the poses as played (blend-in included), one linear key per frame.
+  const avatar::Skeleton& sk = an.pool.skeleton;
+  avatar::Clip baked;
+  baked.name = an.clip_name;
+  baked.duration_s = static_cast<float>(an.frames - 1) / an.fps;
+  std::vector<float> times(static_cast<std::size_t>(an.frames));
+  for (int k = 0; k < an.frames; ++k) times[static_cast<std::size_t>(k)] = static_cast<float>(k) / an.fps;
+  for (std::size_t b = 0; b < sk.bones.size(); ++b) {
+    avatar::BoneTrack bt;
+    bt.bone = sk.bones[b].name;
+    bool rotates = false, moves = false;
+    for (int k = 0; k < an.frames; ++k) {
+      const avatar::Transform& tr = an.poses[static_cast<std::size_t>(k)][b];
+      rotates = rotates || std::fabs(std::fabs(tr.rotation.w) - 1.0f) > 1e-7f;
+      moves = moves || glm::length(tr.translation - an.rest_pose[b].translation) > 1e-6f;
+    }
+    if (rotates) {
+      bt.rotation.times_s = times;
+      for (int k = 0; k < an.frames; ++k) bt.rotation.values.push_back(an.poses[static_cast<std::size_t>(k)][b].rotation);
+    }
+    if (moves) {
+      bt.translation.times_s = times;
+      for (int k = 0; k < an.frames; ++k)
+        bt.translation.values.push_back(an.poses[static_cast<std::size_t>(k)][b].translation - an.rest_pose[b].translation);
+    }
+    if (rotates || moves) baked.tracks.push_back(std::move(bt));
+  }
+  FIG_RETURN_IF_ERROR(avatar::appendClipToGltf(baked, sk, doc));
+  core::gltf::Animation& anim = doc.animations.back();
+
+  // Garments: one morph target per frame, in bind space so that skinning (applied after morphing,
+  // glTF 2.0 §3.7.3) lands each vertex exactly where the cloth solver put it.
+  const std::size_t G = an.draped.size();
+  if (doc.meshes.size() < G + 1) return Status::internal("dressed glTF lacks the garment meshes");
+  const std::size_t frames = static_cast<std::size_t>(an.frames);
+  for (std::size_t g = 0; g < G; ++g) {
+    const int mesh_index = static_cast<int>(doc.meshes.size() - G + g);
+    core::gltf::MeshData& md = doc.meshes[static_cast<std::size_t>(mesh_index)];
+    const std::vector<std::uint32_t> order = weldedOutputParticles(an.draped[g]);
+    if (md.mesh.positions.size() != order.size() || md.mesh.joints.size() != order.size())
+      return Status::internal("garment mesh '" + md.name + "' does not match its draped particles");
+    int node = -1;
+    for (std::size_t n = 0; n < doc.nodes.size(); ++n)
+      if (doc.nodes[n].mesh == mesh_index) node = static_cast<int>(n);
+    if (node < 0) return Status::internal("garment mesh '" + md.name + "' has no node");
+    md.targets.clear();
+    md.targets.reserve(frames);
+    core::Mesh bind;
+    bind.indices = md.mesh.indices;
+    bind.positions.resize(order.size());
+    for (std::size_t k = 0; k < frames; ++k) {
+      const std::vector<glm::mat4>& K = an.skinning[k];
+      const std::vector<glm::vec3>& x = an.garment_frames[g][k];
+      for (std::size_t o = 0; o < order.size(); ++o) {
+        glm::mat4 m(0.0f);
+        for (int i = 0; i < 4; ++i) m += K[md.mesh.joints[o][i]] * md.mesh.weights[o][i];
+        // A blended matrix that cannot be inverted (opposed rotations at equal weights) keeps the
+        // vertex where skinning puts it.
+        const float det = glm::determinant(glm::mat3(m));
+        bind.positions[o] = std::fabs(det) > 1e-6f ? glm::vec3(glm::inverse(m) * glm::vec4(x[order[o]], 1.0f))
+                                                   : md.mesh.positions[o];
+      }
+      core::computeVertexNormals(bind);
+      core::gltf::MorphTarget mt;
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%04zu", k);
+      mt.name = name;
+      mt.position_deltas.resize(order.size());
+      mt.normal_deltas.resize(order.size());
+      for (std::size_t o = 0; o < order.size(); ++o) {
+        mt.position_deltas[o] = bind.positions[o] - md.mesh.positions[o];
+        mt.normal_deltas[o] = bind.normals[o] - md.mesh.normals[o];
+      }
+      md.targets.push_back(std::move(mt));
+    }
+    md.default_weights.assign(frames, 0.0f);
+    md.default_weights[0] = 1.0f;
+    core::gltf::AnimChannel ch;
+    ch.node = node;
+    ch.path = core::gltf::AnimPath::kWeights;
+    ch.interpolation = core::gltf::AnimInterpolation::kStep;
+    ch.times_s = times;
+    ch.values.assign(frames * frames, 0.0f);
+    for (std::size_t k = 0; k < frames; ++k) ch.values[k * frames + k] = 1.0f;
+    anim.channels.push_back(std::move(ch));
+  }
+  doc.extras_json = "{\"figurine_dressed\": true, \"figurine_animation\": {\"clip\": \"" + an.clip_name +
+                    "\", \"fps\": " + std::to_string(an.fps) + ", \"frames\": " + std::to_string(an.frames) +
+                    ", \"garments\": \"one morph target per frame, step-animated weights\"}}";
+  return core::gltf::save(doc, out);
+}
+
+core::Result<double> renderAnimationFrames(const AnimatedFigurine& an, const std::filesystem::path& dir,
+                                           const FrameRenderOptions& opt) {
+  engine::RendererDesc rd;
+  rd.width = opt.width;
+  rd.height = opt.height;
+  rd.device_name = opt.device;
+  FIG_ASSIGN_OR_RETURN(std::unique_ptr<engine::Renderer> renderer, engine::Renderer::create(rd));
+  const core::Mesh& bm = an.pool.mesh;
+  const avatar::PoolMember& member = an.pool.members[static_cast<std::size_t>(an.pool.base_member)];
+  engine::MeshDesc body;
+  body.positions = member.positions;
+  body.normals = member.normals;
+  body.uvs = bm.uvs;
+  body.joints = bm.joints;
+  body.weights = bm.weights;
+  body.indices = bm.indices;
+  body.joint_count = static_cast<int>(an.pool.skeleton.bones.size());
+  body.material.base_color = {0.80f, 0.62f, 0.52f, 1.0f};
+  body.material.roughness = 0.6f;
+  body.material.shading = engine::ShadingModel::kSkin;
+  FIG_ASSIGN_OR_RETURN(const engine::MeshHandle body_handle, renderer->createMesh(body));
+
+  const float aspect = static_cast<float>(opt.width) / static_cast<float>(opt.height);
+  engine::OrbitCamera cam;
+  cam.setView(opt.view);
+  cam.frame(an.body_bounds, aspect);
+  engine::FrameDesc f;
+  const engine::Bounds& box = an.body_bounds;
+  const float radius = std::max(0.5f * glm::length(box.size()), 0.05f);
+  f.ground_height_m = box.min.y;
+  f.ground_center = box.center();
+  f.ground_radius_m = std::max(2.5f, 3.0f * radius);
+  f.view = cam.view();
+  f.projection = cam.projection(aspect, std::max(0.01f, cam.distance_m - 2.0f * radius) * 0.5f,
+                                cam.distance_m + 2.0f * f.ground_radius_m + 2.0f * radius);
+  f.eye = cam.eye();
+  f.shadow_center = box.center();
+  f.shadow_radius_m = radius * 1.6f;
+  f.lines = false;
+
+  static const glm::vec4 kFabric[] = {{0.30f, 0.42f, 0.70f, 1.0f}, {0.62f, 0.20f, 0.22f, 1.0f},
+                                      {0.25f, 0.55f, 0.35f, 1.0f}, {0.70f, 0.62f, 0.30f, 1.0f}};
+  std::vector<std::vector<std::uint32_t>> orders;
+  for (const garment::DrapedGarment& g : an.draped) orders.push_back(weldedOutputParticles(g));
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return Status::ioError(dir.string() + ": cannot create the frames folder: " + ec.message());
+  double total_ms = 0.0;
+  for (int k = 0; k < an.frames; ++k) {
+    const auto t0 = Clock::now();
+    std::vector<engine::DrawItem> draws;
+    engine::DrawItem bd;
+    bd.mesh = body_handle;
+    bd.joint_matrices = an.skinning[static_cast<std::size_t>(k)];
+    draws.push_back(bd);
+    for (std::size_t g = 0; g < an.draped.size(); ++g) {
+      const core::Mesh m = weldedMesh(an.draped[g], orders[g], an.garment_frames[g][static_cast<std::size_t>(k)]);
+      engine::MeshDesc gd;
+      gd.positions = m.positions;
+      gd.normals = m.normals;
+      gd.indices = m.indices;
+      gd.material.base_color = kFabric[g % 4];
+      gd.material.roughness = 0.9f;
+      gd.material.double_sided = true;
+      gd.material.shading = engine::ShadingModel::kFabric;
+      FIG_ASSIGN_OR_RETURN(const engine::MeshHandle h, renderer->createMesh(gd));
+      engine::DrawItem di;
+      di.mesh = h;
+      draws.push_back(di);
+    }
+    FIG_RETURN_IF_ERROR(renderer->drawFrame(f, draws));
+    FIG_ASSIGN_OR_RETURN(const engine::Rgba8Image img, renderer->readback());
+    total_ms += msSince(t0);
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", k);
+    FIG_RETURN_IF_ERROR(engine::writePng(img, dir / name));
+    if (opt.progress) opt.progress(k + 1, an.frames);
+  }
+  return total_ms / an.frames;
+}
+
+std::string animationReportJson(const AnimatedFigurine& an, double render_ms) {
+  nlohmann::json j;
+  j["clip"] = an.clip_name;
+  j["fps"] = an.fps;
+  j["frames"] = an.frames;
+  j["seconds"] = static_cast<double>(an.frames - 1) / an.fps;
+  j["blended_in"] = an.blended_in;
+  j["preroll_s"] = an.preroll_s;
+  j["body_vertices"] = an.rest_body.positions_m.size();
+  j["body_triangles"] = an.rest_body.triangles.size() / 3;
+  nlohmann::json gs = nlohmann::json::array();
+  for (std::size_t g = 0; g < an.figures.size(); ++g) {
+    const GarmentMotionFigures& f = an.figures[g];
+    gs.push_back({{"garment", f.garment},
+                  {"size", f.size},
+                  {"particles", an.draped[g].positions_m.size()},
+                  {"skin_offset_mm", f.skin_offset_mm},
+                  {"max_penetration_mm", f.max_penetration_mm},
+                  {"penetrating_vertex_frames", f.penetrating_vertex_frames},
+                  {"tunnelled_vertex_frames", f.tunnelled_vertex_frames},
+                  {"max_edge_ratio", f.max_edge_ratio},
+                  {"exploded", f.exploded},
+                  {"vertex_frames", f.vertex_frames},
+                  {"max_buried_body_triangles", f.max_buried_triangles}});
+  }
+  j["garments"] = gs;
+  auto st = [](const StageTime& s) { return nlohmann::json{{"mean", s.mean_ms}, {"max", s.max_ms}}; };
+  j["timings_ms"] = {{"sampling", st(an.sampling)},
+                     {"skinning", st(an.skinning_cpu)},
+                     {"collider", st(an.collider)},
+                     {"cloth", st(an.cloth)},
+                     {"render", render_ms}};
+  return j.dump(2) + "\n";
+}
+
+}  // namespace figurine::app

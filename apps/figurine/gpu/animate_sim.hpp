@@ -1,0 +1,112 @@
+// The frame loop of `figurine animate` (and bench/animation): a figurine plays a clip while its
+// garments, draped in the rest pose, are simulated on the moving body. Per frame: sample the clip
+// (blended in from the rest pose when its first frame is far from it), local-to-model, skinning
+// matrices, CPU linear blend skinning of the body, body collider update + cloth step per garment,
+// and the solver-independent check (garment::MotionCheck). Then the result as an animated glTF
+// and rendered PNG frames.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+
+#include "avatar/animation.hpp"
+#include "avatar/pool.hpp"
+#include "core/status.hpp"
+#include "engine/camera.hpp"
+#include "garment/drape.hpp"
+#include "garment/motion.hpp"
+#include "garment_glue.hpp"
+
+namespace figurine::app {
+
+/// What to animate.
+struct AnimateRequest {
+  std::filesystem::path figurine;      ///< figurine .glb (from `figurine build`, or a pool file)
+  std::string clip;                    ///< generated clip name (idle, walk, turn, arms_raised) or a .bvh file
+  std::vector<GarmentRequest> garments;
+  float seconds = 2.0f;                ///< length of the result (0 < s <= 60)
+  float fps = 30.0f;                   ///< frames per second (1..120)
+  float edge_cm = 3.0f;                ///< garment mesh edge length
+  int threads = 2;                     ///< cloth solver threads
+  float blend_in_s = 0.3f;             ///< blend from the rest pose when the clip starts far from it
+  /// Called with (stage, done, total): stage "drape NAME:SIZE" or "animate". May be empty.
+  std::function<void(const std::string&, int, int)> progress;
+};
+
+/// Mean and worst wall time of one per-frame stage, milliseconds.
+struct StageTime {
+  double mean_ms = 0.0;
+  double max_ms = 0.0;
+  void add(double ms, int frames);
+};
+
+/// What the check found for one garment over the whole clip.
+struct GarmentMotionFigures {
+  std::string garment, size;
+  float max_penetration_mm = 0.0f;  ///< deepest vertex inside the body over all frames
+  int penetrating_vertex_frames = 0;  ///< vertices deeper than the skin offset, summed over frames
+  int tunnelled_vertex_frames = 0;
+  float max_edge_ratio = 1.0f;
+  bool exploded = false;
+  float skin_offset_mm = 0.0f;
+  int vertex_frames = 0;            ///< garment vertices times checked frames
+  int max_buried_triangles = 0;     ///< body triangles inside another body part (skinning overlap)
+};
+
+/// The simulated animation.
+struct AnimatedFigurine {
+  std::filesystem::path figurine_path;
+  avatar::Pool pool;
+  garment::Body rest_body;
+  std::string clip_name;
+  float fps = 30.0f;
+  int frames = 0;                    ///< frame k is at time k / fps, k = 0 .. frames - 1
+  bool blended_in = false;           ///< the clip was blended in from the rest pose (pre-roll)
+  float preroll_s = 0.0f;            ///< length of that pre-roll (blend + 0.25 s hold), not in the result
+  std::vector<avatar::Transform> rest_pose;
+  std::vector<std::vector<avatar::Transform>> poses;   ///< [frame][bone] local transforms
+  std::vector<std::vector<glm::mat4>> skinning;        ///< [frame][joint] skinning matrices K_j
+  engine::Bounds body_bounds;                          ///< union of the skinned body over frames
+  std::vector<garment::DrapedGarment> draped;          ///< at rest
+  std::vector<std::vector<std::vector<glm::vec3>>> garment_frames;  ///< [garment][frame][particle]
+  std::vector<GarmentMotionFigures> figures;
+  StageTime sampling, skinning_cpu, collider, cloth;   ///< per frame (cloth: all garments)
+};
+
+/// Runs the whole simulation. Errors name the input (bad clip name, unreadable BVH, garment
+/// that cannot be draped, cloth that explodes at frame k).
+core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& request);
+
+/// Writes the animated glTF: the dressed figurine (body + garments skinned to the body's skeleton
+/// as `figurine drape` writes them), the baked skeletal animation (one key per frame, linear) and,
+/// per garment, one morph target per frame holding the simulated cloth in bind space (inverse of
+/// the vertex's blended skinning matrix), switched by a STEP-interpolated weights channel.
+core::Status writeAnimatedGltf(const AnimatedFigurine& anim, const std::filesystem::path& out);
+
+/// How frames are rendered.
+struct FrameRenderOptions {
+  int width = 640, height = 720;
+  engine::View view = engine::View::kFront;
+  std::string device;
+  std::function<void(int, int)> progress;  ///< (done, total), may be empty
+};
+
+/// Renders every frame offscreen (body skinned on the GPU, garments as simulated) to
+/// DIR/frame_0000.png ...; the camera frames the whole motion and stays put. Returns the mean
+/// render time per frame in milliseconds.
+core::Result<double> renderAnimationFrames(const AnimatedFigurine& anim, const std::filesystem::path& dir,
+                                           const FrameRenderOptions& options);
+
+/// The animation report as JSON text: {clip, fps, frames, seconds, blended_in, garments: [...],
+/// timings_ms: {...}}.
+std::string animationReportJson(const AnimatedFigurine& anim, double render_ms);
+
+/// Welded output vertex order of a draped garment (what writeDressedGltf writes): for output
+/// vertex o, the particle whose position it takes.
+std::vector<std::uint32_t> weldedOutputParticles(const garment::DrapedGarment& g);
+
+}  // namespace figurine::app
