@@ -65,6 +65,7 @@ struct Instance::Scratch {
     float side;  // +1 / −1: the side of the triangle the particle started the step on
   };
   std::vector<SelfPair> self_pairs;
+  std::vector<std::vector<SelfPair>> self_pairs_t;  // per thread, joined into self_pairs
   std::vector<std::uint64_t> seam_keys;     // sorted seam pairs (exempt from self-collision)
   std::vector<std::uint8_t> contact;        // per particle: touched a collider last substep
   // Constraints of each phase as structure of arrays, with this step's XPBD denominators.

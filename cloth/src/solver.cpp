@@ -324,65 +324,74 @@ Status Solver::step(Instance& inst, float dt_s) {
     const auto rest = fabric.restPositions();
     const bool seams = !s.seam_keys.empty();
     const float self_h2 = self_h * self_h;
-    for (std::size_t oa = 0; oa < nc; ++oa) {
-      const std::uint32_t ca = s.cluster_order[oa];
-      for (std::size_t ob = oa + 1; ob < nc; ++ob) {
-        const std::uint32_t cb = s.cluster_order[ob];
-        if (s.cluster_lo[cb][ax] > s.cluster_hi[ca][ax]) break;
-        if (s.cluster_lo[cb].y > s.cluster_hi[ca].y || s.cluster_lo[ca].y > s.cluster_hi[cb].y ||
-            s.cluster_lo[cb].z > s.cluster_hi[ca].z || s.cluster_lo[ca].z > s.cluster_hi[cb].z)
-          continue;
-        const glm::ivec3 dc = s.cluster_cell[ca] - s.cluster_cell[cb];
-        if (std::abs(dc.x) <= 1 && std::abs(dc.y) <= 1 && std::abs(dc.z) <= 1) continue;
-        // Particles of one cluster against the triangles of the other, both ways.
-        for (int dir = 0; dir < 2; ++dir) {
-          const std::uint32_t cp = dir == 0 ? ca : cb, ctri = dir == 0 ? cb : ca;
-          const glm::vec3& clo = s.cluster_tlo[ctri];
-          const glm::vec3& chi = s.cluster_thi[ctri];
-          if (!boxesOverlap(s.cluster_plo[cp], s.cluster_phi[cp], clo, chi)) continue;
-          for (std::uint32_t qa = s.cluster_first[cp]; qa < s.cluster_first[cp + 1]; ++qa) {
-            const std::uint32_t i = s.cluster_members[qa];
-            // The particle's swept bounds against the other cluster's triangles.
-            if (!boxesOverlap(s.particle_lo[i], s.particle_hi[i], clo, chi)) continue;
-            // Only the nearest triangle of the other cluster: neighbouring triangles of a curved
-            // layer would otherwise disagree about which side the particle is on.
-            const glm::vec3 xi = x[i];
-            float best = std::numeric_limits<float>::max();
-            Instance::Scratch::SelfPair pick{0, 0, 0.0f};
-            for (std::uint32_t qt = s.cluster_tri_first[ctri]; qt < s.cluster_tri_first[ctri + 1];
-                 ++qt) {
-              const std::uint32_t t = s.cluster_tris[qt];
-              // Pair-local bound on the approach within the step: relative motion + thickness;
-              // cheap rejection by the triangle's bounding box first.
-              const float reach = 1.5f * self_h + glm::length(v[i] - s.tri_v[t]) * dt_s;
-              const glm::vec3 lo = s.tri_lo[t] - glm::vec3(reach);
-              const glm::vec3 hi = s.tri_hi[t] + glm::vec3(reach);
-              if (xi.x < lo.x || xi.y < lo.y || xi.z < lo.z || xi.x > hi.x || xi.y > hi.y ||
-                  xi.z > hi.z)
-                continue;
-              const std::uint32_t ia = tris[3 * t], ib = tris[3 * t + 1], ic = tris[3 * t + 2];
-              if (i == ia || i == ib || i == ic) continue;
-              if (w[i] == 0.0f && w[ia] == 0.0f && w[ib] == 0.0f && w[ic] == 0.0f) continue;
-              const glm::vec3 q = closestPointOnTriangle(xi, x[ia], x[ib], x[ic]);
-              const float dq2 = glm::dot(xi - q, xi - q);
-              if (dq2 > reach * reach || dq2 >= best) continue;
-              // Pairs close at rest are not collisions (they are neighbours by construction).
-              const glm::vec3 qr = closestPointOnTriangle(rest[i], rest[ia], rest[ib], rest[ic]);
-              if (glm::dot(rest[i] - qr, rest[i] - qr) < self_h2) continue;
-              if (seams && (isSeam(s, i, ia) || isSeam(s, i, ib) || isSeam(s, i, ic))) continue;
-              // The side at the start of the step; too close to the plane to tell, the layers
-              // already touch there and the pair is left out.
-              const glm::vec3 nrm = glm::normalize(glm::cross(x[ib] - x[ia], x[ic] - x[ia]));
-              const float sd = glm::dot(xi - x[ia], nrm);
-              if (!(std::abs(sd) > 0.1f * self_h)) continue;
-              best = dq2;
-              pick = {i, t, sd > 0.0f ? 1.0f : -1.0f};
+    // Split over the threads by ranges of the sweep order; the per-thread lists are joined in
+    // thread order, which is the serial order (results do not depend on the thread count).
+    s.self_pairs_t.resize(static_cast<std::size_t>(pool.threads));
+    for (auto& part : s.self_pairs_t) part.clear();
+    pool.run(nc, [&](int th, std::size_t oa_begin, std::size_t oa_end) {
+      auto& out = s.self_pairs_t[static_cast<std::size_t>(th)];
+      for (std::size_t oa = oa_begin; oa < oa_end; ++oa) {
+        const std::uint32_t ca = s.cluster_order[oa];
+        for (std::size_t ob = oa + 1; ob < nc; ++ob) {
+          const std::uint32_t cb = s.cluster_order[ob];
+          if (s.cluster_lo[cb][ax] > s.cluster_hi[ca][ax]) break;
+          if (s.cluster_lo[cb].y > s.cluster_hi[ca].y || s.cluster_lo[ca].y > s.cluster_hi[cb].y ||
+              s.cluster_lo[cb].z > s.cluster_hi[ca].z || s.cluster_lo[ca].z > s.cluster_hi[cb].z)
+            continue;
+          const glm::ivec3 dc = s.cluster_cell[ca] - s.cluster_cell[cb];
+          if (std::abs(dc.x) <= 1 && std::abs(dc.y) <= 1 && std::abs(dc.z) <= 1) continue;
+          // Particles of one cluster against the triangles of the other, both ways.
+          for (int dir = 0; dir < 2; ++dir) {
+            const std::uint32_t cp = dir == 0 ? ca : cb, ctri = dir == 0 ? cb : ca;
+            const glm::vec3& clo = s.cluster_tlo[ctri];
+            const glm::vec3& chi = s.cluster_thi[ctri];
+            if (!boxesOverlap(s.cluster_plo[cp], s.cluster_phi[cp], clo, chi)) continue;
+            for (std::uint32_t qa = s.cluster_first[cp]; qa < s.cluster_first[cp + 1]; ++qa) {
+              const std::uint32_t i = s.cluster_members[qa];
+              // The particle's swept bounds against the other cluster's triangles.
+              if (!boxesOverlap(s.particle_lo[i], s.particle_hi[i], clo, chi)) continue;
+              // Only the nearest triangle of the other cluster: neighbouring triangles of a curved
+              // layer would otherwise disagree about which side the particle is on.
+              const glm::vec3 xi = x[i];
+              float best = std::numeric_limits<float>::max();
+              Instance::Scratch::SelfPair pick{0, 0, 0.0f};
+              for (std::uint32_t qt = s.cluster_tri_first[ctri]; qt < s.cluster_tri_first[ctri + 1];
+                   ++qt) {
+                const std::uint32_t t = s.cluster_tris[qt];
+                // Pair-local bound on the approach within the step: relative motion + thickness;
+                // cheap rejection by the triangle's bounding box first.
+                const float reach = 1.5f * self_h + glm::length(v[i] - s.tri_v[t]) * dt_s;
+                const glm::vec3 lo = s.tri_lo[t] - glm::vec3(reach);
+                const glm::vec3 hi = s.tri_hi[t] + glm::vec3(reach);
+                if (xi.x < lo.x || xi.y < lo.y || xi.z < lo.z || xi.x > hi.x || xi.y > hi.y ||
+                    xi.z > hi.z)
+                  continue;
+                const std::uint32_t ia = tris[3 * t], ib = tris[3 * t + 1], ic = tris[3 * t + 2];
+                if (i == ia || i == ib || i == ic) continue;
+                if (w[i] == 0.0f && w[ia] == 0.0f && w[ib] == 0.0f && w[ic] == 0.0f) continue;
+                const glm::vec3 q = closestPointOnTriangle(xi, x[ia], x[ib], x[ic]);
+                const float dq2 = glm::dot(xi - q, xi - q);
+                if (dq2 > reach * reach || dq2 >= best) continue;
+                // Pairs close at rest are not collisions (they are neighbours by construction).
+                const glm::vec3 qr = closestPointOnTriangle(rest[i], rest[ia], rest[ib], rest[ic]);
+                if (glm::dot(rest[i] - qr, rest[i] - qr) < self_h2) continue;
+                if (seams && (isSeam(s, i, ia) || isSeam(s, i, ib) || isSeam(s, i, ic))) continue;
+                // The side at the start of the step; too close to the plane to tell, the layers
+                // already touch there and the pair is left out.
+                const glm::vec3 nrm = glm::normalize(glm::cross(x[ib] - x[ia], x[ic] - x[ia]));
+                const float sd = glm::dot(xi - x[ia], nrm);
+                if (!(std::abs(sd) > 0.1f * self_h)) continue;
+                best = dq2;
+                pick = {i, t, sd > 0.0f ? 1.0f : -1.0f};
+              }
+              if (pick.side != 0.0f) out.push_back(pick);
             }
-            if (pick.side != 0.0f) s.self_pairs.push_back(pick);
           }
         }
       }
-    }
+    });
+    for (const auto& part : s.self_pairs_t)
+      s.self_pairs.insert(s.self_pairs.end(), part.begin(), part.end());
   }
 
   // --- Body triangle candidates per particle (triangle hash grid over the swept body) --------
