@@ -29,7 +29,10 @@ layout(location = 0) out vec4 out_color;
 const float kPi = 3.14159265;
 
 // taps = 4: four bilinear compare taps (a 3x3 texel footprint, 16 depth compares); taps = 1: one
-// bilinear compare tap (2x2 PCF), a quarter of the cost, for the large ground area.
+// bilinear compare tap (2x2 PCF), a quarter of the cost. Both the ground and the meshes use one
+// tap: at the default 1024^2 map a texel is about a pixel at 1280 x 720 (2.3 mm texels, ~2.6 mm
+// pixels on a 1.7 m figure), so the wider footprint changed the goldens by < 0.05 / 255 mean and
+// cost 8 % of a skinned 100k frame's CPU.
 float shadowFactor(vec3 n, vec3 l, const int taps) {
   // Slope-scaled bias against acne (the map is rendered without culling); the normal offset is
   // applied per vertex (mesh.vert: out_light).
@@ -156,7 +159,7 @@ void main() {
   vec3 color = vec3(0.0);
   const vec3 l0 = frame.light_dir[0].xyz;  // unit length (normalised on the host)
   if (frame.light_dir[0].w > 0.0) {
-    color += shadowFactor(n, l0, 4) *
+    color += shadowFactor(n, l0, 1) *
              shade(kShading, base.rgb, n, v, l0, frame.light_color[0].rgb * frame.light_dir[0].w, rough, draw.params.y);
   }
   if (frame.light_dir[1].w > 0.0) {
