@@ -12,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string_view>
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
@@ -85,6 +86,32 @@ core::Result<Obj> readObj(const fs::path& path) {
       if (v >= static_cast<int>(kBodyVertices))
         return core::Status::parseError(path.string() + ": body face uses helper vertex " + std::to_string(v));
   return obj;
+}
+
+/// Closes every hole of a triangle mesh (the body of base.obj is open at the eye sockets, where
+/// MakeHuman's separate eyeballs sit): each boundary loop, followed along its faces' edges, gets
+/// a fan of triangles from its first vertex, oriented against the loop so that every edge ends
+/// up with one face on each side. No vertex is added, so members and weights stay as they are.
+void closeHoles(std::vector<std::uint32_t>& indices) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
+  for (std::size_t t = 0; t + 2 < indices.size(); t += 3)
+    for (int k = 0; k < 3; ++k) ++directed[{indices[t + k], indices[t + (k + 1) % 3]}];
+  std::map<std::uint32_t, std::uint32_t> next;  // boundary half-edge a -> b (no b -> a)
+  for (const auto& [e, n] : directed)
+    if (!directed.count({e.second, e.first})) next[e.first] = e.second;
+  while (!next.empty()) {
+    std::vector<std::uint32_t> loop;
+    std::uint32_t v = next.begin()->first;
+    while (next.count(v)) {
+      loop.push_back(v);
+      const std::uint32_t w = next[v];
+      next.erase(v);
+      v = w;
+    }
+    if (loop.size() < 3 || v != loop.front()) continue;  // not a simple closed loop: leave it
+    for (std::size_t i = 1; i + 1 < loop.size(); ++i)
+      for (std::uint32_t x : {loop[0], loop[i + 1], loop[i]}) indices.push_back(x);
+  }
 }
 
 /// Adds `weight` times a sparse target to `pos`.
@@ -167,6 +194,18 @@ core::Result<Pool> importMakehuman(const MakehumanImportOptions& options) {
     std::vector<glm::vec3> p = avg;
     if (m.target)
       FIG_RETURN_IF_ERROR(applyTarget(macro / ("universal-" + sx + "-young-" + m.target + ".target"), 1.0f, p));
+    // MakeHuman's weight targets leave the neck and wrists as they are; its measure modifiers
+    // (additive targets, weight 1 at the slider's end) give thin and thick their range there.
+    // Head and hand have no such target, so their girths keep the members' (zero) range.
+    const std::string_view name = m.name;
+    if (name == "thin" || name == "thick") {
+      const char* dir_word = name == "thin" ? "decr" : "incr";
+      for (const char* part : {"neck", "wrist"}) {
+        const fs::path t = dir / "data" / "targets" / "measure" /
+                           ("measure-" + std::string(part) + "-circ-" + dir_word + ".target");
+        if (fs::exists(t)) FIG_RETURN_IF_ERROR(applyTarget(t, 1.0f, p));
+      }
+    }
     all.emplace_back(m.name, std::move(p));
   }
 
@@ -268,6 +307,7 @@ core::Result<Pool> importMakehuman(const MakehumanImportOptions& options) {
                                         : std::array<int, 6>{f[0], f[1], f[3], f[1], f[2], f[3]};
     for (int v : t) mesh.indices.push_back(static_cast<std::uint32_t>(v));
   }
+  closeHoles(mesh.indices);
   mesh.uvs = uv;
   mesh.joints.resize(kBodyVertices);
   mesh.weights.resize(kBodyVertices);

@@ -90,16 +90,33 @@ constexpr int side(int bone_l, bool right) { return right ? bone_l + (bone_l >= 
 /// Which ANSUR percentile a member's girths, breadths and depths follow.
 enum class Build { kThin, kAverage, kThick };
 
-/// An ANSUR figure in metres for `sex` and `build`. Thin and thick reach 10 % beyond the 2nd and
-/// 98th percentiles so that the pool covers them without extrapolating.
+/// How far thin and thick reach beyond the 2nd / 98th percentile, as a fraction of the distance
+/// from the median. 0.5 lets the pools reach every size of the default size chart (women EU
+/// 32-54 and XS-XXL, men 42-62 and XS-3XL) while the extreme members still look like people.
+constexpr double kBeyond = 0.5;
+/// Women's 3XL (bust 131-143 cm, EN 13402-3) lies far beyond ANSUR II's 98th percentile of the
+/// chest (114 cm; a fit army population): the thick woman's trunk reaches further, so that the
+/// chart's plus sizes are interpolated too (bust 139, waist 131, hips 132, thighs 81, upper arms 43 cm).
+double beyondThick(Sex sex, std::string_view column) {
+  if (sex != Sex::kFemale) return kBeyond;
+  if (column == "chestcircumference") return 1.2;
+  if (column == "waistcircumference") return 0.9;
+  if (column == "buttockcircumference") return 0.75;
+  if (column == "thighcircumference") return 0.7;
+  if (column == "bicepscircumferenceflexed") return 0.65;
+  return kBeyond;
+}
+
+/// An ANSUR figure in metres for `sex` and `build`. Thin and thick reach beyond the 2nd and
+/// 98th percentiles (kBeyond, beyondThick) so that the pool covers them without extrapolating.
 double ansur(Sex sex, std::string_view column, Build build = Build::kAverage) {
   for (const AnsurRow& r : kAnsur) {
     if (column != r.column) continue;
     const double* p = sex == Sex::kFemale ? r.female : r.male;
     switch (build) {
-      case Build::kThin: return 1e-3 * (p[0] - 0.1 * (p[1] - p[0]));
+      case Build::kThin: return 1e-3 * (p[0] - kBeyond * (p[1] - p[0]));
       case Build::kAverage: return 1e-3 * p[1];
-      case Build::kThick: return 1e-3 * (p[2] + 0.1 * (p[2] - p[1]));
+      case Build::kThick: return 1e-3 * (p[2] + beyondThick(sex, column) * (p[2] - p[1]));
     }
   }
   return 0.0;  // unreachable for the columns used below (covered by the generator test)
@@ -464,22 +481,28 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
   tr.push_back({lerp(y_hip, y_waist, 0.5), 0.5 * lerp(d.hip_w, d.waist_w, 0.55),
                 lerp(0.42 * d.hip_d, 0.55 * d.waist_d, 0.5), lerp(0.55 * d.hip_d, 0.45 * d.waist_d, 0.6),
                 0.0, 2.2, {{145, 30, 0.4 * glute}, {215, 30, 0.4 * glute}}});
-  tr.push_back({y_waist, 0.5 * d.waist_w, 0.55 * d.waist_d, 0.45 * d.waist_d, 0.0, 2.1, {{180, 10, -0.004}}});
-  const double nat_w = female ? 0.44 : 0.48;
-  tr.push_back({lerp(y_waist, y_chest, 0.4), nat_w * d.waist_w, 0.50 * d.waist_d,
-                0.45 * d.waist_d, 0.0, 2.1, {{180, 10, -0.005}}});
-  tr.push_back({y_chest - 0.06, 0.47 * d.chest_w, female ? 0.40 * d.chest_d : 0.49 * d.chest_d,
-                0.46 * d.chest_d, 0.0, 2.2, {{180, 10, -0.004}}});
+  // The male trunk tapers from the latissimus at the armpit to a rounder, narrower waist (the
+  // V of a men's mannequin); calibration keeps every girth, so only the shape changes.
+  const double waist_w = female ? 0.5 : 0.46, waist_df = female ? 0.55 : 0.58, waist_db = female ? 0.45 : 0.48;
+  tr.push_back({y_waist, waist_w * d.waist_w, waist_df * d.waist_d, waist_db * d.waist_d, 0.0, 2.1, {{180, 10, -0.004}}});
+  const double nat_w = female ? 0.44 : 0.45;
+  tr.push_back({lerp(y_waist, y_chest, 0.4), nat_w * d.waist_w, (female ? 0.50 : 0.53) * d.waist_d,
+                (female ? 0.45 : 0.47) * d.waist_d, 0.0, 2.1, {{180, 10, -0.005}}});
+  std::vector<Section::Bump> under_chest = {{180, 10, -0.004}};
+  if (!female) under_chest = {{180, 10, -0.004}, {118, 22, 0.006}, {242, 22, 0.006}};
+  tr.push_back({y_chest - 0.06, 0.47 * d.chest_w, female ? 0.40 * d.chest_d : 0.47 * d.chest_d,
+                0.46 * d.chest_d, 0.0, 2.2, under_chest});
+  // Female: the bust. Male: pectorals either side of a flat sternum, latissimus at the back.
   std::vector<Section::Bump> chest_bumps;
   if (female) chest_bumps = {{32, 20, 0.034}, {-32, 20, 0.034}};
-  else chest_bumps = {{35, 35, 0.004}, {-35, 35, 0.004}};
-  tr.push_back({y_chest, 0.5 * d.chest_w, female ? 0.42 * d.chest_d : 0.50 * d.chest_d,
+  else chest_bumps = {{30, 20, 0.010}, {-30, 20, 0.010}, {0, 8, -0.004}, {118, 24, 0.012}, {242, 24, 0.012}};
+  tr.push_back({y_chest, 0.5 * d.chest_w, female ? 0.42 * d.chest_d : 0.48 * d.chest_d,
                 0.44 * d.chest_d, 0.0, 2.3, chest_bumps});
   // Arm openings between rings 7 (armpit) and 11 (acromion).
   std::vector<Section::Bump> upper_chest = female ? std::vector<Section::Bump>{{30, 22, 0.012}, {-30, 22, 0.012}}
-                                                  : std::vector<Section::Bump>{{35, 35, 0.003}, {-35, 35, 0.003}};
-  upper_chest.push_back({140, 20, 0.006});
-  upper_chest.push_back({220, 20, 0.006});
+                                                  : std::vector<Section::Bump>{{32, 24, 0.010}, {-32, 24, 0.010}};
+  upper_chest.push_back({140, 20, female ? 0.006 : 0.010});
+  upper_chest.push_back({220, 20, female ? 0.006 : 0.010});
   tr.push_back({y_arm, 0.5 * d.chest_w + 0.004, 0.46 * d.chest_d, 0.46 * d.chest_d, 0.0, 2.4, upper_chest});
   const double sw = 0.5 * d.shoulder_w;
   for (int i = 1; i <= 3; ++i) {
@@ -512,7 +535,7 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
   // Calibration scales along the torso (by height) and for the head.
   const std::vector<std::pair<double, double>> torso_anchors = {
       {tr[1].y, sc.get("hip")}, {tr[3].y, sc.get("waist")}, {tr[6].y, sc.get("chest")},
-      {tr[9].y, sc.get("shoulder")}, {tr[kNeckRing].y, sc.get("neck")}};
+      {tr[kNeckRing].y, sc.get("neck")}};
 
   std::vector<std::vector<std::uint32_t>> rings(tr.size());
   for (std::size_t r = 0; r < tr.size(); ++r) {
@@ -521,6 +544,31 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
     const double s = static_cast<int>(r) >= kFirstHead ? sc.get("head")
                      : static_cast<int>(r) > kNeckRing ? sc.get("neck")
                                                        : interpAnchors(t.y, torso_anchors);
+    // The shoulder girth is calibrated through the breadth of the shoulder rings only (the arm
+    // roots move with them); their depth follows the chest and neck, so the shoulders stay round.
+    const int ri = static_cast<int>(r);
+    if (ri > kHoleFirst && ri <= kHoleLast + 1) {
+      const double k = ri == kHoleFirst + 1 || ri == kHoleLast + 1 ? 0.5 : 1.0;
+      sec.b_pos = sec.b_neg = t.hw * (1.0 + k * (sc.get("shoulder") - 1.0));
+    }
+    // A heavy trunk below the armpit would grow into the hanging arm, which stays on its bone:
+    // its flanks stop short of the arm's underside at that height (a heavy person's arm rests
+    // against the flank instead of sinking into it).
+    if (ri < kHoleFirst) {
+      const Bone& ua = skel.bones[kUpperArmL];
+      const double a = kArmDownDeg * kPi / 180.0;
+      const double r_under = 0.95 * d.upper_arm_r * sc.get("upper_arm");
+      const double t_arm = (ua.head_m.y - std::cos(a) * r_under - t.y) / std::sin(a);
+      if (t_arm > 0.0) {
+        const double x_under = ua.head_m.x + std::cos(a) * t_arm - std::sin(a) * r_under;
+        // A local dent at the flank (the ring keeps its breadth in front of and behind the arm).
+        const double excess = sec.at(0.5 * kPi).y - (x_under - 0.012) / s;
+        if (excess > 0.0) {
+          sec.bumps.push_back({90.0, 16.0, -excess});
+          sec.bumps.push_back({270.0, 16.0, -excess});
+        }
+      }
+    }
     Weights tw = torsoWeights(skel, t.y);
     if (!female && static_cast<int>(r) < kNeckRing) sec.exponent = std::min(sec.exponent, 2.2);
     for (int k = 0; k < kTorsoN; ++k) {
@@ -536,7 +584,7 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
         const int arm = side(kUpperArmL, right), cla = side(kClavicleL, right);
         const bool loop = (col == 5 || col == 7 || (col == 6 && (r == kHoleFirst || r == kHoleLast))) &&
                           static_cast<int>(r) <= kHoleLast;
-        if (loop) w = blend(tw, mix(cla, arm, 0.6f), 0.6f);
+        if (loop) w = blend(tw, mix(cla, arm, 0.65f), 0.75f);
         else if (static_cast<int>(r) == kHoleLast + 1) w = blend(tw, one(cla), 0.5f);
         else w = blend(tw, one(cla), 0.3f);
       } else if (r == 0 && col >= 1 && col <= 11) {
@@ -628,14 +676,15 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
       if (i == 8) marks.ankle[ri] = ring[leg.nearest(90.0)];
     }
     // Foot: rings sweep from the ankle (axis down) to the toes (axis forward); the first swept
-    // ring reaches back and down to make the heel.
+    // ring reaches back and down to make the heel, and its top reaches as far forward as the
+    // ankle ring above it (a shorter top folds the skin into a crease at the front of the ankle).
     const glm::dvec3 ank = d3(calf.tail_m);
     const double fl = d.foot_len / 0.246, fw = d.foot_w / 0.093;
     const double s_ankle = sc.get("ankle");
     struct FootRing { double beta_deg, dy, dz, dx, top, bottom, lat, med, exponent; Weights w; double s; };
     const double fs = std::sqrt(s_ankle);
     std::vector<FootRing> fr = {
-        {35, -0.024, -0.002, 0.0, 0.036, 0.068, 0.035, 0.035, 2.2, mix(ca, fo, 0.75f), fs},
+        {35, -0.024, -0.002, 0.0, 0.050, 0.068, 0.035, 0.035, 2.2, mix(ca, fo, 0.75f), fs},
         {68, -0.036, 0.040, 0.002, 0.030, 0.040, 0.039, 0.041, 2.4, one(fo), 1.0},
         {90, -0.042, 0.090, 0.004, 0.027, 0.034, 0.042, 0.044, 2.6, one(fo), 1.0},
         {90, -0.050, 0.150, 0.006, 0.019, 0.026, 0.047, 0.046, 2.8, mix(fo, ba, 0.5f), 1.0},
@@ -665,15 +714,9 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
     const Bone& ua = skel.bones[side(kUpperArmL, right)];
     const Bone& fa = skel.bones[side(kLowerArmL, right)];
     const Bone& hb = skel.bones[side(kHandL, right)];
-    // Narrower or broader shoulders move the whole arm sideways (the shared skeleton stays).
-    // A heavy chest pushes the hanging arm outwards, so that it does not sink into the side.
-    // The arm moves perpendicular to its own axis (towards its top side), so the planes along
-    // the arm bones keep cutting the same rings.
-    const double side_chest = std::abs(cage.pos[rings[6][right ? 18 : 6]].x);
-    const double push = 1.6 * std::max(0.0, side_chest - 0.5 * ansur(d.sex, "chestbreadth"));
-    const glm::dvec3 arm_top(sx * std::sin(arm_down), std::cos(arm_down), 0.0);
-    const glm::dvec3 shift = arm_top * ((sc.get("shoulder") - 1.0) * 0.5 * d.shoulder_w + push);
-    const glm::dvec3 J = d3(ua.head_m) + shift, dir = glm::normalize(d3(ua.direction()));
+    // Every member's arm lies on the shared arm bones (only the root ring follows the torso's
+    // opening), so skinning bends each member about its own arm axis.
+    const glm::dvec3 J = d3(ua.head_m), dir = glm::normalize(d3(ua.direction()));
     Frame af;
     af.center = J;
     af.a = {0, 0, 1};
@@ -686,7 +729,7 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
     struct ArmRing { double t, r, front, back, top, under, exponent; std::vector<Section::Bump> bumps; Weights w; };
     const double ur = d.upper_arm_r, fr_ = d.forearm_r, wr = d.wrist_r;
     std::vector<ArmRing> ar = {
-        {0.06, 1.06 * ur, 1.0, 1.0, 1.10, 0.72, 2.0, {}, mix(clb, uab, 0.85f)},
+        {0.06, 1.06 * ur, 1.0, 1.0, 1.10, 0.88, 2.0, {}, mix(clb, uab, 0.85f)},
         {0.50 * L1, ur, 1.05, 1.0, 1.0, 0.95, 2.0, {}, one(uab)},
         {L1 - 0.045, 0.86 * ur, 1.0, 1.0, 1.0, 0.95, 2.0, {}, one(uab)},
         {L1, lerp(0.86 * ur, fr_, 0.5), 1.0, 1.05, 1.0, 1.0, 2.0, {{180, 25, 0.005}}, mix(uab, fab, 0.5f)},
@@ -703,14 +746,14 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
       const ArmRing& A = ar[i];
       Frame f = af;
       f.center = J + dir * A.t;
-      if (i == 0) f.center = glm::dvec3(hole_center.x + sx * (0.012 + push), J.y, J.z) + dir * 0.055 + af.b * 0.008;
+      if (i == 0) f.center = glm::dvec3(hole_center.x + sx * 0.012, J.y, J.z) + dir * 0.055 + af.b * 0.008;
       Section sec{A.r * A.front, A.r * A.back, A.r * A.top, A.r * A.under, A.exponent, A.bumps};
       ring = arm.grow(cage, f, sec, interpAnchors(A.t, arm_anchors), A.w);
       if (i == 3) marks.elbow[ri] = ring[arm.nearest(180.0 + 15.0)];
       if (i == 6) marks.wrist[ri] = ring[arm.nearest(180.0 + 15.0)];
     }
     // Hand: a flat mitten (fingers joined), palm facing the thigh, thumb forward.
-    const glm::dvec3 W = d3(fa.tail_m) + shift;
+    const glm::dvec3 W = d3(fa.tail_m);
     const double hwid = 0.5 * d.hand_w, hs = sc.get("hand"), hand_len = d.hand_len;
     struct HandRing { double t, width, thick, exponent; Weights w; double s; };
     std::vector<HandRing> hr = {
@@ -869,6 +912,72 @@ std::vector<int> dominantBones(const QuadMesh& m) {
   return d;
 }
 
+/// UV unwrap: one cylindrical chart per body part (trunk with neck and head, each arm with its
+/// hand, each leg with its foot), u = angle around the part's axis, v = position along it, laid
+/// out side by side in [0, 1]^2 at about the same texel density (one unit = 1.8 m). The seams
+/// run where they hide: down the middle of the back, along the underside of the arms (towards
+/// the trunk in the A-pose) and along the inside of the legs. The mesh is not split at the seams
+/// (one UV per vertex keeps every member, near set and landmark on the same vertex indices), so
+/// the single row of triangles across each seam spans its chart's whole width; see
+/// assets/README.md.
+std::vector<glm::vec2> cylindricalUvs(const Skeleton& s, const std::vector<glm::vec3>& pos,
+                                      const std::vector<int>& dom) {
+  constexpr double kMetresPerUnit = 1.9;
+  struct Chart { glm::dvec3 origin, axis, ref, side; double length, u0, u1, v0, v1; };
+  // `ref` is the middle of the chart (u = 0.5); the seam is on the opposite side.
+  auto chartFor = [&](glm::dvec3 a, glm::dvec3 b, glm::dvec3 ref, double u0, double v0, double circumference_m) {
+    Chart c;
+    c.origin = a;
+    c.length = glm::length(b - a);
+    c.axis = (b - a) / c.length;
+    c.ref = glm::normalize(ref - glm::dot(ref, c.axis) * c.axis);
+    c.side = glm::cross(c.ref, c.axis);  // u grows to the figurine's left seen from the front
+    c.u0 = u0;
+    c.u1 = u0 + circumference_m / kMetresPerUnit;
+    c.v0 = v0;
+    c.v1 = v0 + c.length / kMetresPerUnit;
+    return c;
+  };
+  const auto B = [&](int b) { return s.bones[b]; };
+  const double top = B(kHead).tail_m.y + 0.01, bottom = B(kThighL).head_m.y - 0.12;
+  std::vector<Chart> charts;
+  // Trunk, neck and head: vertical axis, the front in the middle, the seam down the back.
+  charts.push_back(chartFor({0, top, -0.01}, {0, bottom, -0.01}, {0, 0, 1}, 0.0, 0.52, 0.95));
+  for (int r = 0; r < 2; ++r) {
+    const bool right = r == 1;
+    const double sx = right ? -1.0 : 1.0;
+    // Arm and hand: from the shoulder to the finger tips, the top of the arm in the middle.
+    const glm::dvec3 sh = d3(B(side(kUpperArmL, right)).head_m), tip = d3(B(side(kHandL, right)).tail_m);
+    const glm::dvec3 arm_dir = glm::normalize(tip - sh);
+    const glm::dvec3 arm_top = glm::cross(glm::cross(arm_dir, glm::dvec3(0, 1, 0)), arm_dir);
+    charts.push_back(chartFor(sh, tip + 0.03 * arm_dir, arm_top, 0.54 + 0.2 * r, 0.52, 0.34));
+    // Leg and foot: hip to floor, the outer side in the middle, the seam along the inner side.
+    const glm::dvec3 hip = d3(B(side(kThighL, right)).head_m), ankle = d3(B(side(kCalfL, right)).tail_m);
+    const glm::dvec3 floor = ankle + (ankle - hip) * (ankle.y / (hip.y - ankle.y));
+    charts.push_back(chartFor(hip + glm::dvec3(0, 0.06, 0), floor, {sx, 0, 0}, 0.34 * r, 0.0, 0.62));
+  }
+  auto chartOf = [&](int b) {
+    switch (b) {
+      case kUpperArmL: case kLowerArmL: case kHandL: case kThumbL: return 1;
+      case kThighL: case kCalfL: case kFootL: case kBallL: return 2;
+      case kUpperArmR: case kLowerArmR: case kHandR: case kThumbR: return 3;
+      case kThighR: case kCalfR: case kFootR: case kBallR: return 4;
+      default: return 0;
+    }
+  };
+  std::vector<glm::vec2> uv(pos.size());
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    const Chart& c = charts[chartOf(dom[i])];
+    const glm::dvec3 d = glm::dvec3(pos[i]) - c.origin;
+    const double along = std::clamp(glm::dot(d, c.axis) / c.length, 0.0, 1.0);  // 0 at the top end
+    const double phi = std::atan2(glm::dot(d, c.side), glm::dot(d, c.ref));
+    const double u = 0.5 + 0.5 * phi / kPi;
+    // glTF's v runs downwards: the top end of each chart gets the smaller v.
+    uv[i] = glm::vec2(float(c.u0 + u * (c.u1 - c.u0)), float(1.0 - c.v1 + along * (c.v1 - c.v0)));
+  }
+  return uv;
+}
+
 /// A plane of the default pool before near sets are known.
 struct PlaneSpec {
   std::string name;
@@ -880,6 +989,10 @@ struct PlaneSpec {
   double radius;             ///< near vertices lie within this distance of the origin (m)
   const char* key;           ///< calibration key (= girth target)
   const char* column;        ///< ANSUR girth column
+  /// Bones whose vertices count only up to `cap_m` along the bone from its head (the shoulder
+  /// plane takes the deltoid cap of each upper arm, not the A-pose arm beyond it).
+  std::vector<int> capped = {};
+  double cap_m = 0.0;
 };
 
 std::vector<PlaneSpec> planeSpecs(const Dims& d, const Skeleton& s) {
@@ -892,16 +1005,21 @@ std::vector<PlaneSpec> planeSpecs(const Dims& d, const Skeleton& s) {
   using Q = PlaneQuantity;
   const glm::vec3 X(1, 0, 0), Z(0, 0, 1);
   std::vector<PlaneSpec> p;
-  const double y_shoulder = d.axilla_y - 0.015 + 0.5 * (d.acromion_y - 0.005 - d.axilla_y + 0.015);
+  // At the level of the deltoids' greatest protrusion, 3 cm below the acromion (ANSUR II
+  // shoulder circumference, Gordon et al. 2014), where the shoulders are thin front to back.
+  const double y_shoulder = d.acromion_y - 0.030;
   p.push_back({"hip", kPelvis, {0, d.hip_joint_y, 0}, X, {M(MI::kHipGirth, Q::kGirth), M(MI::kHipWidth, Q::kWidth)},
                {kPelvis, kSpine1, kThighL, kThighR}, 0.30, "hip", "buttockcircumference"});
   p.push_back({"waist", kSpine1, {0, d.waist_y, 0}, X, {M(MI::kWaistGirth, Q::kGirth), M(MI::kWaistDepth, Q::kDepth)},
                {kPelvis, kSpine1, kSpine2}, 0.30, "waist", "waistcircumference"});
   p.push_back({"chest", kSpine2, {0, d.chest_y, 0}, X, {M(MI::kChestGirth, Q::kGirth), M(MI::kChestWidth, Q::kWidth)},
                {kSpine1, kSpine2, kSpine3, kClavicleL, kClavicleR}, 0.30, "chest", "chestcircumference"});
+  // ANSUR's shoulder circumference goes round the deltoids with the arms hanging. In the A-pose
+  // a horizontal plane also cuts the arm shaft further out, so only the deltoid cap of each
+  // upper arm (its top 30 %) is near; otherwise calibration crushes the torso to make up for it.
   p.push_back({"shoulder", kSpine3, {0, y_shoulder, 0}, X, {M(MI::kShoulderGirth, Q::kGirth)},
                {kSpine2, kSpine3, kClavicleL, kClavicleR, kUpperArmL, kUpperArmR}, 0.32, "shoulder",
-               "shouldercircumference"});
+               "shouldercircumference", {kUpperArmL, kUpperArmR}, 0.30 * d.upper_arm_len});
   p.push_back({"neck", kNeck, {0, d.cervicale_y - 0.012, 0}, X, {M(MI::kNeckGirth, Q::kGirth)},
                {kSpine3, kNeck, kHead}, 0.15, "neck", "neckcircumferencebase"});
   p.push_back({"head", kHead, {0, d.stature - 0.066, 0}, X, {M(MI::kHeadGirth, Q::kGirth)}, {kHead, kNeck}, 0.2,
@@ -940,13 +1058,20 @@ std::vector<PlaneSpec> planeSpecs(const Dims& d, const Skeleton& s) {
 /// Near set (Grabbe 2003, eq. 12): vertices of the allowed bones within a slab around the plane,
 /// the slab widened until the projected points surround the origin in all 16 sectors.
 std::vector<std::uint32_t> nearSet(const std::vector<glm::vec3>& pos, const std::vector<int>& dom,
-                                   const PlaneSpec& spec, const PlaneFrame& frame) {
+                                   const PlaneSpec& spec, const PlaneFrame& frame, const Skeleton& skel) {
   std::vector<std::uint32_t> near;
+  auto beyondCap = [&](std::size_t i) {
+    if (std::find(spec.capped.begin(), spec.capped.end(), dom[i]) == spec.capped.end()) return false;
+    const Bone& b = skel.bones[dom[i]];
+    const glm::dvec3 dir = glm::normalize(d3(b.direction()));
+    return glm::dot(glm::dvec3(pos[i]) - d3(b.head_m), dir) > spec.cap_m;
+  };
   for (double slab = 0.003; slab < 0.05; slab *= 1.4) {
     near.clear();
     glm::dvec2 centroid(0.0);
     for (std::size_t i = 0; i < pos.size(); ++i) {
       if (std::find(spec.allowed.begin(), spec.allowed.end(), dom[i]) == spec.allowed.end()) continue;
+      if (beyondCap(i)) continue;
       const float dist = frame.signedDistance(pos[i]);
       if (std::abs(dist) > slab) continue;
       const glm::vec2 q = frame.project(pos[i]);
@@ -1004,7 +1129,7 @@ core::Result<MemberBuild> buildMember(const Dims& d, const Skeleton& s, int leve
       const PlaneSpec& p = specs[pi];
       if (p.name.size() > 2 && p.name.compare(p.name.size() - 2, 2, "_r") == 0) continue;
       const PlaneFrame f = frameFor(s, p, nullptr);
-      const std::vector<std::uint32_t> near = fixed_near ? (*fixed_near)[pi] : nearSet(pos, dom, p, f);
+      const std::vector<std::uint32_t> near = fixed_near ? (*fixed_near)[pi] : nearSet(pos, dom, p, f, s);
       const double girth = measureHull(pos, near, f).girth_m;
       const double target = ansur(d.sex, p.column, d.build);
       if (girth > 1e-4) sc.scale[p.key] = sc.get(p.key) * std::clamp(target / girth, 0.7, 1.4);
@@ -1049,7 +1174,7 @@ core::Result<Pool> generateDefaultPool(const PoolGeneratorOptions& options) {
     const std::vector<glm::vec3> pos = positionsOf(mb[1].mesh);
     const std::vector<int> dom = dominantBones(mb[1].mesh);
     for (const PlaneSpec& sp : planeSpecs(avg, s))
-      near_sets.push_back(nearSet(pos, dom, sp, frameFor(s, sp, nullptr)));
+      near_sets.push_back(nearSet(pos, dom, sp, frameFor(s, sp, nullptr), s));
   }
   for (int m : {0, 2}) {
     FIG_ASSIGN_OR_RETURN(mb[m], buildMember(makeDims(options.sex, builds[m]), s, options.subdivision_levels,
@@ -1104,9 +1229,7 @@ core::Result<Pool> generateDefaultPool(const PoolGeneratorOptions& options) {
   }
   mesh.positions = pool.members[1].positions;
   mesh.normals = pool.members[1].normals;
-  mesh.uvs.resize(nv);
-  for (std::size_t i = 0; i < nv; ++i)
-    mesh.uvs[i] = {0.5f + mesh.positions[i].x / 1.6f, 1.0f - mesh.positions[i].y / 2.0f};
+  mesh.uvs = cylindricalUvs(pool.skeleton, mesh.positions, dominantBones(base));
 
   // Planes with near sets from the average member.
   const std::vector<glm::vec3>& P = mesh.positions;
@@ -1244,7 +1367,7 @@ core::Result<Pool> generateDefaultPool(const PoolGeneratorOptions& options) {
   FIG_RETURN_IF_ERROR(addStandardVerticalMeasures(pool));
   pool.description = std::string("Figurine default ") + sexName(options.sex) +
                      " pool: procedural Catmull-Clark body, proportions from ANSUR II training "
-                     "split percentiles (2nd/50th/98th, thin/thick 10 % beyond)";
+                     "split percentiles (2nd/50th/98th, thin/thick at least 50 % beyond)";
   FIG_RETURN_IF_ERROR(pool.validate());
   return pool;
 }

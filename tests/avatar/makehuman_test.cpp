@@ -2,6 +2,8 @@
 // body-only vertices, members, skeleton, normalised weights, planes and a round trip.
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -51,8 +53,21 @@ TEST_P(Makehuman, ImportsAValidPool) {
     const glm::vec4 w = p->mesh.weights[i];
     ASSERT_NEAR(w.x + w.y + w.z + w.w, 1.0f, 1e-5f);
   }
-  // Thin is smaller than thick at the girth planes that the weight targets move.
-  for (const char* name : {"waist", "hip", "thigh_l", "upper_arm_l"}) {
+  // Closed at the eye sockets: every directed edge once, each with its twin.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
+  const auto& ix = p->mesh.indices;
+  for (std::size_t t = 0; t < ix.size(); t += 3)
+    for (int k = 0; k < 3; ++k) ++directed[{ix[t + k], ix[t + (k + 1) % 3]}];
+  std::size_t open_edges = 0, doubled = 0;
+  for (const auto& [e, n] : directed) {
+    if (n > 1) ++doubled;
+    if (!directed.count({e.second, e.first})) ++open_edges;
+  }
+  EXPECT_EQ(open_edges, 0u) << "boundary edges left open";
+  EXPECT_EQ(doubled, 0u) << "edges used twice in one direction";
+  // Thin is smaller than thick at the girth planes that the weight targets (and, for the neck
+  // and wrists, the measure targets) move.
+  for (const char* name : {"waist", "hip", "thigh_l", "upper_arm_l", "neck", "wrist_l"}) {
     const int pi = p->findPlane(name);
     ASSERT_GE(pi, 0) << name;
     const double thin = p->measurePlane(p->planes[pi], p->members[p->findMember("thin")].positions).girth_m;
@@ -60,7 +75,7 @@ TEST_P(Makehuman, ImportsAValidPool) {
     const double thick = p->measurePlane(p->planes[pi], p->members[p->findMember("thick")].positions).girth_m;
     EXPECT_LT(thin, avg) << name;
     EXPECT_LT(avg, thick) << name;
-    EXPECT_GT(avg, 0.15) << name;
+    EXPECT_GT(avg, std::string(name) == "wrist_l" ? 0.10 : 0.15) << name;  // metres
   }
   const double height = p->verticalValue(p->vertical[0], p->members[1].positions);
   EXPECT_NEAR(height, hi - lo, 1e-4);

@@ -55,8 +55,9 @@ int main(int argc, char** argv) {
       std::printf("  %-14s near %4zu", t.plane.c_str(), cp.near.size());
       const double want[3] = {t.thin_cm, t.average_cm, t.thick_cm};
       for (std::size_t m = 0; m < p.members.size(); ++m) {
-        const double g = 100.0 * p.measurePlane(cp, p.members[m].positions).girth_m;
-        std::printf("  %s %6.1f/%6.1f", p.members[m].name.c_str(), g, want[m]);
+        const avatar::HullFigures h = p.measurePlane(cp, p.members[m].positions);
+        std::printf("  %s %6.1f/%6.1f (%4.1f x %4.1f)", p.members[m].name.c_str(), 100.0 * h.girth_m, want[m],
+                    100.0 * h.width_m, 100.0 * h.depth_m);
       }
       std::printf("\n");
     }
