@@ -914,7 +914,7 @@ std::vector<int> dominantBones(const QuadMesh& m) {
 
 /// UV unwrap: one cylindrical chart per body part (trunk with neck and head, each arm with its
 /// hand, each leg with its foot), u = angle around the part's axis, v = position along it, laid
-/// out side by side in [0, 1]^2 at about the same texel density (one unit = 1.8 m). The seams
+/// out side by side in [0, 1]^2 at about the same texel density (one unit = 2 m). The seams
 /// run where they hide: down the middle of the back, along the underside of the arms (towards
 /// the trunk in the A-pose) and along the inside of the legs. The mesh is not split at the seams
 /// (one UV per vertex keeps every member, near set and landmark on the same vertex indices), so
@@ -922,7 +922,7 @@ std::vector<int> dominantBones(const QuadMesh& m) {
 /// assets/README.md.
 std::vector<glm::vec2> cylindricalUvs(const Skeleton& s, const std::vector<glm::vec3>& pos,
                                       const std::vector<int>& dom) {
-  constexpr double kMetresPerUnit = 1.9;
+  constexpr double kMetresPerUnit = 2.0;
   struct Chart { glm::dvec3 origin, axis, ref, side; double length, u0, u1, v0, v1; };
   // `ref` is the middle of the chart (u = 0.5); the seam is on the opposite side.
   auto chartFor = [&](glm::dvec3 a, glm::dvec3 b, glm::dvec3 ref, double u0, double v0, double circumference_m) {
@@ -942,7 +942,7 @@ std::vector<glm::vec2> cylindricalUvs(const Skeleton& s, const std::vector<glm::
   const double top = B(kHead).tail_m.y + 0.01, bottom = B(kThighL).head_m.y - 0.12;
   std::vector<Chart> charts;
   // Trunk, neck and head: vertical axis, the front in the middle, the seam down the back.
-  charts.push_back(chartFor({0, top, -0.01}, {0, bottom, -0.01}, {0, 0, 1}, 0.0, 0.52, 0.95));
+  charts.push_back(chartFor({0, top, -0.01}, {0, bottom, -0.01}, {0, 0, 1}, 0.0, 0.5, 0.95));
   for (int r = 0; r < 2; ++r) {
     const bool right = r == 1;
     const double sx = right ? -1.0 : 1.0;
@@ -950,7 +950,7 @@ std::vector<glm::vec2> cylindricalUvs(const Skeleton& s, const std::vector<glm::
     const glm::dvec3 sh = d3(B(side(kUpperArmL, right)).head_m), tip = d3(B(side(kHandL, right)).tail_m);
     const glm::dvec3 arm_dir = glm::normalize(tip - sh);
     const glm::dvec3 arm_top = glm::cross(glm::cross(arm_dir, glm::dvec3(0, 1, 0)), arm_dir);
-    charts.push_back(chartFor(sh, tip + 0.03 * arm_dir, arm_top, 0.54 + 0.2 * r, 0.52, 0.34));
+    charts.push_back(chartFor(sh, tip + 0.03 * arm_dir, arm_top, 0.5 + 0.2 * r, 0.5, 0.34));
     // Leg and foot: hip to floor, the outer side in the middle, the seam along the inner side.
     const glm::dvec3 hip = d3(B(side(kThighL, right)).head_m), ankle = d3(B(side(kCalfL, right)).tail_m);
     const glm::dvec3 floor = ankle + (ankle - hip) * (ankle.y / (hip.y - ankle.y));
