@@ -338,7 +338,7 @@ std::map<std::pair<std::uint32_t, std::uint32_t>, double> edgeAngles(const std::
 // §4.2.6: transitions between areas stay smooth. Every edge's dihedral angle on the built figurine
 // stays within kSmoothDeg of the largest it has on any pool member.
 TEST(FigurineBuilder, TransitionsAreSmooth) {
-  // Measured on the default female pool: 28.6-34.2 degrees at most (28.6-37.4 with the
+  // Measured on the default female pool: 28.8-34.2 degrees at most (28.8-37.4 with the
   // length-by-scale form of E_ul), at two places:
   // - the gluteal cleft just above the hip plane at the back midline (hip_waist area): the
   //   person's hip width is 11 % narrower than the pool's shape at that girth (chest 15 %), and
