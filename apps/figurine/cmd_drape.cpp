@@ -24,8 +24,8 @@ void printHelp() {
       "\n"
       "Drapes garments on a figurine (from `figurine build`): each garment's panels in the size\n"
       "are meshed, wrapped around the body regions they belong to, sewn (seams shrink to zero and\n"
-      "stay welded) and draped to rest by the cloth solver. Garments are dressed in the order\n"
-      "given, each over the body and the ones before it (give the skirt before the T-shirt).\n"
+      "stay welded) and draped to rest by the cloth solver. Each garment is draped on the body\n"
+      "alone (no layering: a T-shirt and a skirt overlap at the waist).\n"
       "Waistbands are pinned round the waist, shoulder seams onto the shoulders.\n"
       "  --garment  NAME a shipped garment (assets/garments: tshirt, skirt, shorts, dress) or a\n"
       "             garment file; SIZE one of its size labels (e.g. tshirt:38)\n"
@@ -33,7 +33,7 @@ void printHelp() {
       "  --report   fit report JSON: [{garment, size, regions: [{region, garment_girth_cm,\n"
       "             body_girth_cm, ease_cm, max_strain, verdict}], max_penetration_mm}]\n"
       "  --render   render the dressed figurine to a PNG (engine builds only)\n"
-      "  --fit-map  colour garments by strain (blue 0 %%, green 2 %%, red >= 6 %%)\n"
+      "  --fit-map  colour garments by their stretch round the body (blue 0 %%, green 2 %%, red >= 6 %%)\n"
       "  --edge-cm  cloth mesh edge length, 0.5..20 (default 2)\n"
       "  --threads  solver threads, 1..16 (default 2)\n"
       "  --quiet    no progress bar and no summary\n"
@@ -93,7 +93,6 @@ int cmdDrape(int argc, const char* const* argv) {
   opt.threads = static_cast<int>(threads->value_or(2));
   std::vector<garment::DrapedGarment> draped;
   std::vector<garment::FitReport> reports;
-  garment::Body layered = *body;
   for (const GarmentRequest& rq : requests) {
     const std::string label = rq.pattern.name + ":" + rq.size;
     if (!quiet) {
@@ -105,15 +104,10 @@ int cmdDrape(int argc, const char* const* argv) {
         std::fflush(stderr);
       };
     }
-    auto g = garment::drape(rq.pattern, rq.size, layered, opt);
+    auto g = garment::drape(rq.pattern, rq.size, *body, opt);
     if (!quiet) std::fprintf(stderr, "\n");
     if (!g) return failUsage(kCommand, g.status().withContext(label));
     reports.push_back(garment::measureFit(*g, rq.pattern, *body));
-    // Layering: the garments are dressed in the order given, each over the body and the ones
-    // before it (their draped triangles join the collision surface of the next garments).
-    const std::uint32_t base = static_cast<std::uint32_t>(layered.positions_m.size());
-    layered.positions_m.insert(layered.positions_m.end(), g->positions_m.begin(), g->positions_m.end());
-    for (std::uint32_t idx : g->mesh.triangles) layered.triangles.push_back(base + g->weld[idx]);
     if (!quiet)
       std::fprintf(stderr, "%s: %zu particles, %d frames (%s), %.2f s, %.2f ms/frame draped, max penetration %.1f mm\n",
                    label.c_str(), g->positions_m.size(), g->frames, g->settled ? "at rest" : "frame limit", g->wall_s,

@@ -201,8 +201,8 @@ core::Status writeDressedGltf(const std::filesystem::path& figurine_glb,
         md.mesh.positions.push_back(g.positions_m[r]);
         md.mesh.uvs.push_back(g.mesh.points_cm[r] * 0.01f);
         if (fit_map) {
-          // Strain colour ramp: 0 → blue, 0.02 → green, ≥ 0.06 → red.
-          const float s = g.strain[r];
+          // Stretch round the body (cross strain), 0 → blue, 0.02 → green, ≥ 0.06 → red.
+          const float s = g.cross_strain.size() == g.strain.size() ? g.cross_strain[r] : g.strain[r];
           const float t = std::clamp(s / 0.06f, 0.0f, 1.0f);
           const glm::vec3 c = t < 1.0f / 3.0f ? glm::mix(glm::vec3(0.1f, 0.3f, 1.0f), glm::vec3(0.1f, 0.9f, 0.2f), t * 3.0f)
                                               : glm::mix(glm::vec3(0.1f, 0.9f, 0.2f), glm::vec3(1.0f, 0.1f, 0.05f), (t - 1.0f / 3.0f) * 1.5f);

@@ -448,11 +448,17 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
   // Per-vertex stretch: the largest elongation max(0, len/rest − 1) over the vertex's stretch
   // edges. Compression (wrinkles) is not tightness, so it does not count.
   g.strain.assign(g.positions_m.size(), 0.0f);
+  g.cross_strain.assign(g.positions_m.size(), 0.0f);
   for (const cloth::DistanceConstraint& c : g.fabric->constraints(cloth::Phase::kStretch)) {
     if (c.rest_length_m <= 0.0f) continue;
     const float e = glm::length(g.positions_m[c.i] - g.positions_m[c.j]) / c.rest_length_m - 1.0f;
     g.strain[c.i] = std::max(g.strain[c.i], e);
     g.strain[c.j] = std::max(g.strain[c.j], e);
+    const glm::vec2 d = g.mesh.points_cm[c.i] - g.mesh.points_cm[c.j];
+    if (std::abs(d.x) >= std::abs(d.y)) {
+      g.cross_strain[c.i] = std::max(g.cross_strain[c.i], e);
+      g.cross_strain[c.j] = std::max(g.cross_strain[c.j], e);
+    }
   }
   return g;
 }

@@ -287,6 +287,30 @@ core::Result<PatternMesh> meshPattern(const Pattern& pattern, const std::vector<
       mesh.seam_of_pair.push_back(static_cast<std::uint16_t>(s));
     }
   }
+  // A sample that Delaunay left out of every kept triangle (a near-duplicate of a corner, a sliver
+  // dropped at a concave corner) would be a massless particle: drop it, and the seam pairs
+  // through it (its neighbours on the seam still sew the edge).
+  std::vector<std::uint8_t> used(mesh.points_cm.size(), 0);
+  for (std::uint32_t v : mesh.triangles) used[v] = 1;
+  if (std::find(used.begin(), used.end(), 0) != used.end()) {
+    std::vector<std::uint32_t> remap(used.size(), 0);
+    PatternMesh out;
+    for (std::size_t v = 0; v < used.size(); ++v) {
+      if (!used[v]) continue;
+      remap[v] = static_cast<std::uint32_t>(out.points_cm.size());
+      out.points_cm.push_back(mesh.points_cm[v]);
+      out.panel.push_back(mesh.panel[v]);
+      out.on_boundary.push_back(mesh.on_boundary[v]);
+    }
+    for (std::uint32_t v : mesh.triangles) out.triangles.push_back(remap[v]);
+    for (std::size_t k = 0; k < mesh.seam_pairs.size(); ++k) {
+      const auto& pr = mesh.seam_pairs[k];
+      if (!used[pr[0]] || !used[pr[1]]) continue;
+      out.seam_pairs.push_back({remap[pr[0]], remap[pr[1]]});
+      out.seam_of_pair.push_back(mesh.seam_of_pair[k]);
+    }
+    mesh = std::move(out);
+  }
   return mesh;
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -65,6 +66,26 @@ TEST_P(Shipped, LoadsWithChartSizesAndMeshes) {
     EXPECT_GT(per_step, 0.5f) << m.name;
     EXPECT_LT(per_step, 6.0f) << m.name;
   }
+}
+
+// At the draping resolutions every mesh vertex is in a triangle (a vertex in none would be a
+// massless particle the cloth fabric rejects; shorts 46 at 2 cm had one at the crotch corner).
+TEST_P(Shipped, EveryVertexIsInATriangle) {
+  auto p = loadPattern(kDir / (std::string(GetParam()) + ".json"));
+  ASSERT_TRUE(p.isOk()) << p.status().message();
+  for (const auto& s : p->sizes)
+    for (float edge : {1.5f, 2.0f, 3.0f}) {
+      auto m = meshPattern(*p, *p->gradedPanels(s), edge);
+      ASSERT_TRUE(m.isOk()) << s << ": " << m.status().message();
+      std::vector<int> uses(m->points_cm.size(), 0);
+      for (std::uint32_t v : m->triangles) ++uses[v];
+      for (std::size_t v = 0; v < uses.size(); ++v)
+        EXPECT_GT(uses[v], 0) << GetParam() << ":" << s << " at " << edge << " cm: vertex " << v;
+      for (const auto& pr : m->seam_pairs) {
+        EXPECT_LT(pr[0], m->points_cm.size());
+        EXPECT_LT(pr[1], m->points_cm.size());
+      }
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(Garments, Shipped,

@@ -24,9 +24,9 @@ void printHelp() {
       "Builds the person's figurine (as `figurine build`), drapes the garments on it (as\n"
       "`figurine drape`) and renders the dressed figurine (as `figurine render`). Writes into DIR:\n"
       "figurine.glb, dressed.glb, fit.json and dressed_{front,side,back,three-quarter}.png, and\n"
-      "lists them on stdout. Garments are layered in the order given (skirt before T-shirt).\n"
+      "lists them on stdout. Each garment is draped on the body alone (no layering).\n"
       "Person options as in `figurine fill --help` (default: women's size 38).\n"
-      "  --fit-map  colour garments by strain (blue 0 %%, green 2 %%, red >= 6 %%)\n");
+      "  --fit-map  colour garments by their stretch round the body (blue 0 %%, green 2 %%, red >= 6 %%)\n");
 }
 
 int run(std::vector<std::string> argv_s) {

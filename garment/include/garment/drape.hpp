@@ -91,6 +91,9 @@ struct DrapedGarment {
   std::shared_ptr<const cloth::Fabric> fabric;
   std::vector<glm::vec3> positions_m;   ///< draped particle positions (one per mesh vertex)
   std::vector<float> strain;            ///< per vertex: largest max(0, len/rest − 1) of its edges
+  /// Per vertex: the same over its edges within 45° of the pattern's horizontal (round the body:
+  /// the stretch a too-small garment shows; what the fit map draws).
+  std::vector<float> cross_strain;
   int frames = 0;                       ///< frames simulated (sewing + settling)
   bool settled = false;                 ///< reached rest before max_settle_frames
   double wall_s = 0.0;                  ///< wall time of the simulation
