@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates docs/images/garment_*.png: each shipped garment draped on the default female
 # (women's size 38, garments in 38) and male (default size, garments in the women's 46, the largest
-# shipped) figurines, and the fit map of skirt + T-shirt 38 beside skirt 36 + T-shirt 34 on the
-# woman. Usage: bench/garment/renders.sh BUILD_DIR [EDGE_CM]   (BUILD_DIR with the engine)
+# shipped) figurines, and the fit map on the woman: T-shirt 34 | 38 above skirt 36 | 38.
+# Usage: bench/garment/renders.sh BUILD_DIR [EDGE_CM]   (BUILD_DIR with the engine)
 set -euo pipefail
 build=${1:?usage: renders.sh BUILD_DIR [EDGE_CM]}
 edge=${2:-2}
@@ -16,9 +16,9 @@ for g in tshirt skirt shorts dress; do
   "$fig" drape "$tmp/female.glb" --garment "$g:38" --edge-cm "$edge" --render "$out/garment_${g}_female.png"
   "$fig" drape "$tmp/male.glb" --garment "$g:46" --edge-cm "$edge" --render "$out/garment_${g}_male.png"
 done
-"$fig" drape "$tmp/female.glb" --garment skirt:38 --garment tshirt:38 --edge-cm "$edge" --fit-map \
-  --render "$tmp/fit38.png" --report "$tmp/fit38.json"
-"$fig" drape "$tmp/female.glb" --garment skirt:36 --garment tshirt:34 --edge-cm "$edge" --fit-map \
-  --render "$tmp/fit_small.png" --report "$tmp/fit_small.json"
-convert "$tmp/fit_small.png" "$tmp/fit38.png" +append "$out/garment_fitmap_small_vs_38.png"
-cp "$tmp/fit38.json" "$tmp/fit_small.json" "${FIT_JSON_DIR:-$tmp}/" 2>/dev/null || true
+for g in tshirt:34 tshirt:38 skirt:36 skirt:38; do
+  "$fig" drape "$tmp/female.glb" --garment "$g" --edge-cm "$edge" --fit-map --render "$tmp/fm_${g/:/_}.png" --quiet
+done
+convert \( "$tmp/fm_tshirt_34.png" "$tmp/fm_tshirt_38.png" +append \) \
+  \( "$tmp/fm_skirt_36.png" "$tmp/fm_skirt_38.png" +append \) -append -resize 50% \
+  "$out/garment_fitmap_small_vs_38.png"
