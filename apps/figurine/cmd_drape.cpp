@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "core/file_io.hpp"
 #include "garment_glue.hpp"
+#include "progress.hpp"
 
 namespace figurine::app {
 namespace {
@@ -93,20 +94,15 @@ int cmdDrape(int argc, const char* const* argv) {
   opt.threads = static_cast<int>(threads->value_or(2));
   std::vector<garment::DrapedGarment> draped;
   std::vector<garment::FitReport> reports;
+  ProgressBar bar("frames");
   for (const GarmentRequest& rq : requests) {
     const std::string label = rq.pattern.name + ":" + rq.size;
-    if (!quiet) {
-      opt.progress = [&label](int frame, int total) {
-        if (frame % 5 != 0 && frame != total) return;
-        const int w = 30, done = total > 0 ? frame * w / total : w;
-        std::fprintf(stderr, "\r%-12s [%s%s] %4d/%d frames", label.c_str(), std::string(static_cast<std::size_t>(done), '#').c_str(),
-                     std::string(static_cast<std::size_t>(w - done), '.').c_str(), frame, total);
-        std::fflush(stderr);
-      };
-    }
+    if (!quiet) opt.progress = [&bar, &label](int frame, int total) { bar.update(label, frame, total); };
     auto g = garment::drape(rq.pattern, rq.size, *body, opt);
-    if (!quiet) std::fprintf(stderr, "\n");
-    if (!g) return failUsage(kCommand, g.status().withContext(label));
+    if (!g) {
+      bar.interrupt();
+      return failUsage(kCommand, g.status().withContext(label));
+    }
     reports.push_back(garment::measureFit(*g, rq.pattern, *body));
     if (!quiet)
       std::fprintf(stderr, "%s: %zu particles, %d frames (%s), %.2f s, %.2f ms/frame draped, max penetration %.1f mm\n",

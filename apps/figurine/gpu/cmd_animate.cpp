@@ -9,6 +9,7 @@
 #include "../args.hpp"
 #include "../commands.hpp"
 #include "../garment_glue.hpp"
+#include "../progress.hpp"
 #include "animate_sim.hpp"
 #include "core/file_io.hpp"
 #include "engine/camera.hpp"
@@ -60,13 +61,6 @@ bool isInputError(const core::Status& s) {
          s.code() == StatusCode::kOutOfRange || s.code() == StatusCode::kUnsupported;
 }
 
-void progressBar(const std::string& label, int done, int total) {
-  const int w = 30, filled = total > 0 ? done * w / total : w;
-  std::fprintf(stderr, "\r%-20s [%s%s] %4d/%d", label.c_str(), std::string(static_cast<std::size_t>(filled), '#').c_str(),
-               std::string(static_cast<std::size_t>(w - filled), '.').c_str(), done, total);
-  if (done == total) std::fprintf(stderr, "\n");
-  std::fflush(stderr);
-}
 
 }  // namespace
 
@@ -137,23 +131,23 @@ int cmdAnimate(int argc, const char* const* argv) {
     if (!r) return failUsage(kCommand, r.status());
     rq.garments.push_back(std::move(*r));
   }
+  ProgressBar bar("frames");
   if (!quiet) {
-    rq.progress = [](const std::string& stage, int done, int total) {
-      if (done % 5 != 0 && done != total) return;
-      progressBar(stage, done, total);
-    };
+    rq.progress = [&bar](const std::string& stage, int done, int total) { bar.update(stage, done, total); };
   }
   auto an = simulateAnimation(rq);
   if (!an) {
+    bar.interrupt();
     if (isInputError(an.status())) return failUsage(kCommand, an.status());
     std::fprintf(stderr, "figurine %s: %s\n", kCommand, an.status().message().c_str());
     return 1;
   }
   double render_ms = 0.0;
   if (auto d = args->value("frames")) {
-    if (!quiet) fro.progress = [](int done, int total) { progressBar("render frames", done, total); };
+    if (!quiet) fro.progress = [&bar](int done, int total) { bar.update("render frames", done, total); };
     auto r = renderAnimationFrames(*an, *d, fro);
     if (!r) {
+      bar.interrupt();
       std::fprintf(stderr, "figurine %s: %s\n", kCommand, r.status().message().c_str());
       return 1;
     }
