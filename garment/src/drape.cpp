@@ -12,6 +12,7 @@
 #include "cloth/constraints.hpp"
 #include "cloth/instance.hpp"
 #include "cloth/solver.hpp"
+#include "ray_triangle.hpp"
 
 namespace figurine::garment {
 namespace {
@@ -44,32 +45,13 @@ struct TriangleGrid {
   int c(float v) const { return static_cast<int>(std::floor(v / cell)); }
 };
 
-// Ray-triangle intersection (Möller & Trumbore 1997, "Fast, Minimum Storage Ray/Triangle
-// Intersection"): the ray parameter t ≥ 0 of the hit, or a negative value for none.
-float rayTriangle(const glm::vec3& o, const glm::vec3& d, const glm::vec3& a, const glm::vec3& b,
-                  const glm::vec3& c) {
-  const glm::vec3 e1 = b - a, e2 = c - a;
-  const glm::vec3 pv = glm::cross(d, e2);
-  const float det = glm::dot(e1, pv);
-  if (std::abs(det) < 1e-12f) return -1.0f;
-  const float inv = 1.0f / det;
-  const glm::vec3 tv = o - a;
-  const float u = glm::dot(tv, pv) * inv;
-  if (u < 0.0f || u > 1.0f) return -1.0f;
-  const glm::vec3 qv = glm::cross(tv, e1);
-  const float v = glm::dot(d, qv) * inv;
-  if (v < 0.0f || u + v > 1.0f) return -1.0f;
-  const float t = glm::dot(e2, qv) * inv;
-  return t >= 0.0f ? t : -1.0f;
-}
-
 // Nearest ray hit on the body within max_t (metres), or a negative value.
 float nearestHit(const Body& body, const glm::vec3& o, const glm::vec3& d, float max_t) {
   float best = -1.0f;
   const auto& P = body.positions_m;
   const auto& T = body.triangles;
   for (std::size_t t = 0; t + 2 < T.size(); t += 3) {
-    const float h = rayTriangle(o, d, P[T[t]], P[T[t + 1]], P[T[t + 2]]);
+    const float h = detail::rayTriangle(o, d, P[T[t]], P[T[t + 1]], P[T[t + 2]], 1e-12f);
     if (h >= 0.0f && h <= max_t && (best < 0.0f || h < best)) best = h;
   }
   return best;
@@ -304,6 +286,18 @@ std::vector<float> signedDistanceToBody(const Body& body, const std::vector<glm:
   return out;
 }
 
+cloth::SimParams fabricSimParams(const FabricSpec& fabric, int substeps) {
+  cloth::SimParams params;
+  params.substeps = substeps;
+  params.stretch_compliance = fabric.stretch_compliance;
+  params.shear_compliance = fabric.shear_compliance;
+  params.bend_compliance = fabric.bend_compliance;
+  params.static_friction = fabric.friction;
+  params.dynamic_friction = fabric.friction * 0.8f;
+  params.skin_offset_m = std::clamp(fabric.thickness_mm * 1e-3f + 0.002f, 0.0f, 0.05f);
+  return params;
+}
+
 core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& size, const Body& body,
                                   const DrapeOptions& options) {
   FIG_RETURN_IF_ERROR(options.validate());
@@ -336,14 +330,7 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
   g.fabric = std::make_shared<const cloth::Fabric>(std::move(fabric));
   FIG_ASSIGN_OR_RETURN(cloth::Instance inst, cloth::Instance::create(g.fabric, placed));
 
-  cloth::SimParams params;
-  params.substeps = options.substeps;
-  params.stretch_compliance = pattern.fabric.stretch_compliance;
-  params.shear_compliance = pattern.fabric.shear_compliance;
-  params.bend_compliance = pattern.fabric.bend_compliance;
-  params.static_friction = pattern.fabric.friction;
-  params.dynamic_friction = pattern.fabric.friction * 0.8f;
-  params.skin_offset_m = std::clamp(pattern.fabric.thickness_mm * 1e-3f + 0.002f, 0.0f, 0.05f);
+  cloth::SimParams params = fabricSimParams(pattern.fabric, options.substeps);
   params.tethers = true;  // they act only once anchors are pinned
   params.tether_slack = options.tether_slack;
   params.strain_limit_iterations = options.strain_limit_iterations;

@@ -12,6 +12,7 @@
 
 #include "cloth/constraints.hpp"
 #include "cloth/instance.hpp"
+#include "ray_triangle.hpp"
 #include "cloth/solver.hpp"
 
 namespace figurine::garment {
@@ -95,16 +96,9 @@ core::Result<GarmentMotion> GarmentMotion::create(const DrapedGarment& draped, c
                                      " is out of range");
 
   FIG_ASSIGN_OR_RETURN(cloth::Instance inst, cloth::Instance::create(draped.fabric, draped.positions_m));
-  // The fabric parameters drape() uses (garment/src/drape.cpp), with gravity on from the start:
-  // the garment is already sewn and at rest.
-  cloth::SimParams params;
-  params.substeps = options.substeps;
-  params.stretch_compliance = pattern.fabric.stretch_compliance;
-  params.shear_compliance = pattern.fabric.shear_compliance;
-  params.bend_compliance = pattern.fabric.bend_compliance;
-  params.static_friction = pattern.fabric.friction;
-  params.dynamic_friction = pattern.fabric.friction * 0.8f;
-  params.skin_offset_m = std::clamp(pattern.fabric.thickness_mm * 1e-3f + 0.002f, 0.0f, 0.05f);
+  // The fabric's solver parameters as drape() uses them, with gravity on from the start: the
+  // garment is already sewn and at rest.
+  cloth::SimParams params = fabricSimParams(pattern.fabric, options.substeps);
   params.tethers = false;
   params.damping_per_s = options.damping_per_s;
   FIG_RETURN_IF_ERROR(inst.setParams(params).withContext("garment '" + draped.garment + "'"));
@@ -175,23 +169,12 @@ glm::vec3 barycentric(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b
   return {1.0f - v - w, v, w};
 }
 
-// Segment p + t (q - p), t in [0, 1], against triangle (a, b, c), both sides: Möller & Trumbore
-// 1997, "Fast, minimum storage ray-triangle intersection". Returns t or a negative value.
+// Segment p + t d, t in [0, 1], against triangle (a, b, c), both sides. Returns t or a negative
+// value.
 float segmentTriangle(const glm::vec3& p, const glm::vec3& d, const glm::vec3& a, const glm::vec3& b,
                       const glm::vec3& c) {
-  const glm::vec3 e1 = b - a, e2 = c - a;
-  const glm::vec3 pv = glm::cross(d, e2);
-  const float det = glm::dot(e1, pv);
-  if (std::fabs(det) < 1e-20f) return -1.0f;
-  const float inv = 1.0f / det;
-  const glm::vec3 tv = p - a;
-  const float u = glm::dot(tv, pv) * inv;
-  if (u < 0.0f || u > 1.0f) return -1.0f;
-  const glm::vec3 qv = glm::cross(tv, e1);
-  const float v = glm::dot(d, qv) * inv;
-  if (v < 0.0f || u + v > 1.0f) return -1.0f;
-  const float t = glm::dot(e2, qv) * inv;
-  return (t >= 0.0f && t <= 1.0f) ? t : -1.0f;
+  const float t = detail::rayTriangle(p, d, a, b, c, 1e-20f);
+  return t <= 1.0f ? t : -1.0f;
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <glm/vec3.hpp>
 
 #include "cloth/fabric.hpp"
+#include "cloth/instance.hpp"
 #include "core/status.hpp"
 #include "garment/mesher.hpp"
 #include "garment/pattern.hpp"
@@ -102,6 +103,10 @@ struct DrapedGarment {
   std::size_t collision_triangles = 0;  ///< body triangles the solver collided against
   float final_max_speed_m_s = 0.0f;     ///< fastest particle after the last frame (rest check)
 };
+
+/// The cloth solver parameters of a garment fabric (compliances, friction, skin offset from the
+/// fabric thickness + 2 mm) at `substeps` substeps; drape() and GarmentMotion both start from it.
+cloth::SimParams fabricSimParams(const FabricSpec& fabric, int substeps);
 
 /// Places the panels of `pattern` in size `size` around `body` (each on a cylinder around its
 /// region, outside the body), without simulating. Fails (kNotFound) naming a missing region.
