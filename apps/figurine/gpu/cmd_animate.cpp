@@ -61,7 +61,6 @@ bool isInputError(const core::Status& s) {
          s.code() == StatusCode::kOutOfRange || s.code() == StatusCode::kUnsupported;
 }
 
-
 }  // namespace
 
 int cmdAnimate(int argc, const char* const* argv) {
