@@ -95,6 +95,7 @@ SceneResult measure(const SceneSpec& scene, const std::string& solver, ClothRun&
   std::vector<glm::vec3> prev(run.positions().begin(), run.positions().end());
   double strain_sum = 0.0, cpu_sum = 0.0;
   const bool trace = std::getenv("FIGURINE_BENCH_TRACE") != nullptr;
+  const int trace_p = std::getenv("FIGURINE_BENCH_TRACE_P") ? std::atoi(std::getenv("FIGURINE_BENCH_TRACE_P")) : -1;
   int last_moving = -1;  // last frame whose max speed was at or above the rest threshold
   bool contact = false;
   int pen_count = 0;
@@ -137,6 +138,10 @@ SceneResult measure(const SceneSpec& scene, const std::string& solver, ClothRun&
         if (row + 1 < n) edge(row * n + c, (row + 1) * n + c);
       }
     strain_sum += frame_sum / edges;
+    if (trace_p >= 0 && trace_p < static_cast<int>(x.size()))
+      std::fprintf(stderr, "p%d frame %d (%.5f %.5f %.5f) |x| %.5f speed %.4f\n", trace_p, f, x[trace_p].x,
+                   x[trace_p].y, x[trace_p].z, glm::length(x[trace_p]),
+                   glm::length(x[trace_p] - prev[trace_p]) / kFrame_s);
     if (trace) std::fprintf(stderr, "%s %s frame %d fastest %d (%.2f %.2f %.2f) vmax %.3f max_ratio %.4f at %d (%.3f %.3f %.3f) r=%.3f\n", scene.name.c_str(),
                             solver.c_str(), f, fastest, x[fastest].x, x[fastest].y, x[fastest].z, vmax, frame_max, worst_a, worst.x, worst.y, worst.z, glm::length(worst));
     if (sphere) {
@@ -212,6 +217,8 @@ class FigurineRun final : public ClothRun {
     if (const char* e = std::getenv("FIGURINE_BENCH_SHEAR")) prm.shear_compliance = std::strtof(e, nullptr);
     if (const char* e = std::getenv("FIGURINE_BENCH_FRICTION")) prm.static_friction = prm.dynamic_friction = std::strtof(e, nullptr);
     if (const char* e = std::getenv("FIGURINE_BENCH_DRAG")) prm.drag_coefficient = std::strtof(e, nullptr);
+    if (const char* e = std::getenv("FIGURINE_BENCH_REST_DAMPING")) prm.rest_damping_per_s = std::strtof(e, nullptr);
+    if (const char* e = std::getenv("FIGURINE_BENCH_REST_SPEED")) prm.rest_speed_m_s = std::strtof(e, nullptr);
     if (const char* e = std::getenv("FIGURINE_BENCH_STRAIN_LIMIT")) prm.strain_limit_iterations = std::atoi(e);
     if (!m_instance->setParams(prm).isOk()) std::abort();
     m_solver.emplace(std::move(cloth::Solver::create({threads})).value());

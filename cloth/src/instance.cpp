@@ -60,6 +60,10 @@ Status SimParams::validate() const {
   FIG_RETURN_IF_ERROR(rangeCheck("bend_compliance", bend_compliance, 0.0f, 1e3f));
   FIG_RETURN_IF_ERROR(rangeCheck("tether_slack", tether_slack, 0.0f, 1.0f));
   FIG_RETURN_IF_ERROR(rangeCheck("damping_per_s", damping_per_s, 0.0f, 1e3f));
+  FIG_RETURN_IF_ERROR(rangeCheck("rest_damping_per_s", rest_damping_per_s, 0.0f, 1e3f));
+  if (!std::isfinite(rest_speed_m_s) || rest_speed_m_s <= 0.0f || rest_speed_m_s > 10.0f)
+    return Status::invalidArgument("rest_speed_m_s = " + num(rest_speed_m_s) +
+                                   ": must be within (0, 10]");
   FIG_RETURN_IF_ERROR(rangeCheck("drag_coefficient", drag_coefficient, 0.0f, 10.0f));
   FIG_RETURN_IF_ERROR(rangeCheck("skin_offset_m", skin_offset_m, 0.0f, 0.05f));
   FIG_RETURN_IF_ERROR(rangeCheck("static_friction", static_friction, 0.0f, 2.0f));

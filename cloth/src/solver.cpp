@@ -599,6 +599,9 @@ Status Solver::step(Instance& inst, float dt_s) {
   const float drag_per_mass = drag ? 0.5f * kAirDensity_kg_m3 * prm.drag_coefficient /
                                         fabric.arealDensity_kg_m2() : 0.0f;
   const float damp = std::max(0.0f, 1.0f - prm.damping_per_s * h);
+  const float rest_damp_h = prm.rest_damping_per_s * h;
+  const float rest_v2 = prm.rest_speed_m_s * prm.rest_speed_m_s;
+  const float inv_rest_v = 1.0f / prm.rest_speed_m_s;
   const glm::vec3 g = prm.gravity_m_s2;
   const float alpha[kPhaseCount] = {prm.stretch_compliance * inv_h2, prm.shear_compliance * inv_h2,
                                     prm.bend_compliance * inv_h2};
@@ -730,13 +733,36 @@ Status Solver::step(Instance& inst, float dt_s) {
       projectAttachment(x[at.i], w[at.i], at.target, at.compliance * inv_h2);
 
     // Self-collision: two-sided point-triangle constraints, each particle kept on the side of
-    // the triangle it was on at the start of the step.
+    // the triangle it was on at the start of the step. Pre-stabilisation ([UPP] §4.4): the part
+    // of a correction that resolves a gap deficit already present at the start of the substep
+    // (not caused by this substep's approach) is applied to the substep's start positions too,
+    // so it moves the layers apart without adding velocity. Otherwise a pair that hovers just
+    // inside the thickness is kicked apart, falls back and is kicked again (measured: cloth
+    // resting on a body mesh jittered at 0.15 m/s and never came to rest).
     {
       const auto tris = fabric.triangles();
       for (const Instance::Scratch::SelfPair& sp : s.self_pairs) {
+        const std::uint32_t ip = sp.particle;
         const std::uint32_t ia = tris[3 * sp.tri], ib = tris[3 * sp.tri + 1], ic = tris[3 * sp.tri + 2];
-        projectPointTriangleTwoSided(x[sp.particle], w[sp.particle], x[ia], w[ia], x[ib], w[ib],
-                                     x[ic], w[ic], sp.side, self_h);
+        const glm::vec3 p0 = x[ip], a0 = x[ia], b0 = x[ib], c0 = x[ic];
+        if (!projectPointTriangleTwoSided(x[ip], w[ip], x[ia], w[ia], x[ib], w[ib], x[ic], w[ic],
+                                          sp.side, self_h))
+          continue;
+        const glm::vec3 nc = glm::cross(b0 - a0, c0 - a0);
+        const float nl2 = glm::dot(nc, nc);
+        if (!(nl2 > 0.0f)) continue;
+        const glm::vec3 nrm = nc * (sp.side / std::sqrt(nl2));
+        const float d_now = glm::dot(p0 - a0, nrm);
+        const float d_start = glm::dot(s.x_prev[ip] - s.x_prev[ia], nrm);
+        const float needed = self_h - d_now;
+        if (!(needed > 0.0f)) continue;
+        const float approach = std::clamp(std::min(d_start, self_h) - d_now, 0.0f, needed);
+        const float stale = 1.0f - approach / needed;
+        if (stale <= 0.0f) continue;
+        s.x_prev[ip] += (x[ip] - p0) * stale;
+        s.x_prev[ia] += (x[ia] - a0) * stale;
+        s.x_prev[ib] += (x[ib] - b0) * stale;
+        s.x_prev[ic] += (x[ic] - c0) * stale;
       }
     }
 
@@ -779,8 +805,16 @@ Status Solver::step(Instance& inst, float dt_s) {
     contacts = touched.load();
 
     // Velocities from positions, with damping ([Small] Alg. 1 line 10).
+    // Rest damping below rest_speed_m_s (see SimParams): factor 1 − c·h·(1 − |v|/v_rest).
     pool.run(n, [&](int, std::size_t b, std::size_t e) {
-      for (std::size_t k = b; k < e; ++k) v[k] = (x[k] - s.x_prev[k]) * (inv_h * damp);
+      for (std::size_t k = b; k < e; ++k) {
+        glm::vec3 vk = (x[k] - s.x_prev[k]) * (inv_h * damp);
+        if (rest_damp_h > 0.0f) {
+          const float s2 = glm::dot(vk, vk);
+          if (s2 < rest_v2) vk *= std::max(0.0f, 1.0f - rest_damp_h * (1.0f - std::sqrt(s2) * inv_rest_v));
+        }
+        v[k] = vk;
+      }
     });
   }
 

@@ -182,5 +182,33 @@ TEST(ProjectTriangle, IgnoresFarBehindOutsideAndAbove) {
   EXPECT_EQ(projectTriangle(miss, glm::vec3(5, 1, 5), kA, kB, kC, 0.003f, 0.05f).depth_m, 0.0f);
 }
 
+TEST(ProjectTriangle, ConvexEdgeLeavesNoGapInTheSkinOffset) {
+  // Two triangles meeting at the edge x = 0 (along z) with a 10° convex bend: the left one in
+  // the plane y = 0, the right one tilted down. A particle 2 mm above the edge, 0.2 mm to the
+  // left of the right triangle's edge plane and 0.1 mm right of the left one's, has its foot
+  // outside both triangles by less than its height; it is within the 3 mm skin offset of both
+  // planes and must be pushed out by one of them (before, it fell through the offset unopposed).
+  const float t = 10.0f * 3.14159265f / 180.0f;
+  const glm::vec3 a(0, 0, -1), b(0, 0, 1);
+  const glm::vec3 left(-1, 0, 0), right(std::cos(t), -std::sin(t), 0);
+  const TriangleFrame fl = makeTriangleFrame(b, a, left);   // front +Y
+  const TriangleFrame fr = makeTriangleFrame(a, b, right);  // front up and to the right
+  ASSERT_GT(fl.n.y, 0.99f);
+  ASSERT_GT(fr.n.y, 0.98f);
+  ASSERT_GT(fr.n.x, 0.1f);
+  glm::vec3 x(0.0001f, 0.002f, 0.0f);
+  ASSERT_LT(glm::dot(x - fl.a, fl.e_ab), 0.0f);  // outside the left triangle
+  ASSERT_FALSE(footInsideTriangle(fl, x));
+  const Contact c = projectTriangle(x, x, fl, 0.003f, 0.05f);
+  EXPECT_NEAR(c.depth_m, 0.001f, kTol);
+  EXPECT_NEAR(x.y, 0.003f, kTol);
+  // Far outside (more than its height): still ignored.
+  glm::vec3 beside(0.01f, 0.002f, 0.0f);
+  EXPECT_EQ(projectTriangle(beside, beside, fl, 0.003f, 0.05f).depth_m, 0.0f);
+  // Behind the plane the tolerance stays tight (the neighbour owns that particle).
+  glm::vec3 behind(0.0001f, -0.002f, 0.0f);
+  EXPECT_EQ(projectTriangle(behind, behind, fl, 0.003f, 0.05f).depth_m, 0.0f);
+}
+
 }  // namespace
 }  // namespace figurine::cloth

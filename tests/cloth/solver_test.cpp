@@ -93,6 +93,7 @@ TEST(Solver, HangingClothEnergyDecreasesWithDamping) {
     Instance inst = makeInstance(f);
     SimParams p;
     p.damping_per_s = damping;
+    p.rest_damping_per_s = damping > 0.0f ? p.rest_damping_per_s : 0.0f;
     p.drag_coefficient = 0.0f;
     ASSERT_TRUE(inst.setParams(p).isOk());
     const std::uint32_t pins[] = {0, static_cast<std::uint32_t>(n - 1)};
@@ -319,6 +320,58 @@ TEST(Solver, SelfCollisionKeepsTwoLayersApart) {
   }
 }
 
+TEST(Solver, RestDampingSlowsOnlySlowParticles) {
+  // Free particles without gravity, drag or constraints acting (a 2×2 cloth moving rigidly):
+  // half a second at 0.05 m/s loses most of its speed to rest damping, at 1 m/s only the linear
+  // damping (e^−1.5 ≈ 0.22 after 0.5 s; 1 m/s stays above 0.1 m/s) applies.
+  auto f = grid(2, 0.1f);
+  for (float speed : {0.05f, 1.0f}) {
+    double ratio[2];
+    for (float rest_damping : {0.0f, 30.0f}) {
+      Instance inst = makeInstance(f);
+      SimParams p;
+      p.gravity_m_s2 = glm::vec3(0.0f);
+      p.drag_coefficient = 0.0f;
+      p.rest_damping_per_s = rest_damping;
+      ASSERT_TRUE(inst.setParams(p).isOk());
+      std::vector<glm::vec3> v(inst.particleCount(), glm::vec3(speed, 0.0f, 0.0f));
+      ASSERT_TRUE(inst.setVelocities(v).isOk());
+      Solver solver = makeSolver();
+      for (int k = 0; k < 30; ++k) ASSERT_TRUE(solver.step(inst, kFrame_s).isOk());
+      ratio[rest_damping > 0.0f ? 1 : 0] = inst.velocities()[0].x / speed;
+    }
+    EXPECT_NEAR(ratio[0], std::exp(-1.5), 0.01) << speed;  // linear damping alone
+    if (speed < 0.1f)
+      EXPECT_LT(ratio[1], 0.1 * ratio[0]) << "slow motion must die out";
+    else
+      EXPECT_NEAR(ratio[1], ratio[0], 0.02 * ratio[0]) << "only once it has slowed down";
+  }
+}
+
+TEST(Solver, OverlappingLayersSeparateWithoutBeingKicked) {
+  // The upper layer starts at rest 4 mm above the pinned lower one, inside the 10 mm
+  // self-collision thickness: the layers are pushed apart, but that correction of a gap that
+  // existed before the step is not turned into velocity (pre-stabilisation), so the upper layer
+  // does not fly up; gravity is off so that only the collision acts.
+  const Layers l = twoLayers();
+  Instance inst = makeInstance(l.fabric, l.start);
+  SimParams p;
+  p.gravity_m_s2 = glm::vec3(0.0f);
+  p.self_thickness_m = 0.01f;
+  ASSERT_TRUE(inst.setParams(p).isOk());
+  ASSERT_TRUE(inst.setPinned(l.lower).isOk());
+  std::vector<glm::vec3> x(inst.positions().begin(), inst.positions().end());
+  for (std::size_t k = l.first_upper; k < x.size(); ++k) x[k].y = 0.004f;
+  ASSERT_TRUE(inst.setPositions(x).isOk());
+  Solver solver = makeSolver();
+  ASSERT_TRUE(solver.step(inst, kFrame_s).isOk());
+  EXPECT_GT(lowestUpper(inst, l.first_upper), 0.0095f) << "separated to the thickness";
+  // Without pre-stabilisation: 4.3 m/s, and the layer flies 0.47 m up.
+  EXPECT_LT(inst.lastStats().max_speed_m_s, 0.2f) << "without a kick";
+  for (int k = 0; k < 30; ++k) ASSERT_TRUE(solver.step(inst, kFrame_s).isOk());
+  EXPECT_LT(lowestUpper(inst, l.first_upper), 0.012f) << "and stays there";
+}
+
 TEST(Solver, OneAndTwoThreadsGiveTheSameResult) {
   auto f = grid(16, 1.0f);
   std::vector<std::vector<glm::vec3>> results;
@@ -416,6 +469,8 @@ TEST(SimParamsValidate, EachFieldIsChecked) {
   expectParamRejected([](SimParams& p) { p.bend_compliance = -0.5f; }, "bend_compliance");
   expectParamRejected([](SimParams& p) { p.tether_slack = 2.0f; }, "tether_slack = 2");
   expectParamRejected([](SimParams& p) { p.damping_per_s = -1.0f; }, "damping_per_s");
+  expectParamRejected([](SimParams& p) { p.rest_damping_per_s = -1.0f; }, "rest_damping_per_s = -1");
+  expectParamRejected([](SimParams& p) { p.rest_speed_m_s = 0.0f; }, "rest_speed_m_s = 0");
   expectParamRejected([](SimParams& p) { p.drag_coefficient = 50.0f; }, "drag_coefficient");
   expectParamRejected([](SimParams& p) { p.skin_offset_m = 0.2f; }, "skin_offset_m = 0.2");
   expectParamRejected([](SimParams& p) { p.static_friction = -0.1f; }, "static_friction");

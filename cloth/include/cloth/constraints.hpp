@@ -190,11 +190,12 @@ inline TriangleFrame makeTriangleFrame(const glm::vec3& a, const glm::vec3& b, c
   return f;
 }
 
-/// Whether the point p, projected along the normal, falls inside the triangle (within 1 µm).
-inline bool footInsideTriangle(const TriangleFrame& f, const glm::vec3& p) {
-  constexpr float kTolerance_m = 1e-6f;
-  return glm::dot(p - f.a, f.e_ab) >= -kTolerance_m && glm::dot(p - f.b, f.e_bc) >= -kTolerance_m &&
-         glm::dot(p - f.c, f.e_ca) >= -kTolerance_m;
+/// Whether the point p, projected along the normal, falls inside the triangle, or outside it by
+/// at most `tolerance_m` (default 1 µm).
+inline bool footInsideTriangle(const TriangleFrame& f, const glm::vec3& p,
+                               float tolerance_m = 1e-6f) {
+  return glm::dot(p - f.a, f.e_ab) >= -tolerance_m && glm::dot(p - f.b, f.e_bc) >= -tolerance_m &&
+         glm::dot(p - f.c, f.e_ca) >= -tolerance_m;
 }
 
 /// Particle against a one-sided triangle (front = counter-clockwise side) with skin offset.
@@ -205,6 +206,12 @@ inline bool footInsideTriangle(const TriangleFrame& f, const glm::vec3& p) {
 ///  - proximity: the particle is within `offset_m` in front of the triangle, or behind it by less
 ///    than `max_depth_m`, over its interior — it is pushed along the normal to `offset_m` in front
 ///    (the unilateral constraint C = n·(x − q) − offset ≥ 0, [PBD] §4.4 eq. 26 with static triangle).
+///    In front, at height d, "over the interior" allows the foot up to d outside the triangle's
+///    edges: over a convex edge of a closed mesh the two triangles' prisms leave a wedge of width
+///    ≈ d·θ (θ the dihedral angle) that belongs to neither, and a particle there would fall
+///    through the skin offset unopposed and be kicked out when it reached the next prism (a cloth
+///    resting on a 41k-triangle sphere jittered at 0.15 m/s this way). Pushing it to the offset
+///    above the extended plane leaves it at least that far from a convex surface.
 /// Returns the contact (depth 0 when the particle was not moved).
 inline Contact projectTriangle(glm::vec3& x, const glm::vec3& x_prev, const TriangleFrame& f,
                                float offset_m, float max_depth_m) {
@@ -222,9 +229,10 @@ inline Contact projectTriangle(glm::vec3& x, const glm::vec3& x_prev, const Tria
     }
   }
   if (d_now < -max_depth_m) return {};
-  // Proximity: only over the triangle's interior (projection of x falls inside), so neighbouring
-  // triangles of a closed mesh do not fight over a particle near an edge.
-  if (!footInsideTriangle(f, x)) return {};
+  // Proximity: only over the triangle's interior (projection of x falls inside; in front, within
+  // the particle's height of it), so neighbouring triangles of a closed mesh do not fight over a
+  // particle behind an edge.
+  if (!footInsideTriangle(f, x, std::max(1e-6f, d_now))) return {};
   x += f.n * (offset_m - d_now);
   return {offset_m - d_now, f.n};
 }

@@ -49,6 +49,14 @@ struct SimParams {
   /// the fabric's internal friction and the viscous part of air resistance; 3/s settles a draped
   /// 2 m cloth in about 3-4 s and slows a free fall of 0.25 m by under 10 %.
   float damping_per_s = 3.0f;
+  /// Rest damping (1/s, ≥ 0) below a speed (m/s, > 0): a particle slower than rest_speed_m_s is
+  /// damped by a further rest_damping_per_s · (1 − |v| / rest_speed_m_s), fading in linearly as it
+  /// slows (a velocity-dependent "sleep damping", as the sleeping / stabilisation thresholds of
+  /// rigid-body engines: PhysX's sleep threshold, Bullet's linear sleeping threshold). Free fall,
+  /// swinging and sliding above that speed are untouched; slow creep of folds and of cloth on a
+  /// faceted body dies out instead of lasting seconds. 0 turns it off.
+  float rest_damping_per_s = 30.0f;
+  float rest_speed_m_s = 0.1f;
   /// Air drag coefficient (≥ 0, dimensionless C_d) along the cloth normal:
   /// a = −(½ ρ_air C_d / areal density) (v·n)|v·n| n, ρ_air = 1.2 kg/m³.
   float drag_coefficient = 0.8f;
