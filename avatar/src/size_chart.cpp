@@ -58,6 +58,9 @@ core::Result<SizeChart> SizeChart::parse(std::string_view json_text, const std::
   } catch (const Json::parse_error& e) {
     return core::Status::parseError(origin + ": not valid JSON (byte " + std::to_string(e.byte) +
                                     ")");
+  } catch (const Json::exception&) {
+    // The parser also throws out_of_range for numbers beyond double (e.g. 1e999).
+    return core::Status::parseError(origin + ": not valid JSON (a number is out of range for a double)");
   }
   if (!doc.is_object()) return core::Status::parseError(origin + ": the chart must be a JSON object");
   if (doc.contains("format") && doc["format"] != "figurine-size-chart") {

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
@@ -360,7 +361,7 @@ Status readPrimitive(const tg::Model& m, const tg::Mesh& src, size_t prim, MeshD
     return Status::parseError("mesh '" + mn + "' has " + std::to_string(mesh.indices.size()) +
                               " indices: not a multiple of 3 for triangles");
   }
-  if (p.material >= static_cast<int>(m.materials.size())) {
+  if (p.material < -1 || p.material >= static_cast<int>(m.materials.size())) {
     return Status::parseError("mesh '" + mn + "' material = " + std::to_string(p.material) +
                               ": the file has " + std::to_string(m.materials.size()));
   }
@@ -1160,19 +1161,26 @@ Result<Document> loadFromMemory(const std::vector<std::uint8_t>& bytes,
   std::string err, warn;
   bool ok = false;
   const bool binary = isBinary(bytes);
-  if (binary) {
-    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
-                                     static_cast<unsigned int>(bytes.size()), base_dir.string());
-  } else {
-    // A JSON glTF must start with '{' (after optional whitespace / BOM); anything else is not glTF.
-    size_t i = 0;
-    if (bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;
-    while (i < bytes.size() && std::isspace(bytes[i])) ++i;
-    if (i >= bytes.size() || bytes[i] != '{') {
-      return Status::parseError("not glTF: neither a binary .glb (magic 'glTF') nor JSON text");
+  // tinygltf throws (e.g. std::out_of_range from vector::at) on some malformed files instead of
+  // reporting an error (found by tests/core/gltf_json_fuzz_test.cpp): turn that into a parse error.
+  try {
+    if (binary) {
+      ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
+                                       static_cast<unsigned int>(bytes.size()), base_dir.string());
+    } else {
+      // A JSON glTF must start with '{' (after optional whitespace / BOM); anything else is not glTF.
+      size_t i = 0;
+      if (bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;
+      while (i < bytes.size() && std::isspace(bytes[i])) ++i;
+      if (i >= bytes.size() || bytes[i] != '{') {
+        return Status::parseError("not glTF: neither a binary .glb (magic 'glTF') nor JSON text");
+      }
+      ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
+                                      static_cast<unsigned int>(bytes.size()), base_dir.string());
     }
-    ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
-                                    static_cast<unsigned int>(bytes.size()), base_dir.string());
+  } catch (const std::exception& e) {
+    return Status::parseError(std::string(binary ? "invalid .glb: " : "invalid glTF: ") +
+                              "malformed content (" + e.what() + ")");
   }
   if (!ok) {
     std::string msg = err.empty() ? warn : err;
