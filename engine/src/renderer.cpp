@@ -97,9 +97,11 @@ struct PipelineVariant {
   PipelineRole role = PipelineRole::kMesh;
   std::uint32_t shading = 0;  ///< kShading* of the fragment shader
   bool textured = false, colored = false, double_sided = false, skinned = false, morphed = false;
+  bool depth_pass = false;  ///< for the main pass that resolves depth (4x MSAA depth readback)
   std::uint32_t key() const {
     return static_cast<std::uint32_t>(role) | shading << 2 | (textured ? 1u : 0u) << 5 | (colored ? 1u : 0u) << 6 |
-           (double_sided ? 1u : 0u) << 7 | (skinned ? 1u : 0u) << 8 | (morphed ? 1u : 0u) << 9;
+           (double_sided ? 1u : 0u) << 7 | (skinned ? 1u : 0u) << 8 | (morphed ? 1u : 0u) << 9 |
+           (depth_pass ? 1u : 0u) << 10;
   }
 };
 
@@ -126,7 +128,7 @@ struct Image {
 };
 
 struct GpuMesh {
-  Buffer vertices;
+  Buffer vertices;  ///< mapped (host-visible device memory) when `vertices.mapped`
   Buffer indices;
   Buffer morph;
   Image texture;
@@ -138,7 +140,16 @@ struct GpuMesh {
   MaterialDesc material;
   bool has_colors = false;
   bool has_texture = false;
+  bool live = false;
+  std::uint16_t generation = 0;  ///< bumped on destroy: the high 16 bits of the handle
+  std::uint32_t revision = 0;    ///< bumped on every updateMesh (part of the shadow-map key)
+  std::vector<Vertex> host_copy;  ///< the vertex data, kept only when `vertices` cannot be mapped
 };
+
+/// Handle ids: low 16 bits = slot + 1, high 16 bits = the slot's generation.
+constexpr std::uint32_t handleId(std::uint32_t slot, std::uint16_t generation) {
+  return (static_cast<std::uint32_t>(generation) << 16) | (slot + 1);
+}
 
 VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT,
                                              VkDebugUtilsMessageTypeFlagsEXT,
@@ -195,10 +206,14 @@ class VulkanRenderer final : public Renderer {
     return {static_cast<int>(m_extent.width), static_cast<int>(m_extent.height)};
   }
   Result<MeshHandle> createMesh(const MeshDesc& desc) override;
+  Status updateMesh(MeshHandle mesh, const MeshUpdate& update) override;
+  Status destroyMesh(MeshHandle mesh) override;
+  std::uint32_t meshCount() const override { return m_live_meshes; }
   Status setLines(std::span<const LineStrip> lines) override;
   Status resize(int width, int height) override;
   Status drawFrame(const FrameDesc& frame, std::span<const DrawItem> draws) override;
   Result<Rgba8Image> readback() override;
+  Result<DepthImage> readbackDepth() override;
   FrameStats lastFrameStats() const override { return m_stats; }
   bool validationActive() const override { return m_messenger != VK_NULL_HANDLE; }
   void emitDebugMessage(const std::string& text) override {
@@ -228,6 +243,21 @@ class VulkanRenderer final : public Renderer {
   void destroySwapchain();
   Status createBuffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host, Buffer& out);
   Status uploadBuffer(const void* data, VkDeviceSize size, VkBufferUsageFlags usage, Buffer& out);
+  /// Copies `size` bytes into the existing device buffer `dst` through a staging buffer.
+  Status uploadInto(const void* data, VkDeviceSize size, Buffer& dst);
+  /// A vertex buffer holding `data`: in mapped host-visible device memory when the device has it
+  /// (unified memory, e.g. lavapipe: updates are plain writes), else device-local and uploaded.
+  Status createVertexBuffer(const void* data, VkDeviceSize size, Buffer& out);
+  /// The live mesh of a handle, or null.
+  GpuMesh* findMesh(MeshHandle h);
+  /// The mesh of a handle already validated by drawFrame.
+  const GpuMesh& meshOf(MeshHandle h) const { return m_meshes[(h.id & 0xffffu) - 1]; }
+  /// The main render pass (with depth output when `depth`) and its pipeline-compatibility class.
+  VkRenderPass mainPass(bool depth) const { return depth && m_depth_pass_distinct ? m_depth_pass : m_main_pass; }
+  Status createDepthOutput();
+  /// The readback buffer (and at 4x the resolve image and framebuffer) for depth readback.
+  Status createDepthTargets();
+  Result<VkPipeline> linePipeline(bool hidden, bool depth_pass);
   Status createImage(VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
                      VkSampleCountFlagBits samples, VkImageAspectFlags aspect, Image& out);
   Status uploadTexture(const Rgba8Image& img, Image& out);
@@ -288,7 +318,10 @@ class VulkanRenderer final : public Renderer {
   std::map<std::uint32_t, VkPipeline> m_variants;  ///< by PipelineVariant::key()
   std::vector<std::uint8_t> m_shadow_key;  ///< light projection and draws the shadow map shows
   bool m_shadow_valid = false;
-  VkPipeline m_pipe_line = VK_NULL_HANDLE, m_pipe_line_hidden = VK_NULL_HANDLE;
+  // The colour pass of the frame being recorded (with or without depth output).
+  VkRenderPass m_cur_pass = VK_NULL_HANDLE;
+  VkFramebuffer m_cur_framebuffer = VK_NULL_HANDLE;
+  VkPipeline m_cur_line[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  ///< visible, hidden
 
   Image m_shadow;
   VkFramebuffer m_shadow_fb = VK_NULL_HANDLE;
@@ -316,7 +349,21 @@ class VulkanRenderer final : public Renderer {
   VkDescriptorSet m_ground_set = VK_NULL_HANDLE;
   Buffer m_ground_vertices, m_ground_indices;
   std::vector<GpuMesh> m_meshes;
+  std::vector<std::uint32_t> m_free_slots;
+  std::uint32_t m_live_meshes = 0;
   FrameStats m_stats;
+
+  // Depth readback (FrameDesc::readback_depth): a main pass that stores depth (1x: compatible
+  // with m_main_pass, same pipelines) or resolves sample 0 into a single-sample image (4x: its
+  // own pipelines, keyed by PipelineVariant::depth_pass).
+  VkRenderPass m_depth_pass = VK_NULL_HANDLE;
+  bool m_depth_pass_distinct = false;
+  bool m_depth_resolve_supported = false;
+  Image m_resolved_depth;                        ///< 4x only
+  VkFramebuffer m_depth_framebuffer = VK_NULL_HANDLE;  ///< 4x only (1x uses m_framebuffer)
+  Buffer m_depth_readback;
+  bool m_has_depth = false;
+  std::map<std::uint32_t, VkPipeline> m_line_pipes;  ///< by hidden | depth_pass << 1
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -565,6 +612,50 @@ Status VulkanRenderer::uploadBuffer(const void* data, VkDeviceSize size, VkBuffe
   return s;
 }
 
+Status VulkanRenderer::uploadInto(const void* data, VkDeviceSize size, Buffer& dst) {
+  Buffer staging;
+  FIG_RETURN_IF_ERROR(createBuffer(size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true, staging));
+  std::memcpy(staging.mapped, data, size);
+  Status s = oneShot([&](VkCommandBuffer cmd) {
+    VkBufferCopy region{0, 0, size};
+    vkCmdCopyBuffer(cmd, staging.buffer, dst.buffer, 1, &region);
+    auto mb = make<VkMemoryBarrier>(VK_STRUCTURE_TYPE_MEMORY_BARRIER);
+    mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    mb.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, 0, 1, &mb, 0,
+                         nullptr, 0, nullptr);
+  });
+  destroyBuffer(staging);
+  return s;
+}
+
+Status VulkanRenderer::createVertexBuffer(const void* data, VkDeviceSize size, Buffer& out) {
+  auto ci = make<VkBufferCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO);
+  ci.size = std::max<VkDeviceSize>(size, 16);
+  ci.usage = VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  FIG_VK(vkCreateBuffer(m_device, &ci, nullptr, &out.buffer));
+  out.size = ci.size;
+  VkMemoryRequirements req;
+  vkGetBufferMemoryRequirements(m_device, out.buffer, &req);
+  Result<std::uint32_t> type = memoryType(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT |
+                                                                  VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                                                  VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+  if (!type) {
+    vkDestroyBuffer(m_device, out.buffer, nullptr);
+    out = Buffer{};
+    return uploadBuffer(data, size, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, out);
+  }
+  auto ai = make<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
+  ai.allocationSize = req.size;
+  ai.memoryTypeIndex = *type;
+  FIG_VK(vkAllocateMemory(m_device, &ai, nullptr, &out.memory));
+  FIG_VK(vkBindBufferMemory(m_device, out.buffer, out.memory, 0));
+  FIG_VK(vkMapMemory(m_device, out.memory, 0, VK_WHOLE_SIZE, 0, &out.mapped));
+  std::memcpy(out.mapped, data, size);
+  return Status::ok();
+}
+
 Status VulkanRenderer::createImage(VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
                                    VkSampleCountFlagBits samples, VkImageAspectFlags aspect,
                                    Image& out) {
@@ -799,6 +890,7 @@ Status VulkanRenderer::createLayoutsAndPipelines() {
       {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kMaxMeshes + 4},
       {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER_DYNAMIC, 4}};
   auto dp = make<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
+  dp.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;  // destroyMesh frees a mesh's set
   dp.maxSets = kMaxMeshes + 8;
   dp.poolSizeCount = 4;
   dp.pPoolSizes = sizes;
@@ -839,24 +931,27 @@ Status VulkanRenderer::createLayoutsAndPipelines() {
   sub.pColorAttachments = &cref;
   sub.pDepthStencilAttachment = &dref;
   sub.pResolveAttachments = msaa ? &rref : nullptr;
+  // The dependencies are those of the depth-output pass (createDepthOutput), so that at 1x the
+  // two passes stay compatible (dependencies are part of render pass compatibility).
   VkSubpassDependency deps[2]{};
+  const VkPipelineStageFlags fragment_out = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+                                            VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
+                                            VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  const VkAccessFlags attachment_writes = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
   // Previous frame's transfer reads of the resolved image and depth tests before new writes.
   deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
   deps[0].dstSubpass = 0;
-  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
-                         VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
-                         VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-  deps[0].srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT |
-                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_READ_BIT |
-                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | fragment_out;
+  deps[0].dstStageMask = fragment_out;
+  deps[0].srcAccessMask = attachment_writes;
+  deps[0].dstAccessMask = attachment_writes | VK_ACCESS_COLOR_ATTACHMENT_READ_BIT |
                           VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT;
+  // Colour (and depth) writes before the readback copy.
   deps[1].srcSubpass = 0;
   deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
-  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[1].srcStageMask = fragment_out;
   deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
-  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  deps[1].srcAccessMask = attachment_writes;
   deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
   auto rp = make<VkRenderPassCreateInfo>(VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO);
   rp.attachmentCount = static_cast<std::uint32_t>(atts.size());
@@ -897,14 +992,113 @@ Status VulkanRenderer::createLayoutsAndPipelines() {
   srp.dependencyCount = 2;
   srp.pDependencies = sdeps;
   FIG_VK(vkCreateRenderPass(m_device, &srp, nullptr, &m_shadow_pass));
+  return createDepthOutput();
+}
 
-  FIG_ASSIGN_OR_RETURN(m_pipe_line, makePipeline(m_main_pass, m_pipeline_layout, false, true,
-                                                 VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
-                                                 VK_COMPARE_OP_LESS_OR_EQUAL, false, true, 0.0f));
-  FIG_ASSIGN_OR_RETURN(m_pipe_line_hidden, makePipeline(m_main_pass, m_pipeline_layout, false, true,
-                                                        VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
-                                                        VK_COMPARE_OP_GREATER, false, true, 0.0f));
+Status VulkanRenderer::createDepthOutput() {
+  // The colour pass again, but keeping depth for readbackDepth(): at 1x the depth attachment is
+  // stored (a pass compatible with m_main_pass: same pipelines, same framebuffer); at 4x sample 0
+  // of each pixel is resolved into a single-sample image (Vulkan 1.2 depth/stencil resolve, mode
+  // SAMPLE_ZERO, which every 1.2 device supports when it supports depth resolve at all).
+  const bool msaa = m_samples != VK_SAMPLE_COUNT_1_BIT;
+  auto resolve_props = make<VkPhysicalDeviceDepthStencilResolveProperties>(
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DEPTH_STENCIL_RESOLVE_PROPERTIES);
+  auto props2 = make<VkPhysicalDeviceProperties2>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2);
+  props2.pNext = &resolve_props;
+  vkGetPhysicalDeviceProperties2(m_physical, &props2);
+  m_depth_resolve_supported = !msaa || (resolve_props.supportedDepthResolveModes & VK_RESOLVE_MODE_SAMPLE_ZERO_BIT);
+  if (!m_depth_resolve_supported) return Status::ok();  // readback_depth frames report it
+  auto attachment = [](VkFormat format, VkSampleCountFlagBits samples, VkAttachmentLoadOp load,
+                       VkAttachmentStoreOp store, VkImageLayout final_layout) {
+    auto a = make<VkAttachmentDescription2>(VK_STRUCTURE_TYPE_ATTACHMENT_DESCRIPTION_2);
+    a.format = format;
+    a.samples = samples;
+    a.loadOp = load;
+    a.storeOp = store;
+    a.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    a.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    a.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    a.finalLayout = final_layout;
+    return a;
+  };
+  auto reference = [](std::uint32_t index, VkImageLayout layout, VkImageAspectFlags aspect) {
+    auto r = make<VkAttachmentReference2>(VK_STRUCTURE_TYPE_ATTACHMENT_REFERENCE_2);
+    r.attachment = index;
+    r.layout = layout;
+    r.aspectMask = aspect;
+    return r;
+  };
+  std::vector<VkAttachmentDescription2> atts = {
+      attachment(kColorFormat, m_samples, VK_ATTACHMENT_LOAD_OP_CLEAR,
+                 msaa ? VK_ATTACHMENT_STORE_OP_DONT_CARE : VK_ATTACHMENT_STORE_OP_STORE,
+                 msaa ? VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL : VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL),
+      attachment(kDepthFormat, m_samples, VK_ATTACHMENT_LOAD_OP_CLEAR,
+                 msaa ? VK_ATTACHMENT_STORE_OP_DONT_CARE : VK_ATTACHMENT_STORE_OP_STORE,
+                 msaa ? VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL : VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)};
+  if (msaa) {
+    atts.push_back(attachment(kColorFormat, VK_SAMPLE_COUNT_1_BIT, VK_ATTACHMENT_LOAD_OP_DONT_CARE,
+                              VK_ATTACHMENT_STORE_OP_STORE, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL));
+    atts.push_back(attachment(kDepthFormat, VK_SAMPLE_COUNT_1_BIT, VK_ATTACHMENT_LOAD_OP_DONT_CARE,
+                              VK_ATTACHMENT_STORE_OP_STORE, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL));
+  }
+  const auto cref = reference(0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_ASPECT_COLOR_BIT);
+  const auto dref = reference(1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, VK_IMAGE_ASPECT_DEPTH_BIT);
+  const auto rref = reference(2, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_ASPECT_COLOR_BIT);
+  const auto drref = reference(3, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, VK_IMAGE_ASPECT_DEPTH_BIT);
+  auto dsr = make<VkSubpassDescriptionDepthStencilResolve>(VK_STRUCTURE_TYPE_SUBPASS_DESCRIPTION_DEPTH_STENCIL_RESOLVE);
+  dsr.depthResolveMode = VK_RESOLVE_MODE_SAMPLE_ZERO_BIT;
+  dsr.stencilResolveMode = VK_RESOLVE_MODE_NONE;
+  dsr.pDepthStencilResolveAttachment = &drref;
+  auto sub = make<VkSubpassDescription2>(VK_STRUCTURE_TYPE_SUBPASS_DESCRIPTION_2);
+  sub.pNext = msaa ? &dsr : nullptr;
+  sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  sub.colorAttachmentCount = 1;
+  sub.pColorAttachments = &cref;
+  sub.pDepthStencilAttachment = &dref;
+  sub.pResolveAttachments = msaa ? &rref : nullptr;
+  // As the main pass, plus: the depth (and its resolve, which runs in the colour-output stage)
+  // is written before the transfer reads it.
+  const VkPipelineStageFlags fragment_out = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+                                            VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
+                                            VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  const VkAccessFlags attachment_writes = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  VkSubpassDependency2 deps[2] = {make<VkSubpassDependency2>(VK_STRUCTURE_TYPE_SUBPASS_DEPENDENCY_2),
+                                  make<VkSubpassDependency2>(VK_STRUCTURE_TYPE_SUBPASS_DEPENDENCY_2)};
+  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+  deps[0].dstSubpass = 0;
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | fragment_out;
+  deps[0].dstStageMask = fragment_out;
+  deps[0].srcAccessMask = attachment_writes;
+  deps[0].dstAccessMask = attachment_writes | VK_ACCESS_COLOR_ATTACHMENT_READ_BIT |
+                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT;
+  deps[1].srcSubpass = 0;
+  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+  deps[1].srcStageMask = fragment_out;
+  deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+  deps[1].srcAccessMask = attachment_writes;
+  deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  auto rp = make<VkRenderPassCreateInfo2>(VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO_2);
+  rp.attachmentCount = static_cast<std::uint32_t>(atts.size());
+  rp.pAttachments = atts.data();
+  rp.subpassCount = 1;
+  rp.pSubpasses = &sub;
+  rp.dependencyCount = 2;
+  rp.pDependencies = deps;
+  FIG_VK(vkCreateRenderPass2(m_device, &rp, nullptr, &m_depth_pass));
+  m_depth_pass_distinct = msaa;
   return Status::ok();
+}
+
+Result<VkPipeline> VulkanRenderer::linePipeline(bool hidden, bool depth_pass) {
+  depth_pass = depth_pass && m_depth_pass_distinct;
+  const std::uint32_t key = (hidden ? 1u : 0u) | (depth_pass ? 2u : 0u);
+  const auto found = m_line_pipes.find(key);
+  if (found != m_line_pipes.end()) return found->second;
+  auto p = makePipeline(mainPass(depth_pass), m_pipeline_layout, false, true, VK_POLYGON_MODE_FILL,
+                        VK_CULL_MODE_NONE, hidden ? VK_COMPARE_OP_GREATER : VK_COMPARE_OP_LESS_OR_EQUAL, false,
+                        true, 0.0f);
+  if (p) m_line_pipes.emplace(key, *p);
+  return p;
 }
 
 PipelineVariant VulkanRenderer::variantOf(const GpuMesh& g, PipelineRole role) const {
@@ -923,7 +1117,9 @@ PipelineVariant VulkanRenderer::variantOf(const GpuMesh& g, PipelineRole role) c
   return v;
 }
 
-Result<VkPipeline> VulkanRenderer::pipeline(const PipelineVariant& v) {
+Result<VkPipeline> VulkanRenderer::pipeline(const PipelineVariant& requested) {
+  PipelineVariant v = requested;
+  v.depth_pass = v.depth_pass && m_depth_pass_distinct && v.role != PipelineRole::kShadow;
   const auto found = m_variants.find(v.key());
   if (found != m_variants.end()) return found->second;
   SpecData spec;
@@ -936,16 +1132,16 @@ Result<VkPipeline> VulkanRenderer::pipeline(const PipelineVariant& v) {
   Result<VkPipeline> p = Status::internal("unset");
   switch (v.role) {
     case PipelineRole::kMesh:
-      p = makePipeline(m_main_pass, m_pipeline_layout, false, false, VK_POLYGON_MODE_FILL,
+      p = makePipeline(mainPass(v.depth_pass), m_pipeline_layout, false, false, VK_POLYGON_MODE_FILL,
                        v.double_sided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT, VK_COMPARE_OP_LESS, true,
                        false, 0.0f, spec);
       break;
     case PipelineRole::kGround:
-      p = makePipeline(m_main_pass, m_pipeline_layout, false, false, VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
+      p = makePipeline(mainPass(v.depth_pass), m_pipeline_layout, false, false, VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
                        VK_COMPARE_OP_LESS, true, false, 0.0f, spec);
       break;
     case PipelineRole::kWire:
-      p = makePipeline(m_main_pass, m_pipeline_layout, false, false,
+      p = makePipeline(mainPass(v.depth_pass), m_pipeline_layout, false, false,
                        m_fill_non_solid ? VK_POLYGON_MODE_LINE : VK_POLYGON_MODE_FILL, VK_CULL_MODE_BACK_BIT,
                        VK_COMPARE_OP_LESS_OR_EQUAL, false, true, -1.0f, spec);
       break;
@@ -1055,9 +1251,10 @@ Status VulkanRenderer::createTargets(VkExtent2D extent) {
                                       (msaa ? VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT
                                             : VK_IMAGE_USAGE_TRANSFER_SRC_BIT),
                                   m_samples, VK_IMAGE_ASPECT_COLOR_BIT, m_msaa_color));
+  // At 1x the depth attachment itself is copied out for readbackDepth().
   FIG_RETURN_IF_ERROR(createImage(extent, kDepthFormat,
                                   VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT |
-                                      VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT,
+                                      (msaa ? VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT : VK_IMAGE_USAGE_TRANSFER_SRC_BIT),
                                   m_samples, VK_IMAGE_ASPECT_DEPTH_BIT, m_msaa_depth));
   std::vector<VkImageView> views = {m_msaa_color.view, m_msaa_depth.view};
   if (msaa) {
@@ -1084,6 +1281,11 @@ void VulkanRenderer::destroyTargets() {
   if (!m_device) return;
   if (m_framebuffer) vkDestroyFramebuffer(m_device, m_framebuffer, nullptr);
   m_framebuffer = VK_NULL_HANDLE;
+  if (m_depth_framebuffer) vkDestroyFramebuffer(m_device, m_depth_framebuffer, nullptr);
+  m_depth_framebuffer = VK_NULL_HANDLE;
+  destroyImage(m_resolved_depth);
+  destroyBuffer(m_depth_readback);
+  m_has_depth = false;
   destroyImage(m_msaa_color);
   destroyImage(m_msaa_depth);
   destroyImage(m_resolved);
@@ -1242,7 +1444,10 @@ Result<MeshHandle> VulkanRenderer::createMesh(const MeshDesc& d) {
       return Status::invalidArgument("mesh morph target " + std::to_string(t) + " normals need one delta per vertex");
     }
   }
-  if (m_meshes.size() >= kMaxMeshes) return Status::outOfRange("too many meshes (at most " + std::to_string(kMaxMeshes) + ")");
+  if (m_live_meshes >= kMaxMeshes) {
+    return Status::outOfRange("too many meshes (at most " + std::to_string(kMaxMeshes) +
+                              " alive; destroyMesh() frees one)");
+  }
 
   GpuMesh g;
   g.vertex_count = static_cast<std::uint32_t>(n);
@@ -1263,8 +1468,8 @@ Result<MeshHandle> VulkanRenderer::createMesh(const MeshDesc& d) {
                        : glm::u16vec4(0);
     v.weights = skinned ? d.weights[i] : glm::vec4(1, 0, 0, 0);
   }
-  FIG_RETURN_IF_ERROR(uploadBuffer(verts.data(), verts.size() * sizeof(Vertex),
-                                   VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, g.vertices));
+  FIG_RETURN_IF_ERROR(createVertexBuffer(verts.data(), verts.size() * sizeof(Vertex), g.vertices));
+  if (!g.vertices.mapped) g.host_copy = verts;
   FIG_RETURN_IF_ERROR(uploadBuffer(d.indices.data(), d.indices.size() * 4,
                                    VK_BUFFER_USAGE_INDEX_BUFFER_BIT, g.indices));
   if (g.target_count) {
@@ -1302,8 +1507,81 @@ Result<MeshHandle> VulkanRenderer::createMesh(const MeshDesc& d) {
       {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, nullptr, g.set, 1, 0, 1,
        VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, &ti, nullptr, nullptr}};
   vkUpdateDescriptorSets(m_device, 2, w, 0, nullptr);
+  g.live = true;
+  ++m_live_meshes;
+  if (!m_free_slots.empty()) {
+    const std::uint32_t slot = m_free_slots.back();
+    m_free_slots.pop_back();
+    g.generation = m_meshes[slot].generation;
+    m_meshes[slot] = std::move(g);
+    return MeshHandle{handleId(slot, m_meshes[slot].generation)};
+  }
   m_meshes.push_back(std::move(g));
-  return MeshHandle{static_cast<std::uint32_t>(m_meshes.size())};
+  return MeshHandle{handleId(static_cast<std::uint32_t>(m_meshes.size() - 1), 0)};
+}
+
+GpuMesh* VulkanRenderer::findMesh(MeshHandle h) {
+  const std::uint32_t slot = (h.id & 0xffffu) - 1;  // id 0 wraps to an invalid slot
+  if ((h.id & 0xffffu) == 0 || slot >= m_meshes.size()) return nullptr;
+  GpuMesh& g = m_meshes[slot];
+  return g.live && g.generation == (h.id >> 16) ? &g : nullptr;
+}
+
+Status VulkanRenderer::updateMesh(MeshHandle mesh, const MeshUpdate& u) {
+  GpuMesh* g = findMesh(mesh);
+  if (!g) return Status::invalidArgument("updateMesh: mesh handle " + std::to_string(mesh.id) + " is not a live mesh of this renderer");
+  const size_t n = g->vertex_count;
+  auto check = [n](size_t got, const char* what) -> Status {
+    if (got != 0 && got != n) {
+      return Status::invalidArgument(std::string("updateMesh: ") + what + " has " + std::to_string(got) +
+                                     " entries: must be 0 or one per vertex (" + std::to_string(n) + ")");
+    }
+    return Status::ok();
+  };
+  FIG_RETURN_IF_ERROR(check(u.positions.size(), "positions"));
+  FIG_RETURN_IF_ERROR(check(u.normals.size(), "normals"));
+  FIG_RETURN_IF_ERROR(check(u.colors.size(), "colors"));
+  auto finite = [](const float* f, size_t count, const char* what) -> Status {
+    for (size_t i = 0; i < count; ++i) {
+      if (!std::isfinite(f[i])) {
+        return Status::invalidArgument(std::string("updateMesh: ") + what + " value " + std::to_string(i) +
+                                       " is not finite");
+      }
+    }
+    return Status::ok();
+  };
+  FIG_RETURN_IF_ERROR(finite(reinterpret_cast<const float*>(u.positions.data()), 3 * u.positions.size(), "positions"));
+  FIG_RETURN_IF_ERROR(finite(reinterpret_cast<const float*>(u.normals.data()), 3 * u.normals.size(), "normals"));
+  FIG_RETURN_IF_ERROR(finite(reinterpret_cast<const float*>(u.colors.data()), 4 * u.colors.size(), "colors"));
+  if (u.positions.empty() && u.normals.empty() && u.colors.empty()) return Status::ok();
+  // drawFrame waits for its fence, so between frames the device no longer reads the buffer: a
+  // mapped (coherent) buffer is written in place, the next submission makes the writes visible.
+  Vertex* verts = g->vertices.mapped ? static_cast<Vertex*>(g->vertices.mapped) : g->host_copy.data();
+  for (size_t i = 0; i < u.positions.size(); ++i) verts[i].position = u.positions[i];
+  for (size_t i = 0; i < u.normals.size(); ++i) verts[i].normal = u.normals[i];
+  for (size_t i = 0; i < u.colors.size(); ++i) verts[i].color = u.colors[i];
+  if (!g->vertices.mapped) FIG_RETURN_IF_ERROR(uploadInto(verts, n * sizeof(Vertex), g->vertices));
+  if (!u.colors.empty()) g->has_colors = true;
+  ++g->revision;
+  return Status::ok();
+}
+
+Status VulkanRenderer::destroyMesh(MeshHandle mesh) {
+  GpuMesh* g = findMesh(mesh);
+  if (!g) return Status::invalidArgument("destroyMesh: mesh handle " + std::to_string(mesh.id) + " is not a live mesh of this renderer");
+  // Frames are complete when drawFrame returns; the wait covers uploads and a windowed present.
+  FIG_VK(vkDeviceWaitIdle(m_device));
+  destroyBuffer(g->vertices);
+  destroyBuffer(g->indices);
+  destroyBuffer(g->morph);
+  destroyImage(g->texture);
+  if (g->set) FIG_VK(vkFreeDescriptorSets(m_device, m_descriptor_pool, 1, &g->set));
+  const std::uint16_t next_generation = static_cast<std::uint16_t>(g->generation + 1);
+  *g = GpuMesh{};
+  g->generation = next_generation;
+  m_free_slots.push_back((mesh.id & 0xffffu) - 1);
+  --m_live_meshes;
+  return Status::ok();
 }
 
 Status VulkanRenderer::setLines(std::span<const LineStrip> lines) {
@@ -1390,7 +1668,7 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
     vkCmdSetViewport(cmd, 0, 1, &vp);
     vkCmdSetScissor(cmd, 0, 1, &sc);
     for (size_t i = 0; i < draws.size(); ++i) {
-      const GpuMesh& g = m_meshes[draws[i].mesh.id - 1];
+      const GpuMesh& g = meshOf(draws[i].mesh);
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes[i][2]);
       bindMesh(g, i);
       push(g, draws[i], i, 0);
@@ -1400,15 +1678,16 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
   }
 
   // Colour pass.
-  VkClearValue clears[3]{};
+  VkClearValue clears[4]{};
   clears[0].color = {{frame.background.r, frame.background.g, frame.background.b, 1.0f}};
   clears[1].depthStencil = {1.0f, 0};
   clears[2].color = clears[0].color;
+  clears[3].depthStencil = clears[1].depthStencil;
   auto rb = make<VkRenderPassBeginInfo>(VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO);
-  rb.renderPass = m_main_pass;
-  rb.framebuffer = m_framebuffer;
+  rb.renderPass = m_cur_pass;
+  rb.framebuffer = m_cur_framebuffer;
   rb.renderArea = {{0, 0}, m_extent};
-  rb.clearValueCount = m_samples != VK_SAMPLE_COUNT_1_BIT ? 3 : 2;
+  rb.clearValueCount = m_samples == VK_SAMPLE_COUNT_1_BIT ? 2 : m_cur_framebuffer == m_depth_framebuffer ? 4 : 3;
   rb.pClearValues = clears;
   vkCmdBeginRenderPass(cmd, &rb, VK_SUBPASS_CONTENTS_INLINE);
   VkViewport vp{0, 0, static_cast<float>(m_extent.width), static_cast<float>(m_extent.height), 0, 1};
@@ -1416,7 +1695,7 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
   vkCmdSetViewport(cmd, 0, 1, &vp);
   vkCmdSetScissor(cmd, 0, 1, &sc);
   for (size_t i = 0; i < draws.size(); ++i) {
-    const GpuMesh& g = m_meshes[draws[i].mesh.id - 1];
+    const GpuMesh& g = meshOf(draws[i].mesh);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes[i][0]);
     bindMesh(g, i);
     push(g, draws[i], i, 0);
@@ -1434,7 +1713,7 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
   }
   for (size_t i = 0; i < draws.size(); ++i) {
     if (!draws[i].wireframe) continue;
-    const GpuMesh& g = m_meshes[draws[i].mesh.id - 1];
+    const GpuMesh& g = meshOf(draws[i].mesh);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes[i][1]);
     bindMesh(g, i);
     push(g, draws[i], i, kShadingWire);
@@ -1447,7 +1726,7 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
     vkCmdBindVertexBuffers(cmd, 0, 1, &m_lines.buffer, &zero);
     for (int pass = 0; pass < 2; ++pass) {
       // Hidden parts first, faint; then the visible parts at full strength.
-      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pass == 0 ? m_pipe_line_hidden : m_pipe_line);
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pass == 0 ? m_cur_line[1] : m_cur_line[0]);
       if (m_wide_lines) vkCmdSetLineWidth(cmd, pass == 0 ? 1.0f : 2.0f);
       DrawPush p{};
       p.model = glm::mat4(1.0f);
@@ -1464,11 +1743,12 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   // Validate the draws before touching anything.
   for (size_t i = 0; i < draws.size(); ++i) {
     const DrawItem& d = draws[i];
-    if (d.mesh.id == 0 || d.mesh.id > m_meshes.size()) {
-      return Status::invalidArgument("draw " + std::to_string(i) + " mesh handle " +
-                                     std::to_string(d.mesh.id) + " is not a mesh of this renderer");
+    const GpuMesh* found = findMesh(d.mesh);
+    if (!found) {
+      return Status::invalidArgument("draw " + std::to_string(i) + " mesh handle " + std::to_string(d.mesh.id) +
+                                     " is not a live mesh of this renderer");
     }
-    const GpuMesh& g = m_meshes[d.mesh.id - 1];
+    const GpuMesh& g = *found;
     if (g.joint_count && d.joint_matrices.size() != g.joint_count) {
       return Status::invalidArgument("draw " + std::to_string(i) + " has " +
                                      std::to_string(d.joint_matrices.size()) +
@@ -1481,13 +1761,23 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
     }
   }
   if (frame.lights.size() > 2) return Status::invalidArgument("at most 2 lights (got " + std::to_string(frame.lights.size()) + ")");
+  const bool want_depth = frame.readback_depth;
+  if (want_depth && !m_depth_resolve_supported) {
+    return Status::unsupported("readback_depth: the device cannot resolve a multisampled depth buffer "
+                               "(VK_RESOLVE_MODE_SAMPLE_ZERO_BIT); use msaa_samples = 1");
+  }
+  if (want_depth) FIG_RETURN_IF_ERROR(createDepthTargets());
   // Pipelines per draw (colour, wireframe, shadow), created on first use.
   std::vector<std::array<VkPipeline, 3>> pipes(draws.size());
   for (size_t i = 0; i < draws.size(); ++i) {
-    const GpuMesh& g = m_meshes[draws[i].mesh.id - 1];
-    FIG_ASSIGN_OR_RETURN(pipes[i][0], pipeline(variantOf(g, PipelineRole::kMesh)));
+    const GpuMesh& g = meshOf(draws[i].mesh);
+    PipelineVariant mv = variantOf(g, PipelineRole::kMesh);
+    mv.depth_pass = want_depth;
+    FIG_ASSIGN_OR_RETURN(pipes[i][0], pipeline(mv));
     if (draws[i].wireframe) {
-      FIG_ASSIGN_OR_RETURN(pipes[i][1], pipeline(variantOf(g, PipelineRole::kWire)));
+      PipelineVariant wv = variantOf(g, PipelineRole::kWire);
+      wv.depth_pass = want_depth;
+      FIG_ASSIGN_OR_RETURN(pipes[i][1], pipeline(wv));
     }
     FIG_ASSIGN_OR_RETURN(pipes[i][2], pipeline(variantOf(g, PipelineRole::kShadow)));
   }
@@ -1495,8 +1785,15 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   if (frame.ground) {
     PipelineVariant gv;
     gv.role = PipelineRole::kGround;
+    gv.depth_pass = want_depth;
     FIG_ASSIGN_OR_RETURN(ground_pipe, pipeline(gv));
   }
+  if (frame.lines && m_line_vertex_count) {
+    FIG_ASSIGN_OR_RETURN(m_cur_line[0], linePipeline(false, want_depth));
+    FIG_ASSIGN_OR_RETURN(m_cur_line[1], linePipeline(true, want_depth));
+  }
+  m_cur_pass = want_depth ? m_depth_pass : m_main_pass;
+  m_cur_framebuffer = want_depth && m_depth_pass_distinct ? m_depth_framebuffer : m_framebuffer;
 
   VkExtent2D swap_extent = m_extent;
   std::uint32_t image_index = 0;
@@ -1555,7 +1852,8 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   };
   addKey(&u.light_view_proj, sizeof u.light_view_proj);
   for (const DrawItem& d : draws) {
-    const std::uint32_t head[3] = {d.mesh.id, static_cast<std::uint32_t>(d.joint_matrices.size()),
+    const std::uint32_t head[4] = {d.mesh.id, meshOf(d.mesh).revision,
+                                   static_cast<std::uint32_t>(d.joint_matrices.size()),
                                    static_cast<std::uint32_t>(d.morph_weights.size())};
     addKey(head, sizeof head);
     addKey(&d.model, sizeof d.model);
@@ -1580,7 +1878,7 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   auto* arena = static_cast<std::uint8_t*>(m_arena.mapped);
   for (size_t i = 0; i < draws.size(); ++i) {
     const DrawItem& d = draws[i];
-    const GpuMesh& g = m_meshes[d.mesh.id - 1];
+    const GpuMesh& g = meshOf(d.mesh);
     if (g.joint_count) {
       cursor = (cursor + align - 1) / align * align;
       if (cursor + kJointRange > kArenaSize) return Status::outOfRange("too many skinned draws in one frame");
@@ -1627,6 +1925,21 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
     bb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
     bb.srcQueueFamilyIndex = bb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     bb.buffer = m_readback.buffer;
+    bb.size = VK_WHOLE_SIZE;
+    vkCmdPipelineBarrier(m_cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1,
+                         &bb, 0, nullptr);
+  }
+  if (want_depth) {
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 0, 1};
+    region.imageExtent = {m_extent.width, m_extent.height, 1};
+    vkCmdCopyImageToBuffer(m_cmd, m_depth_pass_distinct ? m_resolved_depth.image : m_msaa_depth.image,
+                           VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, m_depth_readback.buffer, 1, &region);
+    auto bb = make<VkBufferMemoryBarrier>(VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER);
+    bb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    bb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    bb.srcQueueFamilyIndex = bb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    bb.buffer = m_depth_readback.buffer;
     bb.size = VK_WHOLE_SIZE;
     vkCmdPipelineBarrier(m_cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1,
                          &bb, 0, nullptr);
@@ -1694,6 +2007,7 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   }
   FIG_VK(vkWaitForFences(m_device, 1, &m_fence, VK_TRUE, UINT64_MAX));
   if (want_readback) m_has_frame = true;
+  if (want_depth) m_has_depth = true;
   if (shadow_pass) {
     m_shadow_key = std::move(shadow_key);
     m_shadow_valid = true;
@@ -1701,7 +2015,7 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   m_stats = {};
   m_stats.shadow_pass = shadow_pass;
   for (const DrawItem& d : draws) {
-    m_stats.triangles += m_meshes[d.mesh.id - 1].index_count / 3;
+    m_stats.triangles += meshOf(d.mesh).index_count / 3;
     ++m_stats.draws;
   }
   return Status::ok();
@@ -1715,6 +2029,37 @@ Result<Rgba8Image> VulkanRenderer::readback() {
   const auto* p = static_cast<const std::uint8_t*>(m_readback.mapped);
   img.pixels.assign(p, p + static_cast<size_t>(img.width) * static_cast<size_t>(img.height) * 4);
   return img;
+}
+
+Result<DepthImage> VulkanRenderer::readbackDepth() {
+  if (!m_has_depth) return Status::invalidArgument("readbackDepth(): no frame rendered with readback_depth yet");
+  DepthImage img;
+  img.width = static_cast<int>(m_extent.width);
+  img.height = static_cast<int>(m_extent.height);
+  const auto* p = static_cast<const float*>(m_depth_readback.mapped);
+  img.depth.assign(p, p + static_cast<size_t>(img.width) * static_cast<size_t>(img.height));
+  return img;
+}
+
+Status VulkanRenderer::createDepthTargets() {
+  if (!m_depth_readback.buffer) {
+    FIG_RETURN_IF_ERROR(createBuffer(static_cast<VkDeviceSize>(m_extent.width) * m_extent.height * 4,
+                                     VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, m_depth_readback));
+  }
+  if (!m_depth_pass_distinct || m_depth_framebuffer) return Status::ok();
+  FIG_RETURN_IF_ERROR(createImage(m_extent, kDepthFormat,
+                                  VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                  VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_DEPTH_BIT, m_resolved_depth));
+  const VkImageView views[4] = {m_msaa_color.view, m_msaa_depth.view, m_resolved.view, m_resolved_depth.view};
+  auto fb = make<VkFramebufferCreateInfo>(VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO);
+  fb.renderPass = m_depth_pass;
+  fb.attachmentCount = 4;
+  fb.pAttachments = views;
+  fb.width = m_extent.width;
+  fb.height = m_extent.height;
+  fb.layers = 1;
+  FIG_VK(vkCreateFramebuffer(m_device, &fb, nullptr, &m_depth_framebuffer));
+  return Status::ok();
 }
 
 void VulkanRenderer::destroy() {
@@ -1743,10 +2088,9 @@ void VulkanRenderer::destroy() {
     }
     for (const auto& [key, p] : m_variants) vkDestroyPipeline(m_device, p, nullptr);
     m_variants.clear();
-    for (VkPipeline p : {m_pipe_line, m_pipe_line_hidden}) {
-      if (p) vkDestroyPipeline(m_device, p, nullptr);
-    }
-    for (VkRenderPass rp : {m_main_pass, m_shadow_pass}) {
+    for (const auto& [key, p] : m_line_pipes) vkDestroyPipeline(m_device, p, nullptr);
+    m_line_pipes.clear();
+    for (VkRenderPass rp : {m_main_pass, m_shadow_pass, m_depth_pass}) {
       if (rp) vkDestroyRenderPass(m_device, rp, nullptr);
     }
     for (VkShaderModule m : {m_mesh_vert, m_mesh_frag, m_shadow_vert, m_line_vert, m_line_frag}) {

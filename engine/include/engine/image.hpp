@@ -19,6 +19,19 @@ struct Rgba8Image {
   bool empty() const { return pixels.empty(); }
 };
 
+/// A depth image read back from the renderer: window-space depth in [0, 1] per pixel (Vulkan
+/// convention: 0 = near plane, 1 = far plane and wherever nothing was drawn), rows top to bottom
+/// like Rgba8Image. With MSAA it is the depth of sample 0 of each pixel.
+struct DepthImage {
+  int width = 0;
+  int height = 0;
+  std::vector<float> depth;  ///< width * height values
+
+  bool empty() const { return depth.empty(); }
+  /// The depth at pixel (x, y); (0, 0) is the top-left pixel. No bounds check.
+  float at(int x, int y) const { return depth[static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)]; }
+};
+
 /// Writes `image` as PNG to `path` atomically (temporary file + rename).
 core::Status writePng(const Rgba8Image& image, const std::filesystem::path& path);
 

@@ -80,9 +80,19 @@ struct MeshDesc {
   MaterialDesc material;
 };
 
-/// A mesh created on the device (0 = none).
+/// A mesh created on the device (0 = none). A destroyed mesh's handle stays invalid: its slot
+/// may be reused, but under a new handle.
 struct MeshHandle {
   std::uint32_t id = 0;
+};
+
+/// New per-vertex data for an uploaded mesh (Renderer::updateMesh). Each span is empty (keep the
+/// current values) or has one entry per vertex of the mesh; borrowed during the call. Colours may
+/// be given to a mesh created without them (they are used from then on).
+struct MeshUpdate {
+  std::span<const glm::vec3> positions;
+  std::span<const glm::vec3> normals;
+  std::span<const glm::vec4> colors;
 };
 
 /// One draw of a mesh this frame. For a skinned mesh `joint_matrices` holds one skinning matrix
@@ -131,6 +141,7 @@ struct FrameDesc {
   glm::vec4 wire_color{0.05f, 0.07f, 0.12f, 0.55f};  ///< blended over the shading
   bool lines = true;                  ///< draw the line strips given to setLines()
   bool readback = true;               ///< copy the image to host memory for readback()
+  bool readback_depth = false;        ///< also copy the depth buffer for readbackDepth()
 };
 
 /// Statistics of the last frame.
@@ -156,6 +167,16 @@ class Renderer {
 
   /// Uploads a mesh; validates sizes and index bounds first.
   virtual core::Result<MeshHandle> createMesh(const MeshDesc& desc) = 0;
+  /// Replaces positions, normals and/or colours of a mesh in place (same vertex count; topology,
+  /// skin, morph targets and material stay). Call between frames (drawFrame has returned). Fails,
+  /// changing nothing, on an unknown handle, a wrong span size or a non-finite value. A mesh
+  /// drawn with new positions re-renders the shadow map.
+  virtual core::Status updateMesh(MeshHandle mesh, const MeshUpdate& update) = 0;
+  /// Frees a mesh's device memory; its handle becomes invalid (drawing it is an error). Fails on
+  /// an unknown or already destroyed handle.
+  virtual core::Status destroyMesh(MeshHandle mesh) = 0;
+  /// Number of meshes currently alive (created and not destroyed).
+  virtual std::uint32_t meshCount() const = 0;
   /// Replaces the overlay lines.
   virtual core::Status setLines(std::span<const LineStrip> lines) = 0;
   /// Offscreen: changes the image size.
@@ -166,6 +187,8 @@ class Renderer {
   virtual core::Status drawFrame(const FrameDesc& frame, std::span<const DrawItem> draws) = 0;
   /// The last frame rendered with `readback = true`.
   virtual core::Result<Rgba8Image> readback() = 0;
+  /// The depth buffer of the last frame rendered with `readback_depth = true` (sample 0 with MSAA).
+  virtual core::Result<DepthImage> readbackDepth() = 0;
   virtual FrameStats lastFrameStats() const = 0;
   /// Validation messages collected so far (only with `validation = true`).
   virtual std::vector<std::string> validationMessages() const = 0;
