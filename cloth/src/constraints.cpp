@@ -7,7 +7,7 @@ namespace figurine::cloth {
 namespace {
 
 // One chunk of a batch: small enough that its scratch stays in L1 next to the positions.
-void projectChunk(const DistanceBatch& batch, std::size_t b, std::size_t m, glm::vec3* x,
+inline __attribute__((always_inline)) void projectChunk(const DistanceBatch& batch, std::size_t b, std::size_t m, glm::vec3* x,
                   const float* w, float* tmp) {
   float* dx = tmp;
   float* dy = tmp + m;
@@ -42,6 +42,7 @@ void projectChunk(const DistanceBatch& batch, std::size_t b, std::size_t m, glm:
 
 }  // namespace
 
+__attribute__((target_clones("avx2", "default")))
 void projectDistanceBatch(const DistanceBatch& batch, glm::vec3* x, const float* w, float* tmp) {
   constexpr std::size_t kChunk = 256;
   for (std::size_t b = 0; b < batch.count; b += kChunk)

@@ -75,6 +75,10 @@ Status SimParams::validate() const {
     return Status::invalidArgument("max_body_depth_m = " + num(max_body_depth_m) +
                                    ": must be within (0, 1]");
   FIG_RETURN_IF_ERROR(rangeCheck("self_thickness_m", self_thickness_m, 0.0f, 0.1f));
+  FIG_RETURN_IF_ERROR(rangeCheck("sleep_speed_m_s", sleep_speed_m_s, 0.0f, 10.0f));
+  if (sleep_steps < 1 || sleep_steps > 100000)
+    return Status::invalidArgument("sleep_steps = " + std::to_string(sleep_steps) +
+                                   ": must be within [1, 100000]");
   if (!std::isfinite(max_speed_m_s) || max_speed_m_s <= 0.0f)
     return Status::invalidArgument("max_speed_m_s = " + num(max_speed_m_s) +
                                    ": must be finite and > 0");
@@ -122,6 +126,7 @@ Status Instance::setPositions(std::span<const glm::vec3> positions) {
   m_x.assign(positions.begin(), positions.end());
   for (std::size_t k = 0; k < m_x.size(); ++k)
     if (m_w[k] == 0.0f) m_pin_target[k] = m_x[k];
+  wake();
   return Status::ok();
 }
 
@@ -131,6 +136,7 @@ Status Instance::setVelocities(std::span<const glm::vec3> velocities_m_s) {
                                    " vectors, the instance has " + std::to_string(m_v.size()));
   FIG_RETURN_IF_ERROR(checkPoints("velocities", velocities_m_s));
   m_v.assign(velocities_m_s.begin(), velocities_m_s.end());
+  wake();
   return Status::ok();
 }
 
@@ -148,6 +154,7 @@ Status Instance::setPinned(std::span<const std::uint32_t> particles) {
     m_pin_target[p] = m_x[p];
   }
   rebuildTethers();
+  wake();
   return Status::ok();
 }
 
@@ -163,6 +170,7 @@ Status Instance::movePinned(std::uint32_t particle, const glm::vec3& position) {
                                    " is not finite");
   m_pin_target[particle] = position;
   m_pin_moving[particle] = 1;
+  wake();
   return Status::ok();
 }
 
@@ -201,6 +209,7 @@ void Instance::rebuildTethers() {
 Status Instance::setParams(const SimParams& params) {
   FIG_RETURN_IF_ERROR(params.validate());
   m_params = params;
+  wake();
   return Status::ok();
 }
 
@@ -219,6 +228,7 @@ Status Instance::setBodyMesh(std::span<const glm::vec3> positions_m,
   m_body_prev = m_body_now;
   m_body_indices.assign(indices.begin(), indices.end());
   ++m_body_version;
+  wake();
   return Status::ok();
 }
 
@@ -235,6 +245,7 @@ Status Instance::updateBodyPositions(std::span<const glm::vec3> positions_m) {
   m_body_prev.swap(m_body_now);
   m_body_now.assign(positions_m.begin(), positions_m.end());
   ++m_body_version;
+  wake();
   return Status::ok();
 }
 
@@ -247,6 +258,7 @@ Status Instance::teleportBodyPositions(std::span<const glm::vec3> positions_m) {
   m_body_now.assign(positions_m.begin(), positions_m.end());
   m_body_prev = m_body_now;
   ++m_body_version;
+  wake();
   return Status::ok();
 }
 
@@ -258,6 +270,7 @@ Status Instance::setSpheres(std::span<const Sphere> spheres) {
                                      num(spheres[k].radius_m) +
                                      ", centre and radius must be finite and radius > 0");
   m_spheres.assign(spheres.begin(), spheres.end());
+  wake();
   return Status::ok();
 }
 
@@ -269,6 +282,7 @@ Status Instance::setCapsules(std::span<const Capsule> capsules) {
                                      num(capsules[k].radius_m) +
                                      ", end points and radius must be finite and radius > 0");
   m_capsules.assign(capsules.begin(), capsules.end());
+  wake();
   return Status::ok();
 }
 
@@ -284,6 +298,7 @@ Result<std::uint32_t> Instance::addSeam(std::uint32_t i, std::uint32_t j, float 
   const std::uint64_t key = (static_cast<std::uint64_t>(std::min(i, j)) << 32) | std::max(i, j);
   auto& keys = m_scratch->seam_keys;
   keys.insert(std::upper_bound(keys.begin(), keys.end(), key), key);
+  wake();
   return static_cast<std::uint32_t>(m_seams.size() - 1);
 }
 
@@ -293,6 +308,7 @@ Status Instance::setSeamLength(std::uint32_t seam, float target_length_m) {
                                    std::to_string(m_seams.size()) + " seams");
   FIG_RETURN_IF_ERROR(rangeCheck("seam target_length_m", target_length_m, 0.0f, 10.0f));
   m_seams[seam].length_m = target_length_m;
+  wake();
   return Status::ok();
 }
 
@@ -304,6 +320,7 @@ Result<std::uint32_t> Instance::addAttachment(std::uint32_t i, const glm::vec3& 
   if (!finite(target_m)) return Status::invalidArgument("attachment target is not finite");
   FIG_RETURN_IF_ERROR(rangeCheck("attachment compliance", compliance, 0.0f, 1e3f));
   m_attachments.push_back({i, target_m, compliance});
+  wake();
   return static_cast<std::uint32_t>(m_attachments.size() - 1);
 }
 
@@ -313,6 +330,7 @@ Status Instance::setAttachmentTarget(std::uint32_t attachment, const glm::vec3& 
                                    std::to_string(m_attachments.size()) + " attachments");
   if (!finite(target_m)) return Status::invalidArgument("attachment target is not finite");
   m_attachments[attachment].target = target_m;
+  wake();
   return Status::ok();
 }
 
@@ -325,6 +343,7 @@ void Instance::reset() {
   }
   m_scratch->contact.clear();
   m_stats = {};
+  wake();
 }
 
 }  // namespace figurine::cloth

@@ -57,6 +57,7 @@ struct Instance::Scratch {
   std::vector<glm::vec3> cluster_tlo, cluster_thi;  // swept boxes of the cluster's triangles
   std::vector<glm::vec3> particle_lo, particle_hi;  // per particle: swept box of this step
   std::vector<glm::vec3> tri_lo, tri_hi, tri_v;     // per triangle: box and mean velocity
+  std::vector<glm::vec3> tri_glo, tri_ghi;          // ... box grown by the largest pair reach
   std::vector<std::uint32_t> cluster_order;
   // Self-collision candidate pairs of this step.
   struct SelfPair {

@@ -212,6 +212,14 @@ bool isSeam(const Instance::Scratch& s, std::uint32_t a, std::uint32_t b) {
 Status Solver::step(Instance& inst, float dt_s) {
   if (!std::isfinite(dt_s) || dt_s <= 0.0f || dt_s > 0.1f)
     return Status::invalidArgument("dt_s = " + std::to_string(dt_s) + ": must be within (0, 0.1]");
+  if (inst.m_asleep) {
+    // Asleep: nothing that could move the cloth has changed since it came to rest.
+    inst.m_stats.max_speed_m_s = 0.0f;
+    inst.m_stats.max_step_speed_m_s = 0.0f;
+    inst.m_stats.self_pairs = 0;
+    inst.m_stats.asleep = true;
+    return Status::ok();
+  }
   Pool& pool = *m_pool;
   const Fabric& fabric = *inst.m_fabric;
   const SimParams& prm = inst.m_params;
@@ -269,11 +277,19 @@ Status Solver::step(Instance& inst, float dt_s) {
     s.tri_lo.resize(nt);
     s.tri_hi.resize(nt);
     s.tri_v.resize(nt);
+    s.tri_glo.resize(nt);
+    s.tri_ghi.resize(nt);
+    // The grown boxes bound every pair's reach below: |v_i − v_t| ≤ |v_i| + |v_t|, so a particle
+    // outside (grown box ± |v_i|·Δt) is outside the pair's box too; 10 µm covers rounding.
+    constexpr float kRoundingSlack_m = 1e-5f;
     for (std::size_t t = 0; t < nt; ++t) {
       const glm::vec3 &a = x[tris[3 * t]], &b = x[tris[3 * t + 1]], &c = x[tris[3 * t + 2]];
       s.tri_lo[t] = glm::min(a, glm::min(b, c));
       s.tri_hi[t] = glm::max(a, glm::max(b, c));
       s.tri_v[t] = (v[tris[3 * t]] + v[tris[3 * t + 1]] + v[tris[3 * t + 2]]) * (1.0f / 3.0f);
+      const float grow = 1.5f * self_h + glm::length(s.tri_v[t]) * dt_s + kRoundingSlack_m;
+      s.tri_glo[t] = s.tri_lo[t] - glm::vec3(grow);
+      s.tri_ghi[t] = s.tri_hi[t] + glm::vec3(grow);
     }
     // Two boxes per cluster: its particles' swept boxes, and its triangles swept over the step
     // (a triangle belongs to the cluster of its first corner but reaches into the neighbouring
@@ -353,11 +369,15 @@ Status Solver::step(Instance& inst, float dt_s) {
               // Only the nearest triangle of the other cluster: neighbouring triangles of a curved
               // layer would otherwise disagree about which side the particle is on.
               const glm::vec3 xi = x[i];
+              const float reach_i = glm::length(v[i]) * dt_s;
+              const glm::vec3 plo = xi - glm::vec3(reach_i), phi = xi + glm::vec3(reach_i);
               float best = std::numeric_limits<float>::max();
               Instance::Scratch::SelfPair pick{0, 0, 0.0f};
               for (std::uint32_t qt = s.cluster_tri_first[ctri]; qt < s.cluster_tri_first[ctri + 1];
                    ++qt) {
                 const std::uint32_t t = s.cluster_tris[qt];
+                // Conservative rejection first (no square root), then the exact pair bound.
+                if (!boxesOverlap(plo, phi, s.tri_glo[t], s.tri_ghi[t])) continue;
                 // Pair-local bound on the approach within the step: relative motion + thickness;
                 // cheap rejection by the triangle's bounding box first.
                 const float reach = 1.5f * self_h + glm::length(v[i] - s.tri_v[t]) * dt_s;
@@ -641,6 +661,24 @@ Status Solver::step(Instance& inst, float dt_s) {
   s.batch_tmp.resize(static_cast<std::size_t>(pool.threads));
   for (auto& t : s.batch_tmp) t.resize(4 * largest_colour);
 
+  // Predict one particle for the substep ending at fraction t1 of the step.
+  auto predict = [&](std::size_t k, float t1) {
+    s.x_prev[k] = x[k];
+    if (w[k] == 0.0f) {
+      if (inst.m_pin_moving[k]) x[k] = s.pin_start[k] + (inst.m_pin_target[k] - s.pin_start[k]) * t1;
+      return;
+    }
+    glm::vec3 vk = v[k] + g * h;
+    if (drag_per_mass > 0.0f) {
+      const float vn = glm::dot(vk, s.normals[k]);
+      // Implicit in the normal speed so the drag can never reverse it: vn' = vn/(1+k|vn|h).
+      const float vn_new = vn / (1.0f + drag_per_mass * std::abs(vn) * h);
+      vk += s.normals[k] * (vn_new - vn);
+    }
+    v[k] = vk;
+    x[k] += vk * h;
+  };
+
   for (int sub = 0; sub < substeps; ++sub) {
     const float t1 = static_cast<float>(sub + 1) / static_cast<float>(substeps);
     if (body && (sub == 0 || !body_static)) {
@@ -668,26 +706,12 @@ Status Solver::step(Instance& inst, float dt_s) {
       }
     }
 
-    // Predict (symplectic Euler on positions, [Small] Alg. 1 lines 4-6).
-    pool.run(n, [&](int, std::size_t b, std::size_t e) {
-      for (std::size_t k = b; k < e; ++k) {
-        s.x_prev[k] = x[k];
-        if (w[k] == 0.0f) {
-          if (inst.m_pin_moving[k])
-            x[k] = s.pin_start[k] + (inst.m_pin_target[k] - s.pin_start[k]) * t1;
-          continue;
-        }
-        glm::vec3 vk = v[k] + g * h;
-        if (drag_per_mass > 0.0f) {
-          const float vn = glm::dot(vk, s.normals[k]);
-          // Implicit in the normal speed so the drag can never reverse it: vn' = vn/(1+k|vn|h).
-          const float vn_new = vn / (1.0f + drag_per_mass * std::abs(vn) * h);
-          vk += s.normals[k] * (vn_new - vn);
-        }
-        v[k] = vk;
-        x[k] += vk * h;
-      }
-    });
+    // Predict (symplectic Euler on positions, [Small] Alg. 1 lines 4-6): for the first substep
+    // here, for the later ones fused into the previous substep's velocity pass below.
+    if (sub == 0)
+      pool.run(n, [&](int, std::size_t b, std::size_t e) {
+        for (std::size_t k = b; k < e; ++k) predict(k, t1);
+      });
 
     // Constraint phases, colour by colour (Gauss-Seidel across colours, parallel within one).
     // Bend and shear go first and stretch last, so that each substep ends with the stiff stretch
@@ -804,8 +828,11 @@ Status Solver::step(Instance& inst, float dt_s) {
     });
     contacts = touched.load();
 
-    // Velocities from positions, with damping ([Small] Alg. 1 line 10).
+    // Velocities from positions, with damping ([Small] Alg. 1 line 10), then the next substep's
+    // prediction of the same particle (one pass over the particles instead of two).
     // Rest damping below rest_speed_m_s (see SimParams): factor 1 − c·h·(1 − |v|/v_rest).
+    const bool last = sub + 1 == substeps;
+    const float t1_next = static_cast<float>(sub + 2) / static_cast<float>(substeps);
     pool.run(n, [&](int, std::size_t b, std::size_t e) {
       for (std::size_t k = b; k < e; ++k) {
         glm::vec3 vk = (x[k] - s.x_prev[k]) * (inv_h * damp);
@@ -814,12 +841,13 @@ Status Solver::step(Instance& inst, float dt_s) {
           if (s2 < rest_v2) vk *= std::max(0.0f, 1.0f - rest_damp_h * (1.0f - std::sqrt(s2) * inv_rest_v));
         }
         v[k] = vk;
+        if (!last) predict(k, t1_next);
       }
     });
   }
 
   // --- Explosion / NaN detection ----------------------------------------------------------
-  float vmax2 = 0.0f;
+  float vmax2 = 0.0f, step_max2 = 0.0f;
   for (std::size_t k = 0; k < n; ++k) {
     const float s2 = glm::dot(v[k], v[k]);
     const bool bad = !(std::isfinite(x[k].x) && std::isfinite(x[k].y) && std::isfinite(x[k].z)) ||
@@ -835,6 +863,8 @@ Status Solver::step(Instance& inst, float dt_s) {
                                " (the solver diverged; state rolled back to before the step)");
     }
     vmax2 = std::max(vmax2, s2);
+    const glm::vec3 dx = x[k] - s.x_frame[k];
+    step_max2 = std::max(step_max2, glm::dot(dx, dx));
   }
   for (std::size_t k = 0; k < n; ++k) inst.m_pin_moving[k] = 0;
   // The body has arrived where updateBodyPositions put it: a further step without an update
@@ -843,6 +873,17 @@ Status Solver::step(Instance& inst, float dt_s) {
   inst.m_stats.max_speed_m_s = std::sqrt(vmax2);
   inst.m_stats.body_contacts = contacts;
   inst.m_stats.self_pairs = static_cast<int>(s.self_pairs.size());
+  inst.m_stats.max_step_speed_m_s = std::sqrt(step_max2) / dt_s;
+  inst.m_stats.asleep = false;
+  // Sleeping: after sleep_steps quiet steps in a row the cloth is put to rest.
+  if (prm.sleep_speed_m_s > 0.0f && inst.m_stats.max_step_speed_m_s < prm.sleep_speed_m_s) {
+    if (++inst.m_quiet_steps >= prm.sleep_steps) {
+      inst.m_asleep = true;
+      std::fill(v.begin(), v.end(), glm::vec3(0.0f));
+    }
+  } else {
+    inst.m_quiet_steps = 0;
+  }
   return Status::ok();
 }
 

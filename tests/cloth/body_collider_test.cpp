@@ -117,6 +117,29 @@ TEST(BodyCollider, UpdatingWithUnchangedPositionsChangesNothing) {
     ASSERT_EQ(once.positions()[k], every.positions()[k]) << k;
 }
 
+TEST(BodyCollider, AStaticBodyLetsTheClothSleepAMovingOneWakesIt) {
+  // Cloth resting on a floor that is re-sent unchanged every frame falls asleep; a floor that
+  // then rises wakes it and carries it up.
+  auto f = gridFabric(8, 0.4f);
+  std::vector<glm::vec3> fv;
+  std::vector<std::uint32_t> ft;
+  floorMesh(8, 0.0f, fv, ft);
+  Instance inst = makeInstance(f, lifted(f->restPositions(), 0.02f));
+  ASSERT_TRUE(inst.setBodyMesh(fv, ft).isOk());
+  Solver solver = makeSolver();
+  for (int k = 0; k < 300 && !inst.asleep(); ++k) {
+    ASSERT_TRUE(inst.updateBodyPositions(fv).isOk());
+    ASSERT_TRUE(solver.step(inst, kFrame_s).isOk());
+  }
+  ASSERT_TRUE(inst.asleep()) << "a cloth on a static floor comes to rest";
+  const float y0 = inst.positions()[0].y;
+  for (auto& p : fv) p.y += 0.01f;
+  ASSERT_TRUE(inst.updateBodyPositions(fv).isOk());
+  EXPECT_FALSE(inst.asleep());
+  ASSERT_TRUE(solver.step(inst, kFrame_s).isOk());
+  EXPECT_GT(inst.positions()[0].y, y0 + 0.009f) << "the rising floor carries it";
+}
+
 TEST(BodyCollider, RisingBodyCarriesTheClothAndStopsWhenUpdatesStop) {
   // The floor rises 1 cm per frame for 20 frames under a resting cloth, then stays: the cloth is
   // carried (never below the floor), and further steps without updates do not sweep the last

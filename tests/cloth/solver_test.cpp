@@ -74,6 +74,44 @@ TEST(Solver, ClothRestingOnSphereStaysPut) {
   for (const auto& x : inst.positions()) EXPECT_GT(glm::length(x), 2.0f);
 }
 
+TEST(Solver, RestingClothSleepsAndWakesWhenDisturbed) {
+  auto f = grid(8, 0.2f);
+  const auto start = translated(f->restPositions(), {0, 2.0f + 0.003f + 0.0104f, 0});
+  Instance inst = makeInstance(f, start);
+  const Sphere s{{0, 0, 0}, 2.0f};
+  ASSERT_TRUE(inst.setSpheres(std::span(&s, 1)).isOk());
+  Solver solver = makeSolver();
+  int slept_at = -1;
+  for (int k = 0; k < 240 && slept_at < 0; ++k) {
+    ASSERT_TRUE(solver.step(inst, kFrame_s).isOk());
+    if (inst.asleep()) slept_at = k;
+    else EXPECT_FALSE(inst.lastStats().asleep);
+  }
+  ASSERT_GE(slept_at, inst.params().sleep_steps - 1) << "never slept";
+  // Asleep: steps change nothing, velocities are zero.
+  const std::vector<glm::vec3> rest(inst.positions().begin(), inst.positions().end());
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(solver.step(inst, kFrame_s).isOk());
+  EXPECT_TRUE(inst.lastStats().asleep);
+  for (std::size_t k = 0; k < rest.size(); ++k) {
+    EXPECT_EQ(inst.positions()[k], rest[k]) << k;
+    EXPECT_EQ(inst.velocities()[k], glm::vec3(0.0f)) << k;
+  }
+  // Removing the sphere wakes it: the cloth falls.
+  ASSERT_TRUE(inst.setSpheres({}).isOk());
+  EXPECT_FALSE(inst.asleep());
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(solver.step(inst, kFrame_s).isOk());
+  EXPECT_FALSE(inst.lastStats().asleep);
+  EXPECT_LT(inst.positions()[0].y, rest[0].y - 0.01f);
+  // Disabled (speed 0): never sleeps.
+  Instance awake = makeInstance(f, start);
+  SimParams p;
+  p.sleep_speed_m_s = 0.0f;
+  ASSERT_TRUE(awake.setParams(p).isOk());
+  ASSERT_TRUE(awake.setSpheres(std::span(&s, 1)).isOk());
+  for (int k = 0; k < 240; ++k) ASSERT_TRUE(solver.step(awake, kFrame_s).isOk());
+  EXPECT_FALSE(awake.asleep());
+}
+
 double mechanicalEnergy(const Instance& inst, const glm::vec3& g) {
   double e = 0.0;
   const auto m = inst.fabric().masses();
@@ -94,6 +132,7 @@ TEST(Solver, HangingClothEnergyDecreasesWithDamping) {
     SimParams p;
     p.damping_per_s = damping;
     p.rest_damping_per_s = damping > 0.0f ? p.rest_damping_per_s : 0.0f;
+    p.sleep_speed_m_s = 0.0f;  // measure the damping, not the sleeping
     p.drag_coefficient = 0.0f;
     ASSERT_TRUE(inst.setParams(p).isOk());
     const std::uint32_t pins[] = {0, static_cast<std::uint32_t>(n - 1)};
@@ -478,6 +517,8 @@ TEST(SimParamsValidate, EachFieldIsChecked) {
   expectParamRejected([](SimParams& p) { p.max_body_depth_m = 0.0f; }, "max_body_depth_m");
   expectParamRejected([](SimParams& p) { p.self_thickness_m = 1.0f; }, "self_thickness_m");
   expectParamRejected([](SimParams& p) { p.max_speed_m_s = 0.0f; }, "max_speed_m_s");
+  expectParamRejected([](SimParams& p) { p.sleep_speed_m_s = -1.0f; }, "sleep_speed_m_s = -1");
+  expectParamRejected([](SimParams& p) { p.sleep_steps = 0; }, "sleep_steps = 0");
 }
 
 TEST(SolverValidate, BadThreadsAndTimeStep) {

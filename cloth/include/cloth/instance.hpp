@@ -73,6 +73,14 @@ struct SimParams {
   float self_thickness_m = 0.0f;
   /// Explosion detection: a particle faster than this (m/s) fails the step, > 0.
   float max_speed_m_s = 100.0f;
+  /// Sleeping (deactivation, as PhysX / Bullet / NvCloth put resting bodies to sleep): once the
+  /// fastest particle's speed over a step (StepStats::max_step_speed_m_s) has stayed below
+  /// sleep_speed_m_s for sleep_steps consecutive steps, the
+  /// instance sleeps: velocities are zeroed and step() returns at once, leaving the cloth where
+  /// it rests, until anything that could move it changes (new positions, velocities, pins,
+  /// parameters, colliders, a moving body, seams, attachments, reset). 0 m/s = never sleep.
+  float sleep_speed_m_s = 0.03f;
+  int sleep_steps = 30;
 
   /// Checks every field; the message names the field, its value and the rule.
   core::Status validate() const;
@@ -80,9 +88,13 @@ struct SimParams {
 
 /// What the last step() did (for diagnostics and rest detection).
 struct StepStats {
-  float max_speed_m_s = 0.0f;     ///< fastest particle after the step
+  float max_speed_m_s = 0.0f;     ///< fastest particle after the step (its last substep's velocity)
+  /// Fastest particle over the whole step: max |x_end − x_start| / Δt (what an observer sees
+  /// frame to frame; the sleep test uses it, free of the last substep's correction jitter).
+  float max_step_speed_m_s = 0.0f;
   int body_contacts = 0;          ///< particles touching a collider in the last substep
   int self_pairs = 0;             ///< self-collision candidate pairs of the step
+  bool asleep = false;            ///< the instance slept through the step (see SimParams)
 };
 
 /// One simulated cloth.
@@ -153,6 +165,13 @@ class Instance {
 
   /// Stats of the last successful step.
   const StepStats& lastStats() const { return m_stats; }
+  /// Whether the instance is asleep (SimParams::sleep_speed_m_s); any change that could move
+  /// the cloth wakes it, and so does wake().
+  bool asleep() const { return m_asleep; }
+  void wake() {
+    m_asleep = false;
+    m_quiet_steps = 0;
+  }
 
   /// The solver's working memory for this instance (opaque; defined in cloth/src).
   struct Scratch;
@@ -197,6 +216,8 @@ class Instance {
   std::vector<Capsule> m_capsules;
 
   StepStats m_stats;
+  bool m_asleep = false;
+  int m_quiet_steps = 0;  // consecutive steps with every particle below sleep_speed_m_s
   std::unique_ptr<Scratch> m_scratch;
 };
 
