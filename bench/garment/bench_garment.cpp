@@ -1,55 +1,117 @@
 // Drape timing of the shipped garments: `bench_garment [FIGURINE.glb] [--threads N] [--edge-cm CM]
-// [--size LABEL]` prints one row per garment (default size 38): particles, frames to rest, wall
-// time, process CPU time (all threads; the figure to trust on a loaded machine), ms per frame once
-// draped, particles/s, and the penetration statistics (exact signed distances to the body).
+// [--size LABEL] [--garment NAME]...` prints one row per garment (default: all four, size 38):
+// particles, frames to rest, wall time, process CPU time (all threads; the figure to trust on a
+// loaded machine), ms per frame once draped, particles/s, body triangles in the collider, the
+// penetration statistics (exact signed distances to the body), and the end motion: drift (the
+// rest check: fastest particle over the last 10-frame window), flicker (fastest particle over the
+// last frame) and the solver's last-substep velocity.
 #include <cstdio>
-#include <ctime>
 #include <cstdlib>
+#include <ctime>
 #include <string>
+#include <vector>
 
 #include "avatar/pool.hpp"
 #include "garment_glue.hpp"
 
 using namespace figurine;
 
+namespace {
+
+const char* kUsage =
+    "usage: bench_garment [FIGURINE.glb] [--threads N] [--edge-cm CM] [--size LABEL]\n"
+    "                     [--garment NAME]... [--max-settle-frames N]\n"
+    "Drapes shipped garments (default: tshirt, skirt, shorts, dress) in one size (default 38) on\n"
+    "the figurine (default assets/pools/female.glb, its base member) and prints, per garment:\n"
+    "particles, frames, whether it came to rest, wall and CPU seconds, ms per frame of the\n"
+    "settle phase, particles/s, collider triangles, worst penetration (mm), % of vertices inside,\n"
+    "and the end motion (m/s): drift over the last 10 frames (the rest check), frame-to-frame\n"
+    "flicker, the solver's last-substep velocity.\n";
+
+// Parses a number; false (and a message) when `text` is not entirely one.
+bool parseNumber(const std::string& flag, const char* text, double lo, double hi, double& out) {
+  char* end = nullptr;
+  out = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !(out >= lo && out <= hi)) {
+    std::fprintf(stderr, "bench_garment: %s = '%s' must be a number in %g..%g\n", flag.c_str(), text, lo, hi);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   std::string fig = std::string(FIGURINE_SOURCE_DIR) + "/assets/pools/female.glb";
   int threads = 2;
   float edge = 2.0f;
+  int max_settle = -1;
   std::string size = "38";
+  std::vector<std::string> names;
+  bool fig_given = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (a == "--edge-cm" && i + 1 < argc) edge = static_cast<float>(std::atof(argv[++i]));
-    else if (a == "--size" && i + 1 < argc) size = argv[++i];
-    else fig = a;
+    double v = 0.0;
+    const bool has_value = i + 1 < argc;
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if ((a == "--threads" || a == "--edge-cm" || a == "--size" || a == "--garment" ||
+                a == "--max-settle-frames") && !has_value) {
+      std::fprintf(stderr, "bench_garment: %s needs a value\n%s", a.c_str(), kUsage);
+      return 2;
+    } else if (a == "--threads") {
+      if (!parseNumber(a, argv[++i], 1, 16, v)) return 2;
+      threads = static_cast<int>(v);
+    } else if (a == "--edge-cm") {
+      if (!parseNumber(a, argv[++i], 0.5, 20, v)) return 2;
+      edge = static_cast<float>(v);
+    } else if (a == "--max-settle-frames") {
+      if (!parseNumber(a, argv[++i], 0, 100000, v)) return 2;
+      max_settle = static_cast<int>(v);
+    } else if (a == "--size") {
+      size = argv[++i];
+    } else if (a == "--garment") {
+      names.push_back(argv[++i]);
+    } else if (a.rfind("-", 0) == 0 || fig_given) {
+      std::fprintf(stderr, "bench_garment: unknown argument '%s'\n%s", a.c_str(), kUsage);
+      return 2;
+    } else {
+      fig = a;
+      fig_given = true;
+    }
   }
+  if (names.empty()) names = {"tshirt", "skirt", "shorts", "dress"};
   auto pool = avatar::loadPool(fig);
-  if (!pool) { std::fprintf(stderr, "%s\n", pool.status().message().c_str()); return 2; }
+  if (!pool) { std::fprintf(stderr, "bench_garment: %s\n", pool.status().message().c_str()); return 2; }
   auto body = app::bodyFromFigurine(*pool, pool->base_member);
-  if (!body) { std::fprintf(stderr, "%s\n", body.status().message().c_str()); return 2; }
+  if (!body) { std::fprintf(stderr, "bench_garment: %s\n", body.status().message().c_str()); return 2; }
   std::printf("figurine %s (%zu body triangles), edge %.1f cm, %d threads\n", fig.c_str(),
               body->triangles.size() / 3, edge, threads);
-  std::printf("%-8s %9s %7s %6s %8s %8s %10s %12s %10s %10s %9s\n", "garment", "particles", "frames", "rest",
-              "wall_s", "cpu_s", "ms/frame", "particles/s", "max_pen_mm", "inside_%", "v_end_m_s");
-  for (const char* name : {"tshirt", "skirt", "shorts", "dress"}) {
-    auto rq = app::resolveGarment(std::string(name) + ":" + size);
-    if (!rq) { std::fprintf(stderr, "%s\n", rq.status().message().c_str()); return 2; }
+  std::printf("%-8s %9s %7s %6s %8s %8s %10s %12s %9s %10s %9s %9s %9s %9s\n", "garment", "particles", "frames",
+              "rest", "wall_s", "cpu_s", "ms/frame", "particles/s", "coll_tris", "max_pen_mm", "inside_%",
+              "drift_m_s", "flick_m_s", "v_solver");
+  for (const std::string& name : names) {
+    auto rq = app::resolveGarment(name + ":" + size);
+    if (!rq) { std::fprintf(stderr, "bench_garment: %s\n", rq.status().message().c_str()); return 2; }
     garment::DrapeOptions o;
     o.edge_cm = edge;
     o.threads = threads;
+    if (max_settle >= 0) o.max_settle_frames = max_settle;
     const std::clock_t c0 = std::clock();
     auto g = garment::drape(rq->pattern, rq->size, *body, o);
     const double cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
-    if (!g) { std::printf("%-8s failed: %s\n", name, g.status().message().c_str()); continue; }
+    if (!g) { std::printf("%-8s failed: %s\n", name.c_str(), g.status().message().c_str()); continue; }
     const auto sd = garment::signedDistanceToBody(*body, g->positions_m);
     float worst = 0.0f;
     int inside = 0;
     for (float s : sd) { worst = std::min(worst, s); inside += s < 0.0f; }
     const double pps = g->ms_per_frame_draped > 0 ? g->positions_m.size() / (g->ms_per_frame_draped * 1e-3) : 0.0;
-    std::printf("%-8s %9zu %7d %6s %8.2f %8.2f %10.2f %12.3g %10.1f %10.2f %9.3f\n", name, g->positions_m.size(), g->frames,
-                g->settled ? "yes" : "no", g->wall_s, cpu_s, g->ms_per_frame_draped, pps, -worst * 1000.0f,
-                100.0 * inside / static_cast<double>(sd.size()), g->final_max_speed_m_s);
+    std::printf("%-8s %9zu %7d %6s %8.2f %8.2f %10.2f %12.3g %9zu %10.1f %9.2f %9.4f %9.3f %9.3f\n", name.c_str(),
+                g->positions_m.size(), g->frames, g->settled ? "yes" : "no", g->wall_s, cpu_s,
+                g->ms_per_frame_draped, pps, g->collision_triangles, -worst * 1000.0f,
+                100.0 * inside / static_cast<double>(sd.size()), g->final_drift_speed_m_s,
+                g->final_frame_speed_m_s, g->final_max_speed_m_s);
   }
   return 0;
 }

@@ -12,6 +12,7 @@
 #include "cloth/constraints.hpp"
 #include "cloth/instance.hpp"
 #include "cloth/solver.hpp"
+#include "garment/body_collider.hpp"
 #include "ray_triangle.hpp"
 
 namespace figurine::garment {
@@ -190,6 +191,7 @@ core::Status DrapeOptions::validate() const {
   if (max_settle_frames < 0 || max_settle_frames > 100000)
     return bad("max_settle_frames", max_settle_frames, "in 0..100000");
   if (!(rest_speed_m_s > 0.0f)) return bad("rest_speed_m_s", rest_speed_m_s, "> 0");
+  if (rest_frames < 1 || rest_frames > 100) return bad("rest_frames", rest_frames, "in 1..100");
   if (!(dt_s > 0.0f && dt_s <= 0.1f)) return bad("dt_s", dt_s, "in (0, 0.1] s");
   if (substeps < 1 || substeps > 256) return bad("substeps", substeps, "in 1..256");
   if (threads < 1 || threads > 16) return bad("threads", threads, "in 1..16");
@@ -339,31 +341,29 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
   params.gravity_m_s2 = glm::vec3(0.0f);  // sewing happens without gravity, then it drapes
   FIG_RETURN_IF_ERROR(inst.setParams(params));
 
-  // Collision body: only the triangles near the placed garment (its bounding box grown by the
-  // margin); the solver's per-step body work scales with the triangles it is given.
+  // Collision body: only the triangles within the margin of where the panels go (BodySubset); the
+  // rest of the body is out of the garment's reach. For a static body this saves the solver's
+  // hashing of the far triangles; for a moving one (GarmentMotion) the per-step rehash.
+  // Sewing pulls the panels in from their placement cylinder towards the region's axis (a
+  // neckline travels from the cylinder to the neck), so the cloth can be anywhere on the radial
+  // segment from its placed point in to the axis: those segments, sampled at the margin, are the
+  // points the subset is taken around.
   {
-    glm::vec3 lo(1e30f), hi(-1e30f);
-    for (const glm::vec3& q : placed) { lo = glm::min(lo, q); hi = glm::max(hi, q); }
-    const glm::vec3 m(options.collision_margin_cm * 0.01f);
-    lo -= m;
-    hi += m;
-    std::vector<std::int64_t> remap(body.positions_m.size(), -1);
-    std::vector<glm::vec3> sub_x;
-    std::vector<std::uint32_t> sub_t;
-    const auto& P = body.positions_m;
-    const auto& T = body.triangles;
-    for (std::size_t t = 0; t + 2 < T.size(); t += 3) {
-      const glm::vec3 tlo = glm::min(glm::min(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
-      const glm::vec3 thi = glm::max(glm::max(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
-      if (glm::any(glm::lessThan(thi, lo)) || glm::any(glm::greaterThan(tlo, hi))) continue;
-      for (int e = 0; e < 3; ++e) {
-        const std::uint32_t v = T[t + static_cast<std::size_t>(e)];
-        if (remap[v] < 0) { remap[v] = static_cast<std::int64_t>(sub_x.size()); sub_x.push_back(P[v]); }
-        sub_t.push_back(static_cast<std::uint32_t>(remap[v]));
-      }
+    const float margin_m = options.collision_margin_cm * 0.01f;
+    std::vector<glm::vec3> reach;
+    reach.reserve(placed.size() * 4);
+    for (std::size_t v = 0; v < placed.size(); ++v) {
+      const BodyRegion& r = *findRegion(body, panels[g.mesh.panel[v]].placement.region);
+      const glm::vec3 a = r.anchor_m + r.axis * glm::dot(placed[v] - r.anchor_m, r.axis);
+      const int steps = 1 + static_cast<int>(glm::length(a - placed[v]) / margin_m);
+      for (int k = 0; k <= steps; ++k)
+        reach.push_back(glm::mix(placed[v], a, static_cast<float>(k) / static_cast<float>(steps)));
     }
-    g.collision_triangles = sub_t.size() / 3;
-    FIG_RETURN_IF_ERROR(inst.setBodyMesh(sub_x, sub_t));
+    FIG_ASSIGN_OR_RETURN(const BodySubset sub, selectBodySubset(body.positions_m, body.triangles, reach, margin_m));
+    std::vector<glm::vec3> sub_x;
+    sub.gather(body.positions_m, sub_x);
+    g.collision_triangles = sub.triangleCount();
+    FIG_RETURN_IF_ERROR(inst.setBodyMesh(sub_x, sub.triangles));
   }
 
   std::vector<std::uint32_t> seams;
@@ -377,9 +377,17 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
   FIG_ASSIGN_OR_RETURN(cloth::Solver solver, cloth::Solver::create({options.threads}));
   const int anchor_frames = options.anchor ? options.anchor_frames : 0;
   const int planned = options.sew_frames + anchor_frames + options.max_settle_frames;
+  // Frame speed: each particle's displacement over the frame / dt (see DrapeOptions::rest_speed_m_s).
+  std::vector<glm::vec3> x_before(inst.particleCount());
+  float frame_speed = 0.0f;
   auto stepFrame = [&](const char* what) -> Status {
+    std::copy(inst.positions().begin(), inst.positions().end(), x_before.begin());
     FIG_RETURN_IF_ERROR(solver.step(inst, options.dt_s).withContext(std::string(what) + " frame " +
                                                                    std::to_string(g.frames + 1)));
+    float d2 = 0.0f;
+    const auto x_now = inst.positions();
+    for (std::size_t k = 0; k < x_before.size(); ++k) d2 = std::max(d2, glm::dot(x_now[k] - x_before[k], x_now[k] - x_before[k]));
+    frame_speed = std::sqrt(d2) / options.dt_s;
     ++g.frames;
     if (options.progress) options.progress(g.frames, planned);
     return Status::ok();
@@ -412,17 +420,38 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
     }
   }
   const auto t1 = std::chrono::steady_clock::now();
+  // Rest: over a window of rest_frames frames, no particle drifted faster than rest_speed_m_s
+  // (displacement between the window's ends / its duration). Measured over a window rather than
+  // one frame: a few contact particles flicker by ~1-2 mm from frame to frame in a two-frame limit
+  // cycle of the solver's contact and strain-limiting corrections while the garment hangs still.
+  std::vector<glm::vec3> window_start(inst.positions().begin(), inst.positions().end());
+  float drift_speed = std::numeric_limits<float>::infinity();
   int settle = 0;
   for (; settle < options.max_settle_frames; ++settle) {
     FIG_RETURN_IF_ERROR(stepFrame("drape"));
-    if (settle >= 30 && inst.lastStats().max_speed_m_s < options.rest_speed_m_s) {
+    if ((settle + 1) % options.rest_frames == 0) {
+      float d2 = 0.0f;
+      const auto x_now = inst.positions();
+      for (std::size_t k = 0; k < window_start.size(); ++k)
+        d2 = std::max(d2, glm::dot(x_now[k] - window_start[k], x_now[k] - window_start[k]));
+      drift_speed = std::sqrt(d2) / (options.dt_s * static_cast<float>(options.rest_frames));
+      std::copy(x_now.begin(), x_now.end(), window_start.begin());
+    }
+    const bool still = (settle + 1) % options.rest_frames == 0 && drift_speed < options.rest_speed_m_s;
+    if (settle + 1 >= 30 && still) {
       g.settled = true;
       ++settle;
       break;
     }
   }
+  g.settle_frames = settle;
+  g.final_frame_speed_m_s = frame_speed;
+  g.final_drift_speed_m_s = drift_speed;
   const auto t2 = std::chrono::steady_clock::now();
   g.final_max_speed_m_s = inst.lastStats().max_speed_m_s;
+  g.final_speed_m_s.resize(inst.particleCount());
+  for (std::size_t v = 0; v < g.final_speed_m_s.size(); ++v)
+    g.final_speed_m_s[v] = glm::length(inst.positions()[v] - x_before[v]) / options.dt_s;
   g.wall_s = std::chrono::duration<double>(t2 - t0).count();
   g.ms_per_frame_draped =
       settle > 0 ? std::chrono::duration<double, std::milli>(t2 - t1).count() / settle : 0.0;

@@ -53,7 +53,12 @@ struct DrapeOptions {
   float clearance_cm = 3.0f;      ///< gap between the body and the placed panels (0..30 cm)
   int sew_frames = 90;            ///< frames over which seams shrink to zero (1..10000)
   int max_settle_frames = 240;    ///< frames of draping after sewing, at most (0..100000)
-  float rest_speed_m_s = 0.03f;   ///< settled when the fastest particle is slower than this
+  /// Settled when, over a window of `rest_frames` frames, no particle drifted faster than this
+  /// (its displacement between the window's ends / the window's duration): the motion one sees,
+  /// not the solver's last-substep velocity, which carries that substep's strain-limiting and
+  /// contact corrections (a persistent 1-2 m/s on a garment that hangs still).
+  float rest_speed_m_s = 0.02f;
+  int rest_frames = 10;           ///< length of the rest window in frames (1..100)
   float dt_s = 1.0f / 60.0f;      ///< frame time (s)
   int substeps = 10;              ///< solver substeps per frame (1..256)
   int threads = 1;                ///< solver threads (1..16)
@@ -73,8 +78,10 @@ struct DrapeOptions {
   float tether_slack = 0.01f;
   /// Strain-limiting sweeps per frame (cloth::SimParams::strain_limit_iterations, 0..16).
   int strain_limit_iterations = 4;
-  /// Only body triangles within this distance of the placed garment's bounding box take part in
-  /// collision (cm, 1..500): the rest of the body is out of the garment's reach.
+  /// Only body triangles within this distance of where the panels can go take part in collision
+  /// (cm, 1..500; garment/body_collider.hpp): the placed panels and the radial segments from them
+  /// in to their region's axis (sewing pulls panels inwards). The rest of the body is out of the
+  /// garment's reach.
   float collision_margin_cm = 10.0f;
   /// Called after every frame with (frame, total frames planned); may be empty.
   std::function<void(int, int)> progress;
@@ -101,7 +108,13 @@ struct DrapedGarment {
   double ms_per_frame_draped = 0.0;     ///< mean solver time per frame over the settle phase
   std::vector<std::uint32_t> anchors;   ///< pinned particles (waistband, shoulder seams)
   std::size_t collision_triangles = 0;  ///< body triangles the solver collided against
-  float final_max_speed_m_s = 0.0f;     ///< fastest particle after the last frame (rest check)
+  float final_max_speed_m_s = 0.0f;     ///< solver's fastest particle velocity after the last frame
+  /// Fastest particle over the last frame: largest displacement / dt (m/s; frame-to-frame flicker).
+  float final_frame_speed_m_s = 0.0f;
+  /// Fastest drift over the last rest window (m/s; the rest check; +inf before the first window).
+  float final_drift_speed_m_s = std::numeric_limits<float>::infinity();
+  std::vector<float> final_speed_m_s;   ///< per particle: displacement over the last frame / dt (m/s)
+  int settle_frames = 0;                ///< frames of the settle phase (after sewing and anchoring)
 };
 
 /// The cloth solver parameters of a garment fabric (compliances, friction, skin offset from the
