@@ -161,6 +161,27 @@ TEST(RenderAnimCli, GpuSkinningAgreesWithTheCpuReferenceAndTheCheckCanFail) {
   EXPECT_TRUE(off.mean_abs > kAgreeMeanAbs || off.big_share > kAgreeBigShare);
 }
 
+// A CPU-skinned frame sequence updates one mesh per instance in place (Renderer::updateMesh):
+// every frame must still agree with the GPU-skinned frame of the same time.
+TEST(RenderAnimCli, CpuSkinnedFrameSequenceAgreesWithTheGpuFrames) {
+  REQUIRE_POOL();
+  const fs::path dir = scratchDir("ranim_cpu_frames");
+  const std::vector<std::string> common = {"--clip", "walk", "--frames", "3", "--fps", "3", "--view", "three-quarter"};
+  ASSERT_EQ(render(kPool, dir / "gpu.png", common, 160, 160).exit_code, 0);
+  std::vector<std::string> cpu = common;
+  cpu.push_back("--cpu-skinning");
+  const CliResult r = render(kPool, dir / "cpu.png", cpu, 160, 160);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"_0000.png", "_0001.png", "_0002.png"}) {
+    const Diff d = diff(readPng(dir / (std::string("gpu") + f)), readPng(dir / (std::string("cpu") + f)));
+    EXPECT_LE(d.mean_abs, kAgreeMeanAbs) << f;
+    EXPECT_LE(d.big_share, kAgreeBigShare) << f;
+  }
+  // The frames differ from each other (the pose really moved between updates).
+  const Diff moved = diff(readPng(dir / "cpu_0000.png"), readPng(dir / "cpu_0002.png"));
+  EXPECT_GT(moved.mean_abs, kAgreeMeanAbs);
+}
+
 TEST(RenderAnimCli, FramesWriteANumberedSequenceWithOneCamera) {
   REQUIRE_POOL();
   const fs::path dir = scratchDir("ranim_frames");

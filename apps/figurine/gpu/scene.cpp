@@ -887,6 +887,15 @@ Status Scene::upload(engine::Renderer& renderer) {
   std::map<std::pair<int, int>, engine::MeshHandle> done;
   for (Instance& inst : m_instances) {
     const bool cpu_skinned = m_spec.cpu_skinning && !inst.joints.empty();
+    if (cpu_skinned && inst.uploaded) {
+      // A new pose of a CPU-skinned mesh: new positions and normals in place (one mesh per
+      // instance for the whole frame sequence, not one per frame).
+      engine::MeshUpdate update;
+      update.positions = inst.cpu_positions;
+      update.normals = inst.cpu_normals;
+      FIG_RETURN_IF_ERROR(renderer.updateMesh(inst.handle, update));
+      continue;
+    }
     const auto key = std::make_pair(inst.doc, inst.mesh);
     if (auto it = done.find(key); !cpu_skinned && it != done.end()) {
       inst.handle = it->second;
@@ -945,6 +954,7 @@ Status Scene::upload(engine::Renderer& renderer) {
     auto handle = renderer.createMesh(desc);
     if (!handle) return handle.status().withContext("mesh '" + md.name + "'");
     inst.handle = *handle;
+    inst.uploaded = cpu_skinned;
     if (!cpu_skinned) done[key] = *handle;
   }
   return renderer.setLines(m_spec.planes ? std::span<const engine::LineStrip>(m_rings)

@@ -135,6 +135,7 @@ class Scene {
     std::vector<glm::mat4> joints;
     std::vector<float> weights;
     engine::MeshHandle handle;
+    bool uploaded = false;  ///< handle is a live mesh of this instance's own (cpu_skinning)
     std::vector<glm::vec3> cpu_positions, cpu_normals;  ///< cpu_skinning: the skinned mesh
   };
   core::Status poseInstance(Instance& inst);
