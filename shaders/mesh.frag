@@ -11,8 +11,6 @@
 // Specialisation constants pick the material path per pipeline: lavapipe executes every branch of
 // a shader under an execution mask, so run-time flags would pay for all three BRDFs, the texture
 // fetch and the ground grid on every pixel.
-// Ground outside the shadow map's footprint (renderer.cpp buildGround): no shadow lookup.
-layout(constant_id = 0) const bool kUnshadowed = false;
 layout(constant_id = 1) const uint kShading = 0u;  // kShadingDefault .. kShadingWire
 layout(constant_id = 2) const bool kTextured = false;
 layout(constant_id = 3) const bool kColored = false;
@@ -142,8 +140,7 @@ void main() {
     const vec3 l1 = frame.light_dir[1].xyz;
     vec3 light = frame.ambient.rgb;
     if (frame.light_dir[0].w > 0.0) {
-      const float shadow = kUnshadowed ? 1.0 : shadowFactor(up, l0, 1);
-      light += shadow * max(l0.y, 0.0) * frame.light_color[0].rgb * frame.light_dir[0].w;
+      light += shadowFactor(up, l0, 1) * max(l0.y, 0.0) * frame.light_color[0].rgb * frame.light_dir[0].w;
     }
     if (frame.light_dir[1].w > 0.0) light += max(l1.y, 0.0) * frame.light_color[1].rgb * frame.light_dir[1].w;
     // The ground quad carries its local coordinates in [-1, 1] as uv: fade into the background.

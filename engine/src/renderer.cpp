@@ -15,7 +15,6 @@
 #include <map>
 #include <mutex>
 
-#include <glm/gtc/matrix_access.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "engine/window.hpp"
@@ -49,9 +48,6 @@ constexpr VkDeviceSize kMorphRange = kMaxMorphTargets * 8;
 constexpr VkDeviceSize kArenaSize = 32u << 20;
 constexpr std::uint32_t kMaxMeshes = 4096;
 constexpr std::uint32_t kGroundSides = 48;  ///< sides of the ground disc polygon
-/// Ground vertices at most: each fan triangle of the disc is cut by the shadow footprint's four
-/// half-planes into at most 5 convex pieces of at most 7 corners (5 triangles) each.
-constexpr std::uint32_t kGroundMaxVertices = kGroundSides * 5 * 5 * 3;
 
 // Mirrors shaders/common/frame.glsl (std140).
 struct FrameUniforms {
@@ -102,17 +98,16 @@ struct PipelineVariant {
   std::uint32_t shading = 0;  ///< kShading* of the fragment shader
   bool textured = false, colored = false, double_sided = false, skinned = false, morphed = false;
   bool depth_pass = false;  ///< for the main pass that resolves depth (4x MSAA depth readback)
-  bool unshadowed = false;  ///< ground outside the shadow map's footprint: no shadow lookup
   std::uint32_t key() const {
     return static_cast<std::uint32_t>(role) | shading << 2 | (textured ? 1u : 0u) << 5 | (colored ? 1u : 0u) << 6 |
            (double_sided ? 1u : 0u) << 7 | (skinned ? 1u : 0u) << 8 | (morphed ? 1u : 0u) << 9 |
-           (depth_pass ? 1u : 0u) << 10 | (unshadowed ? 1u : 0u) << 11;
+           (depth_pass ? 1u : 0u) << 10;
   }
 };
 
 /// Specialisation data, constant_id = field index (shaders/mesh.frag, shaders/common/skin.glsl).
 struct SpecData {
-  VkBool32 unshadowed = VK_FALSE;
+  VkBool32 unused0 = VK_FALSE;
   std::uint32_t shading = 0;
   VkBool32 textured = VK_FALSE, colored = VK_FALSE, double_sided = VK_FALSE, skinned = VK_FALSE,
            morphed = VK_FALSE;
@@ -260,8 +255,6 @@ class VulkanRenderer final : public Renderer {
   /// The main render pass (with depth output when `depth`) and its pipeline-compatibility class.
   VkRenderPass mainPass(bool depth) const { return depth && m_depth_pass_distinct ? m_depth_pass : m_main_pass; }
   Status createDepthOutput();
-  /// Writes the ground disc for this frame, split by the shadow map's footprint on the ground.
-  void buildGround(const FrameDesc& frame, const glm::mat4& light_view_proj, float shadow_texel);
   /// The readback buffer (and at 4x the resolve image and framebuffer) for depth readback.
   Status createDepthTargets();
   Result<VkPipeline> linePipeline(bool hidden, bool depth_pass);
@@ -354,10 +347,7 @@ class VulkanRenderer final : public Renderer {
   Buffer m_dummy_morph;
   Image m_white;
   VkDescriptorSet m_ground_set = VK_NULL_HANDLE;
-  Buffer m_ground_vertices;
-  std::uint32_t m_ground_shadowed = 0;  ///< vertices [0, m_ground_shadowed): with the shadow lookup
-  std::uint32_t m_ground_plain = 0;     ///< the next m_ground_plain vertices: without
-  VkPipeline m_cur_ground_plain = VK_NULL_HANDLE;
+  Buffer m_ground_vertices, m_ground_indices;
   std::vector<GpuMesh> m_meshes;
   std::vector<std::uint32_t> m_free_slots;
   std::uint32_t m_live_meshes = 0;
@@ -1139,7 +1129,6 @@ Result<VkPipeline> VulkanRenderer::pipeline(const PipelineVariant& requested) {
   spec.double_sided = v.double_sided ? VK_TRUE : VK_FALSE;
   spec.skinned = v.skinned ? VK_TRUE : VK_FALSE;
   spec.morphed = v.morphed ? VK_TRUE : VK_FALSE;
-  spec.unshadowed = v.unshadowed ? VK_TRUE : VK_FALSE;
   Result<VkPipeline> p = Status::internal("unset");
   switch (v.role) {
     case PipelineRole::kMesh:
@@ -1231,9 +1220,26 @@ Status VulkanRenderer::createShadowResources() {
           VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, &wt, nullptr, nullptr};
   vkUpdateDescriptorSets(m_device, 6, w, 0, nullptr);
 
-  // Ground: rebuilt per frame by buildGround() into this host-visible buffer.
-  FIG_RETURN_IF_ERROR(createBuffer(kGroundMaxVertices * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, true,
+  // Ground: a disc in XZ whose uv carries the local coordinates (the shader fades them into the
+  // background by |uv| = 1). A polygon circumscribing the unit circle instead of the unit square:
+  // the square's corners, 21 % of its area, are pure background and cost fragment shading.
+  std::vector<Vertex> disc(kGroundSides + 1);
+  std::vector<std::uint32_t> idx;
+  const float outer = 1.0f / std::cos(3.14159265f / kGroundSides);
+  for (std::uint32_t i = 0; i <= kGroundSides; ++i) {
+    const float a = 6.2831853f * static_cast<float>(i) / kGroundSides;
+    const glm::vec2 c = i == kGroundSides ? glm::vec2(0.0f) : outer * glm::vec2(std::cos(a), std::sin(a));
+    Vertex& v = disc[i];
+    v.position = glm::vec3(c.x, 0.0f, c.y);
+    v.normal = glm::vec3(0, 1, 0);
+    v.uv = c;
+    v.color = glm::vec4(1.0f);
+    v.weights = glm::vec4(1, 0, 0, 0);
+    if (i < kGroundSides) idx.insert(idx.end(), {kGroundSides, (i + 1) % kGroundSides, i});
+  }
+  FIG_RETURN_IF_ERROR(uploadBuffer(disc.data(), disc.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
                                    m_ground_vertices));
+  FIG_RETURN_IF_ERROR(uploadBuffer(idx.data(), idx.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, m_ground_indices));
   return Status::ok();
 }
 
@@ -1696,19 +1702,14 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
     vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
   }
   if (frame.ground) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_pipe);
     vkCmdBindVertexBuffers(cmd, 0, 1, &m_ground_vertices.buffer, &zero);
+    vkCmdBindIndexBuffer(cmd, m_ground_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
     const std::uint32_t offsets[2] = {0, 0};
     const VkDescriptorSet sets[3] = {m_frame_set, m_ground_set, m_draw_set};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipeline_layout, 0, 3, sets, 2, offsets);
     groundPush();
-    if (m_ground_shadowed) {
-      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_pipe);
-      vkCmdDraw(cmd, m_ground_shadowed, 1, 0, 0);
-    }
-    if (m_ground_plain) {
-      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_cur_ground_plain);
-      vkCmdDraw(cmd, m_ground_plain, 1, m_ground_shadowed, 0);
-    }
+    vkCmdDrawIndexed(cmd, 3 * kGroundSides, 1, 0, 0, 0);
   }
   for (size_t i = 0; i < draws.size(); ++i) {
     if (!draws[i].wireframe) continue;
@@ -1786,8 +1787,6 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
     gv.role = PipelineRole::kGround;
     gv.depth_pass = want_depth;
     FIG_ASSIGN_OR_RETURN(ground_pipe, pipeline(gv));
-    gv.unshadowed = true;
-    FIG_ASSIGN_OR_RETURN(m_cur_ground_plain, pipeline(gv));
   }
   if (frame.lines && m_line_vertex_count) {
     FIG_ASSIGN_OR_RETURN(m_cur_line[0], linePipeline(false, want_depth));
@@ -1863,7 +1862,6 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   }
   const bool shadow_pass = !m_shadow_valid || shadow_key != m_shadow_key;
   const float shadow_size = static_cast<float>(std::clamp(m_desc.shadow_map_size, 256, 8192));
-  if (frame.ground) buildGround(frame, u.light_view_proj, 1.0f / shadow_size);
   u.eye = glm::vec4(frame.eye, 1.0f);
   u.ambient = glm::vec4(frame.ambient, 0.85f);
   u.ground = glm::vec4(frame.ground_height_m, frame.ground_radius_m, 1.0f / shadow_size, 0.0f);
@@ -2033,80 +2031,6 @@ Result<Rgba8Image> VulkanRenderer::readback() {
   return img;
 }
 
-void VulkanRenderer::buildGround(const FrameDesc& frame, const glm::mat4& light_view_proj, float shadow_texel) {
-  // The ground's shadow lookup returns exactly 1 (unshadowed) wherever its light-space uv lies
-  // outside the map (shaders/mesh.frag shadowFactor), and lavapipe runs the lookup under a mask
-  // on every pixel whatever the branch. So the disc is cut along the map's footprint on the ground
-  // (the light's orthographic square projected onto the plane: four half-planes, affine in the
-  // disc's local coordinates) and only the pieces inside it get the pipeline with the lookup; the
-  // others are bit-for-bit what the lookup would have given. Convex clipping: Sutherland &
-  // Hodgman 1974, "Reentrant polygon clipping"; pieces sharing a cut get identical vertices.
-  const glm::mat4 model =
-      glm::translate(glm::mat4(1.0f), glm::vec3(frame.ground_center.x, frame.ground_height_m, frame.ground_center.z)) *
-      glm::scale(glm::mat4(1.0f), glm::vec3(frame.ground_radius_m, 1.0f, frame.ground_radius_m));
-  // mesh.vert offsets the lookup position by 2 texels along the (upward) normal.
-  const glm::mat4 to_light = light_view_proj * glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 2.0f * shadow_texel, 0.0f)) * model;
-  // Map uv = 0.5 * clip.xy + 0.5 as affine functions of the local (x, z): f(p) = g . p + c.
-  struct Plane {
-    glm::vec2 g;
-    float c;
-    float at(glm::vec2 p) const { return g.x * p.x + g.y * p.y + c; }
-  };
-  const glm::vec4 cx = glm::row(to_light, 0), cy = glm::row(to_light, 1);
-  const Plane u{0.5f * glm::vec2(cx.x, cx.z), 0.5f * cx.w + 0.5f};
-  const Plane v{0.5f * glm::vec2(cy.x, cy.z), 0.5f * cy.w + 0.5f};
-  const float margin = shadow_texel;  // float rounding between this and the per-vertex path
-  // Inside: -margin <= u <= 1 + margin and the same for v.
-  const Plane inside[4] = {{u.g, u.c + margin}, {-u.g, 1.0f + margin - u.c}, {v.g, v.c + margin},
-                           {-v.g, 1.0f + margin - v.c}};
-  using Polygon = std::vector<glm::vec2>;
-  auto clip = [](const Polygon& poly, const Plane& h, bool keep_positive) {
-    Polygon out;
-    for (size_t i = 0; i < poly.size(); ++i) {
-      const glm::vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
-      const float fa = keep_positive ? h.at(a) : -h.at(a), fb = keep_positive ? h.at(b) : -h.at(b);
-      if (fa >= 0.0f) out.push_back(a);
-      if ((fa >= 0.0f) != (fb >= 0.0f)) out.push_back(a + (fa / (fa - fb)) * (b - a));
-    }
-    return out;
-  };
-  std::vector<Vertex> shadowed, plain;
-  auto emit = [](const Polygon& poly, std::vector<Vertex>& out) {
-    for (size_t i = 1; i + 1 < poly.size(); ++i) {
-      for (const glm::vec2& c : {poly[0], poly[i], poly[i + 1]}) {
-        Vertex vx{};
-        vx.position = glm::vec3(c.x, 0.0f, c.y);
-        vx.normal = glm::vec3(0, 1, 0);
-        vx.uv = c;
-        vx.color = glm::vec4(1.0f);
-        vx.weights = glm::vec4(1, 0, 0, 0);
-        out.push_back(vx);
-      }
-    }
-  };
-  // The disc: a polygon circumscribing the unit circle (the shader fades into the background by
-  // |uv| = 1; a square's corners would be 21 % more pure-background pixels), as a fan.
-  const float outer = 1.0f / std::cos(3.14159265f / kGroundSides);
-  auto corner = [outer](std::uint32_t i) {
-    const float a = 6.2831853f * static_cast<float>(i % kGroundSides) / kGroundSides;
-    return outer * glm::vec2(std::cos(a), std::sin(a));
-  };
-  for (std::uint32_t i = 0; i < kGroundSides; ++i) {
-    Polygon rest = {glm::vec2(0.0f), corner(i + 1), corner(i)};
-    for (const Plane& h : inside) {
-      emit(clip(rest, h, false), plain);  // the part outside this half-plane
-      rest = clip(rest, h, true);
-      if (rest.size() < 3) break;
-    }
-    emit(rest, shadowed);
-  }
-  auto* dst = static_cast<Vertex*>(m_ground_vertices.mapped);
-  m_ground_shadowed = static_cast<std::uint32_t>(std::min<size_t>(shadowed.size(), kGroundMaxVertices));
-  m_ground_plain = static_cast<std::uint32_t>(std::min<size_t>(plain.size(), kGroundMaxVertices - m_ground_shadowed));
-  std::memcpy(dst, shadowed.data(), m_ground_shadowed * sizeof(Vertex));
-  std::memcpy(dst + m_ground_shadowed, plain.data(), m_ground_plain * sizeof(Vertex));
-}
-
 Result<DepthImage> VulkanRenderer::readbackDepth() {
   if (!m_has_depth) return Status::invalidArgument("readbackDepth(): no frame rendered with readback_depth yet");
   DepthImage img;
@@ -2153,6 +2077,7 @@ void VulkanRenderer::destroy() {
     destroyBuffer(m_arena);
     destroyBuffer(m_dummy_morph);
     destroyBuffer(m_ground_vertices);
+    destroyBuffer(m_ground_indices);
     destroyImage(m_white);
     destroyTargets();
     destroySwapchain();
