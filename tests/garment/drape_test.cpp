@@ -170,6 +170,45 @@ TEST(Drape, SeamsAreClosedAfterSewing) {
   EXPECT_LT(g->welded_count, g->mesh.points_cm.size());
 }
 
+// The drape is a pure function of its inputs: the same garment draped twice, and on 1 or 2 solver
+// threads, gives bit-identical positions (load on the machine cannot change a result).
+TEST(Drape, IsDeterministicForAnyThreadCount) {
+  const Body body = revolvedBody();
+  const Pattern p = tube(110.0f);
+  DrapeOptions o = fastOptions();
+  o.edge_cm = 3.0f;  // 300+ particles: enough for the solver to split its passes over threads
+  auto a = drape(p, "S", body, o);
+  auto b = drape(p, "S", body, o);
+  o.threads = 2;
+  auto c = drape(p, "S", body, o);
+  ASSERT_TRUE(a.isOk() && b.isOk() && c.isOk());
+  ASSERT_GT(a->positions_m.size(), 256u);
+  EXPECT_EQ(a->frames, c->frames);
+  for (std::size_t v = 0; v < a->positions_m.size(); ++v) {
+    ASSERT_EQ(a->positions_m[v], b->positions_m[v]) << "vertex " << v << " differs between two runs";
+    ASSERT_EQ(a->positions_m[v], c->positions_m[v]) << "vertex " << v << " differs between 1 and 2 threads";
+  }
+}
+
+// A tube skirt pinned at the waist hangs and comes to rest: the drape stops before its frame
+// limit, and the rest it reports is real (positions no longer drift between the window's ends).
+TEST(Drape, EndsAtRestBeforeTheFrameLimit) {
+  Body body = revolvedBody();
+  body.regions.push_back({"pelvis", {0.0f, 0.85f, 0.0f}, {0, 1, 0}, {0, 0, 1}, kBodyRadius_m});
+  body.rings.push_back({"waist", {"pelvis"}, {0.0f, 0.85f, 0.0f}, {0, 1, 0}, 2.0f * 3.14159265f * kBodyRadius_m});
+  DrapeOptions o = fastOptions();
+  o.max_settle_frames = 400;
+  auto g = drape(tube(104.0f, "pelvis"), "S", body, o);
+  ASSERT_TRUE(g.isOk()) << g.status().message();
+  EXPECT_TRUE(g->settled) << "drift " << g->final_drift_speed_m_s << " m/s after " << g->frames << " frames";
+  EXPECT_LT(g->settle_frames, o.max_settle_frames);
+  EXPECT_LT(g->final_drift_speed_m_s, o.rest_speed_m_s);
+  ASSERT_EQ(g->final_speed_m_s.size(), g->positions_m.size());
+  DrapeOptions bad = o;
+  bad.rest_frames = 0;
+  EXPECT_FALSE(drape(tube(104.0f, "pelvis"), "S", body, bad).isOk());
+}
+
 TEST(Drape, FitReportJsonHasTheDocumentedShape) {
   FitReport r;
   r.garment = "tshirt";
