@@ -3,7 +3,10 @@
 // (the calling thread, lavapipe's queue thread, its llvmpipe rasteriser threads) and the machine
 // load. One configuration per process, so the malloc setting is clean:
 //   bench_render_probe [--frames N] [--msaa 1|4] [--static | --static-100k] [--no-ground] [--no-readback]
-//                      [--no-mesh] [--tiled] [--malloc-tuning] [--shadow-map N]
+//                      [--no-mesh] [--tiled] [--malloc-tuning] [--shadow-map N] [--update-mesh]
+// --update-mesh: before every frame, Renderer::updateMesh replaces all positions and normals (what
+// CPU skinning does per frame; the values are unchanged, so the image is too) and the caller's
+// time for it is printed separately.
 #include <dirent.h>
 #include <unistd.h>
 
@@ -68,7 +71,8 @@ double now(clockid_t c) {
 
 int main(int argc, char** argv) {
   int frames = 60, msaa = 1, shadow = 0;
-  bool is_static = false, ground = true, readback = true, tuned = false, mesh = true, tiled = false, small = false;
+  bool is_static = false, ground = true, readback = true, tuned = false, mesh = true, tiled = false, small = false,
+       update = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() { return i + 1 < argc ? std::atoi(argv[++i]) : 0; };
@@ -82,6 +86,7 @@ int main(int argc, char** argv) {
     else if (a == "--no-mesh") mesh = false;
     else if (a == "--tiled") tiled = true;
     else if (a == "--malloc-tuning") tuned = true;
+    else if (a == "--update-mesh") update = true;
     else {
       std::fprintf(stderr, "bench_render_probe: unknown option '%s'\n", a.c_str());
       return 2;
@@ -100,9 +105,23 @@ int main(int argc, char** argv) {
   for (int i = 0; i < 5; ++i) {  // warm-up: shader variants, first-touch of memory
     if (!scene.step()) return 1;
   }
+  const bench::Grid grid = update ? (is_static && !small ? bench::makeGrid(1000, 500) : bench::makeGrid(250, 200))
+                                  : bench::Grid{};
+  engine::MeshUpdate mesh_update;
+  mesh_update.positions = grid.positions;
+  mesh_update.normals = grid.normals;
+  double update_s = 0.0;
   const auto cpu0 = threadCpu();
   const double w0 = now(CLOCK_MONOTONIC), c0 = now(CLOCK_PROCESS_CPUTIME_ID);
   for (int i = 0; i < frames; ++i) {
+    if (update) {
+      const double t0 = now(CLOCK_THREAD_CPUTIME_ID);
+      if (const core::Status us = scene.renderer->updateMesh(scene.mesh, mesh_update); !us) {
+        std::fprintf(stderr, "bench_render_probe: %s\n", us.message().c_str());
+        return 1;
+      }
+      update_s += now(CLOCK_THREAD_CPUTIME_ID) - t0;
+    }
     const core::Status fs = scene.step();
     if (!fs) {
       std::fprintf(stderr, "bench_render_probe: %s\n", fs.message().c_str());
@@ -117,6 +136,10 @@ int main(int argc, char** argv) {
               is_static ? "static" : "skinned", is_static && !small ? "1M" : "100k", msaa, ground ? "" : " no-ground",
               readback ? "" : " no-readback", mesh ? "" : " no-mesh", tuned ? " malloc-tuned" : "", 1.0 / wall, 1e3 * wall, 1e3 * cpu,
               load[0]);
+  if (update) {
+    std::printf("  updateMesh (%zu vertices)  %7.3f ms/frame (caller CPU)\n", grid.positions.size(),
+                1e3 * update_s / frames);
+  }
   for (const auto& [name, t] : cpu1) {
     const auto it = cpu0.find(name);
     const double d = t - (it == cpu0.end() ? 0.0 : it->second);
