@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/file_io.hpp"
+#include "pool_rules.hpp"
 
 namespace figurine::avatar {
 namespace {
@@ -546,17 +547,24 @@ core::Result<Pool> importMakehuman(const MakehumanImportOptions& options) {
   lm("acromion_l", pick([&](std::size_t i) { return glm::length(P[i] - ua_head) < 0.07f; },
                         [](glm::vec3 q) { return q.y + 0.3f * q.x; }));
   lm("chest_front", pickNear("chest", {0, 0, 1}));
-  lm("omphalion", pickNear("waist", {0, 0, 1}));
+  const std::uint32_t omphalion = pickNear("waist", {0, 0, 1}), trochanter = pickNear("hip", {1, 0, 0});
+  lm("omphalion", omphalion);
   lm("iliac_crest_l", pickNear("waist", {1, 0, 0}));
-  lm("trochanter_l", pickNear("hip", {1, 0, 0}));
+  lm("trochanter_l", trochanter);
   const float knee_y = pool.skeleton.bones[B("calf_l")].head_m.y;
   lm("crotch", pick([&](std::size_t i) { return std::abs(P[i].x) < 0.012f && P[i].y > knee_y + 0.1f; },
                     [](glm::vec3 q) { return -q.y; }));
   lm("knee_l", pick([&](std::size_t i) { return in(legs_l, dom[i]) && std::abs(P[i].y - knee_y) < 0.02f; },
                     [](glm::vec3 q) { return q.z; }));
-  const float ankle_y = pool.skeleton.bones[B("foot_l")].head_m.y;
-  lm("ankle_l", pick([&](std::size_t i) { return in(legs_l, dom[i]) && std::abs(P[i].y - ankle_y) < 0.015f; },
-                     [](glm::vec3 q) { return q.x; }));
+  // Lateral malleolus (ANSUR II 'lateralmalleolusheight'): the lateral-facing vertex of the
+  // lower leg at the knee height times the survey's median ratio of the two (63 / 447 for women,
+  // 73 / 487 for men); MakeHuman's ankle joint sits higher than the outer ankle bone.
+  {
+    const double ratio = rules::ansurMedianM(options.sex, "lateralmalleolusheight") /
+                         rules::ansurMedianM(options.sex, "kneeheightmidpatella");
+    lm("ankle_l", rules::lateralVertexNear(P, mesh.normals, dom, {B("calf_l"), B("foot_l")}, rules::Side::kLeft,
+                                           ratio * P[pool.landmarks[pool.findLandmark("knee_l")].vertex].y, nullptr));
+  }
   auto ringBack = [&](const std::string& bone, const std::vector<int>& allowed) {
     const Bone& b = pool.skeleton.bones[B(bone)];
     const PlaneFrame f = PlaneFrame::make(b.head_m, b.direction(), {0, 0, 1});
@@ -573,6 +581,21 @@ core::Result<Pool> importMakehuman(const MakehumanImportOptions& options) {
   lm("heel_l", pick([&](std::size_t i) { return in(foot_l, dom[i]) || (in(legs_l, dom[i]) && P[i].y < 0.06f); },
                     [](glm::vec3 q) { return -q.z; }));
   lm("toe_tip_l", pick([&](std::size_t i) { return in(foot_l, dom[i]); }, [](glm::vec3 q) { return q.z; }));
+  // Iliocristale: MakeHuman's rig has no bone at the iliac crest, so its height is placed between
+  // the trochanter and the omphalion in the proportion of the ANSUR II medians (Gordon et al.
+  // 2014; iliocristale lies above the omphalion: (992 - 843) / (977 - 843) = 1.11 for women,
+  // 1.04 for men), on the lateral flank, at least 5 mm off the omphalion's height so that the
+  // two heights can be imposed separately (`iliac_crest_l`, on the waist plane, is what
+  // iliac_crest_height measures until the builder imposes it at this landmark).
+  {
+    const double troch = rules::ansurMedianM(options.sex, "trochanterionheight"),
+                 omph = rules::ansurMedianM(options.sex, "waistheightomphalion"),
+                 iliac = rules::ansurMedianM(options.sex, "iliocristaleheight");
+    const float y_omph = P[omphalion].y, y_troch = P[trochanter].y;
+    const double y = y_troch + (iliac - troch) / (omph - troch) * (y_omph - y_troch);
+    lm("iliocristale_l", rules::lateralVertexNear(P, mesh.normals, dom, {B("pelvis"), B("spine_01"), B("spine_02")}, rules::Side::kLeft, y,
+                                                 [&](std::size_t i) { return std::abs(P[i].y - y_omph) >= 0.005f; }));
+  }
   FIG_RETURN_IF_ERROR(addStandardVerticalMeasures(pool));
 
   // Keep `muscular` only where it widens the range of some plane measurement.

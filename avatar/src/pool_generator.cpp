@@ -20,62 +20,11 @@
 #include <glm/geometric.hpp>
 
 #include "avatar/subdivision.hpp"
+#include "pool_rules.hpp"
 
 namespace figurine::avatar {
 namespace {
 
-// ANSUR II training split (Gordon et al. 2014; files ANSUR_II_{FEMALE,MALE}_train.csv):
-// 2nd, 50th and 98th percentiles in millimetres (linear interpolation between order statistics).
-// Generated once from the CSV files; the figures are facts from the public-domain survey.
-struct AnsurRow { const char* column; double female[3]; double male[3]; };
-constexpr AnsurRow kAnsur[] = {
-    {"stature", {1498.3, 1625.0, 1765.5}, {1621.0, 1755.0, 1903.5}},
-    {"crotchheight", {693.0, 779.0, 876.7}, {758.0, 844.0, 949.0}},
-    {"kneeheightmidpatella", {396.0, 447.0, 505.0}, {434.0, 487.0, 550.5}},
-    {"lateralmalleolusheight", {53.0, 63.0, 73.0}, {62.0, 73.0, 85.0}},
-    {"iliocristaleheight", {899.0, 992.0, 1101.5}, {960.0, 1061.0, 1174.0}},
-    {"waistheightomphalion", {880.0, 977.0, 1083.0}, {954.0, 1054.0, 1170.5}},
-    {"chestheight", {1059.0, 1169.0, 1290.5}, {1179.0, 1289.0, 1413.5}},
-    {"axillaheight", {1126.3, 1235.0, 1361.0}, {1209.0, 1328.0, 1457.0}},
-    {"acromialheight", {1217.3, 1330.0, 1458.0}, {1313.0, 1438.0, 1577.5}},
-    {"cervicaleheight", {1274.3, 1392.0, 1520.7}, {1388.5, 1517.0, 1654.0}},
-    {"suprasternaleheight", {1213.3, 1325.0, 1453.0}, {1318.0, 1436.0, 1573.0}},
-    {"trochanterionheight", {756.0, 843.0, 939.7}, {804.5, 898.0, 1011.5}},
-    {"wristheight", {719.0, 793.0, 876.0}, {761.5, 847.0, 935.0}},
-    {"neckcircumference", {296.0, 327.0, 371.7}, {351.5, 395.0, 458.0}},
-    {"neckcircumferencebase", {334.0, 370.0, 413.0}, {387.0, 433.0, 492.0}},
-    {"shouldercircumference", {929.0, 1025.0, 1143.0}, {1056.0, 1175.0, 1318.0}},
-    {"chestcircumference", {798.3, 936.0, 1138.5}, {895.0, 1056.0, 1249.5}},
-    {"waistcircumference", {679.0, 848.0, 1089.5}, {740.0, 938.0, 1178.5}},
-    {"buttockcircumference", {874.3, 1015.0, 1181.7}, {875.0, 1016.0, 1188.5}},
-    {"bicepscircumferenceflexed", {250.0, 303.0, 377.5}, {291.0, 357.0, 435.0}},
-    {"forearmcircumferenceflexed", {228.3, 263.0, 306.0}, {267.0, 309.0, 358.0}},
-    {"wristcircumference", {140.0, 154.0, 172.0}, {158.0, 176.0, 195.0}},
-    {"thighcircumference", {508.0, 612.0, 728.0}, {507.0, 624.0, 755.0}},
-    {"lowerthighcircumference", {335.3, 397.0, 483.5}, {347.0, 407.0, 479.0}},
-    {"calfcircumference", {320.0, 371.0, 441.5}, {335.0, 392.0, 456.0}},
-    {"anklecircumference", {188.0, 215.0, 248.0}, {202.0, 228.0, 261.0}},
-    {"headcircumference", {525.0, 559.0, 606.0}, {543.0, 574.0, 608.0}},
-    {"biacromialbreadth", {329.3, 365.0, 402.7}, {377.0, 415.0, 455.0}},
-    {"bideltoidbreadth", {394.0, 449.0, 511.0}, {447.0, 509.0, 582.5}},
-    {"chestbreadth", {234.3, 268.0, 309.0}, {254.0, 289.0, 329.5}},
-    {"chestdepth", {197.3, 245.0, 306.0}, {202.5, 253.0, 308.0}},
-    {"waistbreadth", {239.0, 296.0, 375.7}, {262.0, 325.0, 401.5}},
-    {"waistdepth", {163.0, 208.0, 290.0}, {179.5, 234.0, 317.5}},
-    {"hipbreadth", {300.0, 352.5, 412.0}, {300.0, 344.0, 401.0}},
-    {"buttockdepth", {189.0, 230.0, 286.7}, {196.0, 246.0, 306.5}},
-    {"headbreadth", {137.0, 147.0, 159.0}, {143.5, 154.0, 166.0}},
-    {"headlength", {175.0, 190.0, 206.0}, {184.0, 200.0, 213.0}},
-    {"footlength", {222.0, 246.0, 273.7}, {244.5, 271.0, 299.0}},
-    {"footbreadthhorizontal", {84.0, 93.0, 103.0}, {92.0, 102.0, 113.5}},
-    {"handlength", {162.0, 180.0, 204.0}, {174.0, 193.0, 215.0}},
-    {"handbreadth", {71.0, 78.0, 87.0}, {80.0, 88.0, 98.0}},
-    {"acromionradialelength", {276.0, 310.5, 347.0}, {300.0, 335.0, 373.0}},
-    {"radialestylionlength", {212.0, 240.0, 275.0}, {239.0, 267.0, 302.0}},
-    {"handcircumference", {169.0, 187.0, 205.0}, {192.0, 212.0, 234.0}},
-    {"shoulderelbowlength", {298.0, 333.0, 369.0}, {327.0, 363.0, 402.0}},
-    {"sleeveoutseam", {485.0, 542.0, 605.0}, {532.0, 592.0, 660.0}},
-};
 
 constexpr double kPi = std::numbers::pi;
 constexpr int kBones = 24;
@@ -110,16 +59,13 @@ double beyondThick(Sex sex, std::string_view column) {
 /// An ANSUR figure in metres for `sex` and `build`. Thin and thick reach beyond the 2nd and
 /// 98th percentiles (kBeyond, beyondThick) so that the pool covers them without extrapolating.
 double ansur(Sex sex, std::string_view column, Build build = Build::kAverage) {
-  for (const AnsurRow& r : kAnsur) {
-    if (column != r.column) continue;
-    const double* p = sex == Sex::kFemale ? r.female : r.male;
-    switch (build) {
-      case Build::kThin: return 1e-3 * (p[0] - kBeyond * (p[1] - p[0]));
-      case Build::kAverage: return 1e-3 * p[1];
-      case Build::kThick: return 1e-3 * (p[2] + beyondThick(sex, column) * (p[2] - p[1]));
-    }
+  const std::array<double, 3> p = rules::ansurPercentilesMm(sex, column);
+  switch (build) {
+    case Build::kThin: return 1e-3 * (p[0] - kBeyond * (p[1] - p[0]));
+    case Build::kAverage: return 1e-3 * p[1];
+    case Build::kThick: return 1e-3 * (p[2] + beyondThick(sex, column) * (p[2] - p[1]));
   }
-  return 0.0;  // unreachable for the columns used below (covered by the generator test)
+  return 0.0;
 }
 
 using Weights = std::array<float, kBones>;
@@ -404,7 +350,7 @@ struct RingScales {
 struct CageMarks {
   std::uint32_t crotch = 0, top = 0, waist_front = 0, chest_front = 0, cervicale = 0;
   std::uint32_t iliac_l = 0, hip_l = 0;
-  std::array<std::uint32_t, 2> knee{}, ankle{}, acromion{}, elbow{}, wrist{}, hand_tip{}, heel{},
+  std::array<std::uint32_t, 2> knee{}, acromion{}, elbow{}, wrist{}, hand_tip{}, heel{},
       toe{};
 };
 
@@ -673,7 +619,6 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
       sec.b_neg = std::min(sec.b_neg, (std::abs(f.center.x) - 0.008) / ls);
       ring = leg.grow(cage, f, sec, ls, L.w);
       if (i == 3) marks.knee[ri] = ring[leg.nearest(0.0 + step14 * 0.5)];
-      if (i == 8) marks.ankle[ri] = ring[leg.nearest(90.0)];
     }
     // Foot: rings sweep from the ankle (axis down) to the toes (axis forward); the first swept
     // ring reaches back and down to make the heel, and its top reaches as far forward as the
@@ -1354,8 +1299,14 @@ core::Result<Pool> generateDefaultPool(const PoolGeneratorOptions& options) {
   lm("crotch", mk.crotch);
   lm("knee_l", mk.knee[0]);
   lm("knee_r", mk.knee[1]);
-  lm("ankle_l", mk.ankle[0]);
-  lm("ankle_r", mk.ankle[1]);
+  // Lateral malleolus (ANSUR II 'lateralmalleolusheight': floor to the outer ankle bone): the
+  // lateral-facing vertex of each lower leg whose height above the sole is closest to the
+  // survey's median (the ankle ring of the cage sits 1.2 cm higher to leave the foot room).
+  {
+    const double y_mall = ansur(options.sex, "lateralmalleolusheight");
+    lmv("ankle_l", rules::lateralVertexNear(P, mesh.normals, dom, {kCalfL, kFootL}, rules::Side::kLeft, y_mall, nullptr));
+    lmv("ankle_r", rules::lateralVertexNear(P, mesh.normals, dom, {kCalfR, kFootR}, rules::Side::kRight, y_mall, nullptr));
+  }
   lm("elbow_l", mk.elbow[0]);
   lm("elbow_r", mk.elbow[1]);
   lm("wrist_l", mk.wrist[0]);
@@ -1364,6 +1315,19 @@ core::Result<Pool> generateDefaultPool(const PoolGeneratorOptions& options) {
   lmv("hand_tip_l", extreme([&](std::size_t i) { return dom[i] == kHandL; }, hand_dir));
   lmv("heel_l", extreme([&](std::size_t i) { return dom[i] == kFootL; }, {0, -0.3f, -1}));
   lmv("toe_tip_l", extreme([&](std::size_t i) { return dom[i] == kBallL; }, {0, 0, 1}));
+  // Iliocristale (ANSUR II: the highest point of the iliac crest, at the side of the body; Gordon
+  // et al. 2014) lies above the omphalion: by 15 +- 19 mm for women and 5 +- 21 mm for men in the
+  // training split. It gets its own vertex on the left flank: the lateral-facing trunk vertex
+  // whose height is closest to the survey's median in the cage frame (the frame of the waist
+  // ring) and at least 5 mm off the omphalion's height, so that a builder can impose the two
+  // heights separately. `iliac_crest_l` (on the waist ring, what iliac_crest_height measures
+  // for now) stays until the builder imposes the height at this landmark.
+  {
+    const double y_iliac = ansur(options.sex, "iliocristaleheight") - floor_y;
+    const float y_omph = P[rm[mk.waist_front]].y;
+    lmv("iliocristale_l", rules::lateralVertexNear(P, mesh.normals, dom, {kPelvis, kSpine1, kSpine2}, rules::Side::kLeft, y_iliac,
+                                     [&](std::size_t i) { return std::abs(P[i].y - y_omph) >= 0.005f; }));
+  }
   FIG_RETURN_IF_ERROR(addStandardVerticalMeasures(pool));
   pool.description = std::string("Figurine default ") + sexName(options.sex) +
                      " pool: procedural Catmull-Clark body, proportions from ANSUR II training "

@@ -77,6 +77,24 @@ TEST_P(Makehuman, ImportsAValidPool) {
     EXPECT_LT(avg, thick) << name;
     EXPECT_GT(avg, std::string(name) == "wrist_l" ? 0.10 : 0.15) << name;  // metres
   }
+  // The iliocristale sits on the left flank above the omphalion (ANSUR II medians: 1.5 / 0.7 cm
+  // for women / men) and at least 5 mm off its height; the lateral malleolus at ANSUR's ratio to
+  // the knee height (a 2-6 % of stature height: 3-11 cm).
+  const int ilio = p->findLandmark("iliocristale_l"), omph = p->findLandmark("omphalion");
+  const int ankle = p->findLandmark("ankle_l");
+  ASSERT_GE(ilio, 0);
+  ASSERT_GE(omph, 0);
+  ASSERT_GE(ankle, 0);
+  const glm::vec3 pi = p->mesh.positions[p->landmarks[ilio].vertex];
+  const float above = pi.y - p->mesh.positions[p->landmarks[omph].vertex].y;
+  EXPECT_GE(above, 0.005f);
+  EXPECT_LT(above, 0.04f);
+  EXPECT_GT(pi.x, 0.1f);
+  EXPECT_GT(p->mesh.normals[p->landmarks[ilio].vertex].x, 0.9f);
+  const glm::vec3 pa = p->mesh.positions[p->landmarks[ankle].vertex];
+  EXPECT_GT(pa.y, 0.03f);
+  EXPECT_LT(pa.y, 0.11f);
+  EXPECT_GT(p->mesh.normals[p->landmarks[ankle].vertex].x, 0.9f);
   const double height = p->verticalValue(p->vertical[0], p->members[1].positions);
   EXPECT_NEAR(height, hi - lo, 1e-4);
   // A round trip through the file format.

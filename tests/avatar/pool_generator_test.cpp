@@ -259,6 +259,34 @@ TEST_P(PoolGen, CylindricalUvChartsWithSeamsAtTheBackAndInside) {
   EXPECT_TRUE(u_back < 0.03f || u_back > 0.445f) << "cervicale (back of the neck) at u = " << u_back;
 }
 
+TEST_P(PoolGen, IliocristaleAndMalleolusLandmarksSitWhereAnsurMeasures) {
+  const Pool& p = pool(GetParam());
+  const bool f = GetParam() == Sex::kFemale;
+  const auto y = [&](int lm, const PoolMember& m) { return double(m.positions[p.landmarks[lm].vertex].y); };
+  const int ilio = p.findLandmark("iliocristale_l"), omph = p.findLandmark("omphalion");
+  const int ankle_l = p.findLandmark("ankle_l"), ankle_r = p.findLandmark("ankle_r");
+  ASSERT_GE(ilio, 0);
+  ASSERT_GE(omph, 0);
+  ASSERT_GE(ankle_l, 0);
+  ASSERT_GE(ankle_r, 0);
+  // ANSUR II training-split medians (mm): iliocristale 992 / 1061 lies above the omphalion
+  // 977 / 1054 (women / men). The pool's vertex rows are about 2 cm apart there.
+  const double want_above_cm = f ? 1.5 : 0.7;
+  const PoolMember& avg = p.members[p.base_member];
+  EXPECT_NEAR(100 * (y(ilio, avg) - y(omph, avg)), want_above_cm, 1.6);
+  // Off the omphalion's height in every member, so that the two heights can be imposed apart.
+  for (const PoolMember& m : p.members) EXPECT_GE(std::abs(y(ilio, m) - y(omph, m)), 0.005) << m.name;
+  // On the figurine's left flank (+X), facing outwards; the malleoli on the outer side of each ankle.
+  const glm::vec3 n_ilio = p.mesh.normals[p.landmarks[ilio].vertex];
+  EXPECT_GT(p.mesh.positions[p.landmarks[ilio].vertex].x, 0.1f);
+  EXPECT_GT(n_ilio.x, 0.9f);
+  EXPECT_GT(p.mesh.normals[p.landmarks[ankle_l].vertex].x, 0.9f);
+  EXPECT_LT(p.mesh.normals[p.landmarks[ankle_r].vertex].x, -0.9f);
+  // Lateral malleolus height above the floor: medians 63 / 73 mm.
+  EXPECT_NEAR(100 * y(ankle_l, avg), f ? 6.3 : 7.3, 0.4);
+  EXPECT_NEAR(100 * y(ankle_r, avg), f ? 6.3 : 7.3, 0.4);
+}
+
 INSTANTIATE_TEST_SUITE_P(Sexes, PoolGen, ::testing::Values(Sex::kFemale, Sex::kMale),
                          [](const auto& tp) { return std::string(sexName(tp.param)); });
 

@@ -1,0 +1,96 @@
+// Rules shared by the pool generator and the MakeHuman importer (see pool_rules.hpp).
+#include "pool_rules.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace figurine::avatar::rules {
+namespace {
+
+// ANSUR II training split (Gordon et al. 2014; files ANSUR_II_{FEMALE,MALE}_train.csv):
+// 2nd, 50th and 98th percentiles in millimetres (linear interpolation between order statistics).
+// Generated once from the CSV files; the figures are facts from the public-domain survey.
+struct AnsurRow { const char* column; double female[3]; double male[3]; };
+constexpr AnsurRow kAnsur[] = {
+    {"stature", {1498.3, 1625.0, 1765.5}, {1621.0, 1755.0, 1903.5}},
+    {"crotchheight", {693.0, 779.0, 876.7}, {758.0, 844.0, 949.0}},
+    {"kneeheightmidpatella", {396.0, 447.0, 505.0}, {434.0, 487.0, 550.5}},
+    {"lateralmalleolusheight", {53.0, 63.0, 73.0}, {62.0, 73.0, 85.0}},
+    {"iliocristaleheight", {899.0, 992.0, 1101.5}, {960.0, 1061.0, 1174.0}},
+    {"waistheightomphalion", {880.0, 977.0, 1083.0}, {954.0, 1054.0, 1170.5}},
+    {"chestheight", {1059.0, 1169.0, 1290.5}, {1179.0, 1289.0, 1413.5}},
+    {"axillaheight", {1126.3, 1235.0, 1361.0}, {1209.0, 1328.0, 1457.0}},
+    {"acromialheight", {1217.3, 1330.0, 1458.0}, {1313.0, 1438.0, 1577.5}},
+    {"cervicaleheight", {1274.3, 1392.0, 1520.7}, {1388.5, 1517.0, 1654.0}},
+    {"suprasternaleheight", {1213.3, 1325.0, 1453.0}, {1318.0, 1436.0, 1573.0}},
+    {"trochanterionheight", {756.0, 843.0, 939.7}, {804.5, 898.0, 1011.5}},
+    {"wristheight", {719.0, 793.0, 876.0}, {761.5, 847.0, 935.0}},
+    {"neckcircumference", {296.0, 327.0, 371.7}, {351.5, 395.0, 458.0}},
+    {"neckcircumferencebase", {334.0, 370.0, 413.0}, {387.0, 433.0, 492.0}},
+    {"shouldercircumference", {929.0, 1025.0, 1143.0}, {1056.0, 1175.0, 1318.0}},
+    {"chestcircumference", {798.3, 936.0, 1138.5}, {895.0, 1056.0, 1249.5}},
+    {"waistcircumference", {679.0, 848.0, 1089.5}, {740.0, 938.0, 1178.5}},
+    {"buttockcircumference", {874.3, 1015.0, 1181.7}, {875.0, 1016.0, 1188.5}},
+    {"bicepscircumferenceflexed", {250.0, 303.0, 377.5}, {291.0, 357.0, 435.0}},
+    {"forearmcircumferenceflexed", {228.3, 263.0, 306.0}, {267.0, 309.0, 358.0}},
+    {"wristcircumference", {140.0, 154.0, 172.0}, {158.0, 176.0, 195.0}},
+    {"thighcircumference", {508.0, 612.0, 728.0}, {507.0, 624.0, 755.0}},
+    {"lowerthighcircumference", {335.3, 397.0, 483.5}, {347.0, 407.0, 479.0}},
+    {"calfcircumference", {320.0, 371.0, 441.5}, {335.0, 392.0, 456.0}},
+    {"anklecircumference", {188.0, 215.0, 248.0}, {202.0, 228.0, 261.0}},
+    {"headcircumference", {525.0, 559.0, 606.0}, {543.0, 574.0, 608.0}},
+    {"biacromialbreadth", {329.3, 365.0, 402.7}, {377.0, 415.0, 455.0}},
+    {"bideltoidbreadth", {394.0, 449.0, 511.0}, {447.0, 509.0, 582.5}},
+    {"chestbreadth", {234.3, 268.0, 309.0}, {254.0, 289.0, 329.5}},
+    {"chestdepth", {197.3, 245.0, 306.0}, {202.5, 253.0, 308.0}},
+    {"waistbreadth", {239.0, 296.0, 375.7}, {262.0, 325.0, 401.5}},
+    {"waistdepth", {163.0, 208.0, 290.0}, {179.5, 234.0, 317.5}},
+    {"hipbreadth", {300.0, 352.5, 412.0}, {300.0, 344.0, 401.0}},
+    {"buttockdepth", {189.0, 230.0, 286.7}, {196.0, 246.0, 306.5}},
+    {"headbreadth", {137.0, 147.0, 159.0}, {143.5, 154.0, 166.0}},
+    {"headlength", {175.0, 190.0, 206.0}, {184.0, 200.0, 213.0}},
+    {"footlength", {222.0, 246.0, 273.7}, {244.5, 271.0, 299.0}},
+    {"footbreadthhorizontal", {84.0, 93.0, 103.0}, {92.0, 102.0, 113.5}},
+    {"handlength", {162.0, 180.0, 204.0}, {174.0, 193.0, 215.0}},
+    {"handbreadth", {71.0, 78.0, 87.0}, {80.0, 88.0, 98.0}},
+    {"acromionradialelength", {276.0, 310.5, 347.0}, {300.0, 335.0, 373.0}},
+    {"radialestylionlength", {212.0, 240.0, 275.0}, {239.0, 267.0, 302.0}},
+    {"handcircumference", {169.0, 187.0, 205.0}, {192.0, 212.0, 234.0}},
+    {"shoulderelbowlength", {298.0, 333.0, 369.0}, {327.0, 363.0, 402.0}},
+    {"sleeveoutseam", {485.0, 542.0, 605.0}, {532.0, 592.0, 660.0}},
+};
+
+}  // namespace
+
+std::array<double, 3> ansurPercentilesMm(Sex sex, std::string_view column) {
+  for (const AnsurRow& r : kAnsur) {
+    if (column != r.column) continue;
+    const double* p = sex == Sex::kFemale ? r.female : r.male;
+    return {p[0], p[1], p[2]};
+  }
+  return {0.0, 0.0, 0.0};
+}
+
+double ansurMedianM(Sex sex, std::string_view column) { return 1e-3 * ansurPercentilesMm(sex, column)[1]; }
+
+std::uint32_t lateralVertexNear(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
+                                const std::vector<int>& dominant_bone, const std::vector<int>& bones, Side side,
+                                double y, const std::function<bool(std::size_t)>& accept) {
+  std::uint32_t best = 0;
+  double best_score = 1e30;
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    if (std::find(bones.begin(), bones.end(), dominant_bone[i]) == bones.end()) continue;
+    const float sign = side == Side::kLeft ? 1.0f : -1.0f;
+    if (sign * positions[i].x <= 0.0f || sign * normals[i].x < 0.9f) continue;  // cos 25 deg
+    if (accept && !accept(i)) continue;
+    // Height first; a tenth of a millimetre per 10 cm of breadth breaks ties towards the outside.
+    const double score = std::abs(double(positions[i].y) - y) - 1e-3 * double(sign * positions[i].x);
+    if (score < best_score) {
+      best_score = score;
+      best = static_cast<std::uint32_t>(i);
+    }
+  }
+  return best;
+}
+
+}  // namespace figurine::avatar::rules
