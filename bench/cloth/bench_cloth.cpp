@@ -25,6 +25,8 @@ nlohmann::json toJson(const fb::SceneResult& r) {
   j["ms_per_frame"] = r.ms_per_frame;
   j["ms_per_frame_p95"] = r.ms_per_frame_p95;
   j["cpu_ms_per_frame"] = r.cpu_ms_per_frame;
+  j["active_frames"] = r.active_frames;
+  j["cpu_ms_per_active_frame"] = r.cpu_ms_per_active_frame;
   j["ms_per_1k_particles"] = r.ms_per_frame * 1000.0 / r.particles;
   j["max_edge_ratio"] = r.max_edge_ratio;
   j["mean_strain"] = r.mean_strain;

@@ -93,7 +93,7 @@ SceneResult measure(const SceneSpec& scene, const std::string& solver, ClothRun&
   std::vector<double> ms;
   ms.reserve(frames);
   std::vector<glm::vec3> prev(run.positions().begin(), run.positions().end());
-  double strain_sum = 0.0, cpu_sum = 0.0;
+  double strain_sum = 0.0, cpu_sum = 0.0, active_cpu_sum = 0.0;
   const bool trace = std::getenv("FIGURINE_BENCH_TRACE") != nullptr;
   const int trace_p = std::getenv("FIGURINE_BENCH_TRACE_P") ? std::atoi(std::getenv("FIGURINE_BENCH_TRACE_P")) : -1;
   int last_moving = -1;  // last frame whose max speed was at or above the rest threshold
@@ -105,7 +105,8 @@ SceneResult measure(const SceneSpec& scene, const std::string& solver, ClothRun&
     const auto t0 = std::chrono::steady_clock::now();
     const bool ok = run.stepFrame();
     const auto t1 = std::chrono::steady_clock::now();
-    cpu_sum += processCpu_ms() - c0;
+    const double cpu_frame = processCpu_ms() - c0;
+    cpu_sum += cpu_frame;
     ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     const auto x = run.positions();
     bool finite = ok;
@@ -121,6 +122,10 @@ SceneResult measure(const SceneSpec& scene, const std::string& solver, ClothRun&
       break;
     }
     if (!(vmax < kRestSpeed_m_s)) last_moving = f;
+    if (vmax > 0.0) {
+      ++r.active_frames;
+      active_cpu_sum += cpu_frame;
+    }
     double frame_sum = 0.0, frame_max = 0.0;
     glm::vec3 worst(0.0f);
     int worst_a = 0;
@@ -172,6 +177,7 @@ SceneResult measure(const SceneSpec& scene, const std::string& solver, ClothRun&
   if (!sorted.empty())
     r.ms_per_frame_p95 = sorted[std::min<std::size_t>(sorted.size() - 1, (sorted.size() * 95) / 100)];
   r.cpu_ms_per_frame = done ? cpu_sum / done : 0.0;
+  r.cpu_ms_per_active_frame = r.active_frames ? active_cpu_sum / r.active_frames : 0.0;
   r.mean_strain = done ? strain_sum / done : 0.0;
   if (sphere) {
     r.penetrating = pen_count;

@@ -67,6 +67,10 @@ struct SceneResult {
   int particles = 0;
   double ms_per_frame = 0, ms_per_frame_p95 = 0;  // wall clock
   double cpu_ms_per_frame = 0;                     // process CPU time (all threads)
+  // Frames in which some particle moved (a sleeping solver's frames move nothing) and the CPU
+  // time per such frame: the cost while the cloth is in motion, free of the resting tail.
+  int active_frames = 0;
+  double cpu_ms_per_active_frame = 0;
   double max_edge_ratio = 0, mean_strain = 0;
   std::optional<int> penetrating;           // empty for scenes without a sphere
   std::optional<double> max_penetration_mm;

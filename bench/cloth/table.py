@@ -10,13 +10,14 @@ def fmt(v, f="{:.2f}"):
 
 
 rows = json.load(sys.stdin)
-print("| scene | solver | threads | particles | ms/frame (CPU) | ms/frame wall, mean / p95 | "
+print("| scene | solver | threads | particles | ms/frame (CPU) | CPU ms per moving frame (frames) | ms/frame wall, mean / p95 | "
       "wall ms per 1k particles | max edge ratio | mean strain | particles inside | deepest (mm) | "
       "frames to rest | failed |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
-    print("| {} | {} | {} | {} | {} | {} / {} | {} | {} | {} | {} | {} | {} | {} |".format(
+    print("| {} | {} | {} | {} | {} | {} ({}) | {} / {} | {} | {} | {} | {} | {} | {} | {} |".format(
         r["scene"], r["solver"], r["threads"], r["particles"], fmt(r["cpu_ms_per_frame"]),
+        fmt(r.get("cpu_ms_per_active_frame")), r.get("active_frames", "—"),
         fmt(r["ms_per_frame"]), fmt(r["ms_per_frame_p95"]), fmt(r["ms_per_1k_particles"], "{:.3f}"),
         fmt(r["max_edge_ratio"], "{:.3f}"), fmt(r["mean_strain"], "{:.4f}"),
         fmt(r["penetrating"], "{}"), fmt(r["max_penetration_mm"], "{:.1f}"),
