@@ -18,6 +18,8 @@ namespace figurine::app {
 namespace {
 
 constexpr const char* kCommand = "pool-info";
+/// A measurement whose range over the members is below this (cm) is reported as fixed.
+constexpr double kFixedRangeCm = 0.05;
 
 void printHelp() {
   std::printf(
@@ -28,7 +30,8 @@ void printHelp() {
       "plane with the measurements it carries and their range (cm) over the members.\n"
       "  --json   one JSON object: {\"sex\", \"members\", \"vertices\", \"triangles\", \"bones\",\n"
       "           \"planes\": [{\"name\", \"bone\", \"cut\", \"measurements\": [{\"name\", \"min_cm\",\n"
-      "           \"max_cm\"}]}]}\n");
+      "           \"max_cm\"[, \"fixed\": true]}]}]}; \"fixed\" marks a measurement that no member\n"
+      "           changes (range below 0.05 cm), which a figurine keeps at the base member's value\n");
 }
 
 double round1(double v) { return std::round(v * 10.0) / 10.0; }
@@ -82,7 +85,13 @@ int cmdPoolInfo(int argc, const char* const* argv) {
       const avatar::CuttingPlane& p = pool.planes[i];
       nlohmann::json ms = nlohmann::json::array();
       for (const Range& r : ranges[i])
-        ms.push_back({{"name", r.name}, {"min_cm", round1(r.lo)}, {"max_cm", round1(r.hi)}});
+      {
+        nlohmann::json mj = {{"name", r.name}, {"min_cm", round1(r.lo)}, {"max_cm", round1(r.hi)}};
+        // No member changes it (e.g. MakeHuman's weight targets leave the head as it is): the
+        // builder cannot impose it and keeps the base figurine's value.
+        if (r.hi - r.lo < kFixedRangeCm) mj["fixed"] = true;
+        ms.push_back(std::move(mj));
+      }
       j["planes"].push_back({{"name", p.name},
                              {"bone", pool.skeleton.bones[p.bone].name},
                              {"cut", std::round(p.cut * 1000.0) / 1000.0},
@@ -113,6 +122,16 @@ int cmdPoolInfo(int argc, const char* const* argv) {
       else
         std::printf("%-14s %-12s %5s %-5s %-22s %8.1f %8.1f\n", "", "", "", "", r.name.c_str(), r.lo, r.hi);
     }
+  }
+  bool any_fixed = false;
+  for (const auto& r : ranges)
+    for (const Range& m : r) any_fixed = any_fixed || m.hi - m.lo < kFixedRangeCm;
+  if (any_fixed) {
+    std::printf("no range (no member changes it, so it stays the base figurine's):");
+    for (std::size_t i = 0; i < pool.planes.size(); ++i)
+      for (const Range& m : ranges[i])
+        if (m.hi - m.lo < kFixedRangeCm) std::printf(" %s (%s)", m.name.c_str(), pool.planes[i].name.c_str());
+    std::printf("\n");
   }
   if (!pool.vertical.empty()) {
     std::printf("\n%-22s %-16s %-16s %10s\n", "vertical measurement", "from", "to", pool.members[pool.base_member].name.c_str());

@@ -2,8 +2,11 @@
 // pool-info can read, and failing runs (exit 2, one line, nothing on stdout, no output file).
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "run_cli.hpp"
 
@@ -27,6 +30,24 @@ TEST(ImportMakehuman, WritesAPoolThatPoolInfoReads) {
   CliResult info = runFigurine({"pool-info", out.string(), "--json"});
   EXPECT_EQ(info.exit_code, 0) << info.err;
   EXPECT_NE(info.out.find("\"male\""), std::string::npos);
+  // MakeHuman's universal weight targets do not move the head (checked in the data: the thick
+  // target moves no vertex there) and it has no head measure target, so head_girth has no range
+  // and pool-info says so; the hand and the trunk have one.
+  const nlohmann::json j = nlohmann::json::parse(info.out);
+  std::map<std::string, bool> fixed;
+  for (const auto& p : j["planes"])
+    for (const auto& m : p["measurements"]) {
+      const bool f = m.value("fixed", false);
+      EXPECT_EQ(f, m["max_cm"].get<double>() - m["min_cm"].get<double>() < 0.05) << m["name"];
+      fixed[m["name"].get<std::string>()] = f;
+    }
+  EXPECT_TRUE(fixed.at("head_girth"));
+  for (const char* g : {"waist_girth", "hip_girth", "hand_girth", "neck_girth", "wrist_girth"})
+    EXPECT_FALSE(fixed.at(g)) << g;
+  CliResult text = runFigurine({"pool-info", out.string()});
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("no range (no member changes it"), std::string::npos);
+  EXPECT_NE(text.out.find("head_girth (head)"), std::string::npos);
 }
 
 TEST(ImportMakehuman, BadInputExitsTwoWithoutOutput) {

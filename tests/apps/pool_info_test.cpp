@@ -39,6 +39,7 @@ TEST(PoolInfo, JsonHasTheDocumentedKeys) {
       EXPECT_LE(p["cut"].get<double>(), 1.0);
       for (const auto& m : p["measurements"]) {
         EXPECT_LT(m["min_cm"].get<double>(), m["max_cm"].get<double>()) << m["name"];
+        EXPECT_FALSE(m.contains("fixed")) << m["name"] << ": every default-pool measurement has a range";
         carried.insert(m["name"]);
       }
     }
