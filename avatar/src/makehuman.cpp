@@ -452,74 +452,22 @@ core::Result<Pool> importMakehuman(const MakehumanImportOptions& options) {
   for (const CuttingPlane& cp : pool.planes)
     if (cp.near.size() < 3) return Status::internal("makehuman import: plane '" + cp.name + "' found no near vertices");
 
-  // Body areas by chain: the span between consecutive planes along torso, arms and legs.
-  auto addArea = [&](const std::string& name, std::vector<int> bones, std::vector<std::string> planes) {
-    BodyArea a;
-    a.name = name;
-    a.bones = std::move(bones);
-    for (const std::string& p : planes) a.planes.push_back(pool.findPlane(p));
-    pool.areas.push_back(std::move(a));
-  };
-  addArea("hip_waist", {pel, sp1}, {"hip", "waist"});
-  addArea("waist_chest", {sp1, B("spine_02")}, {"waist", "chest"});
-  addArea("chest_shoulder", {B("spine_02"), sp3}, {"chest", "shoulder"});
-  addArea("shoulder_neck", {sp3, B("clavicle_l"), B("clavicle_r")}, {"shoulder", "neck"});
-  addArea("neck_head", {B("neck_01"), B("head")}, {"neck", "head"});
-  addArea("head_top", {B("head")}, {"head"});
-  const std::vector<std::string> arm_planes = {"upper_arm", "forearm", "wrist", "hand"};
-  const std::vector<std::string> leg_planes = {"thigh", "lower_thigh", "calf", "ankle"};
-  for (const char* s : {"_l", "_r"}) {
-    const std::string x = s;
-    addArea("shoulder_arm" + x, {B("clavicle" + x), B("upperarm" + x)}, {"shoulder", "upper_arm" + x});
-    addArea("upper_arm" + x, {B("upperarm" + x), B("lowerarm" + x)}, {"upper_arm" + x, "forearm" + x});
-    addArea("forearm" + x, {B("lowerarm" + x)}, {"forearm" + x, "wrist" + x});
-    addArea("wrist_hand" + x, {B("lowerarm" + x), B("hand" + x)}, {"wrist" + x, "hand" + x});
-    addArea("hand" + x, {B("hand" + x)}, {"hand" + x});
-    addArea("hip_thigh" + x, {pel, B("thigh" + x)}, {"hip", "thigh" + x});
-    addArea("thigh" + x, {B("thigh" + x)}, {"thigh" + x, "lower_thigh" + x});
-    addArea("knee" + x, {B("thigh" + x), B("calf" + x)}, {"lower_thigh" + x, "calf" + x});
-    addArea("calf" + x, {B("calf" + x)}, {"calf" + x, "ankle" + x});
-    addArea("foot" + x, {B("calf" + x), B("foot" + x), B("ball" + x)}, {"ankle" + x});
-  }
-  auto areaIdx = [&](const std::string& n) {
-    for (std::size_t a = 0; a < pool.areas.size(); ++a)
-      if (pool.areas[a].name == n) return static_cast<std::uint16_t>(a);
-    return std::uint16_t(0);
-  };
-  auto dist = [&](const std::string& plane, glm::vec3 p) { return pool.planeFrame(pool.planes[pool.findPlane(plane)]).signedDistance(p); };
+  // Body areas by chain: the span between consecutive planes along torso, arms and legs (eq. 10).
+  FIG_RETURN_IF_ERROR(rules::addStandardAreas(pool, /*hand_with_thumb=*/false));
   const std::vector<int> arm_l = descendants("clavicle_l"), arm_r = descendants("clavicle_r");
   auto in = [](const std::vector<int>& v, int b) { return std::find(v.begin(), v.end(), b) != v.end(); };
-  pool.vertex_area.resize(kBodyVertices);
-  for (std::size_t i = 0; i < kBodyVertices; ++i) {
+  const PlaneFrame hip_frame = pool.planeFrame(pool.planes[pool.findPlane("hip")]);
+  rules::assignVertexAreas(pool, P, [&](std::size_t i) {
     const glm::vec3 p = P[i];
     const int b = dom[i];
     const bool left = in(arm_l, b) || in(legs_l, b) || (p.x >= 0 && !in(arm_r, b) && !in(legs_r, b));
-    const std::string x = left ? "_l" : "_r";
-    std::string area;
-    const bool arm = (in(arm_l, b) || in(arm_r, b)) && b != B("clavicle" + x);
-    const bool leg = in(legs_l, b) || in(legs_r, b) || (b == pel && dist("hip", p) < 0);
-    if (arm) {
-      if (dist("upper_arm" + x, p) < 0) area = "shoulder_arm" + x;
-      else if (dist("forearm" + x, p) < 0) area = "upper_arm" + x;
-      else if (dist("wrist" + x, p) < 0) area = "forearm" + x;
-      else if (dist("hand" + x, p) < 0) area = "wrist_hand" + x;
-      else area = "hand" + x;
-    } else if (leg) {
-      if (dist("thigh" + x, p) < 0) area = "hip_thigh" + x;
-      else if (dist("lower_thigh" + x, p) < 0) area = "thigh" + x;
-      else if (dist("calf" + x, p) < 0) area = "knee" + x;
-      else if (dist("ankle" + x, p) < 0) area = "calf" + x;
-      else area = "foot" + x;
-    } else {
-      if (dist("waist", p) < 0) area = "hip_waist";
-      else if (dist("chest", p) < 0) area = "waist_chest";
-      else if (dist("shoulder", p) < 0) area = "chest_shoulder";
-      else if (dist("neck", p) < 0) area = "shoulder_neck";
-      else if (dist("head", p) < 0) area = "neck_head";
-      else area = "head_top";
-    }
-    pool.vertex_area[i] = areaIdx(area);
-  }
+    const rules::Side sd = left ? rules::Side::kLeft : rules::Side::kRight;
+    const bool arm = (in(arm_l, b) || in(arm_r, b)) && b != B(left ? "clavicle_l" : "clavicle_r");
+    const bool leg = in(legs_l, b) || in(legs_r, b) || (b == pel && hip_frame.signedDistance(p) < 0);
+    if (arm) return std::pair{rules::Limb::kArm, sd};
+    if (leg) return std::pair{rules::Limb::kLeg, sd};
+    return std::pair{rules::Limb::kTrunk, sd};
+  });
 
   // Landmarks by geometric rules on the average member.
   auto pick = [&](auto&& filter, auto&& score) {

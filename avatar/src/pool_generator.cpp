@@ -1194,78 +1194,19 @@ core::Result<Pool> generateDefaultPool(const PoolGeneratorOptions& options) {
   }
 
   // Body areas (eq. 10): along each chain, the span between two consecutive planes.
-  struct Chain { std::vector<std::string> planes; std::vector<int> bones; };
-  auto planeIdx = [&](const std::string& n) { return pool.findPlane(n); };
-  auto addArea = [&](const std::string& name, std::vector<int> bones, std::vector<std::string> pl) {
-    BodyArea a;
-    a.name = name;
-    a.bones = std::move(bones);
-    for (const std::string& p : pl) a.planes.push_back(planeIdx(p));
-    pool.areas.push_back(std::move(a));
-    return static_cast<int>(pool.areas.size() - 1);
-  };
-  std::map<std::string, int> area_id;
-  area_id["hip_waist"] = addArea("hip_waist", {kPelvis, kSpine1}, {"hip", "waist"});
-  area_id["waist_chest"] = addArea("waist_chest", {kSpine1, kSpine2}, {"waist", "chest"});
-  area_id["chest_shoulder"] = addArea("chest_shoulder", {kSpine2, kSpine3}, {"chest", "shoulder"});
-  area_id["shoulder_neck"] = addArea("shoulder_neck", {kSpine3, kClavicleL, kClavicleR}, {"shoulder", "neck"});
-  area_id["neck_head"] = addArea("neck_head", {kNeck, kHead}, {"neck", "head"});
-  area_id["head_top"] = addArea("head_top", {kHead}, {"head"});
-  for (int r = 0; r < 2; ++r) {
-    const bool right = r == 1;
-    const std::string x = right ? "_r" : "_l";
-    const int ua = side(kUpperArmL, right), fa = side(kLowerArmL, right), ha = side(kHandL, right),
-              th = side(kThighL, right), ca = side(kCalfL, right), fo = side(kFootL, right),
-              cl = side(kClavicleL, right), tb = side(kThumbL, right), ba = side(kBallL, right);
-    area_id["shoulder_arm" + x] = addArea("shoulder_arm" + x, {cl, ua}, {"shoulder", "upper_arm" + x});
-    area_id["upper_arm" + x] = addArea("upper_arm" + x, {ua, fa}, {"upper_arm" + x, "forearm" + x});
-    area_id["forearm" + x] = addArea("forearm" + x, {fa}, {"forearm" + x, "wrist" + x});
-    area_id["wrist_hand" + x] = addArea("wrist_hand" + x, {fa, ha}, {"wrist" + x, "hand" + x});
-    area_id["hand" + x] = addArea("hand" + x, {ha, tb}, {"hand" + x});
-    area_id["hip_thigh" + x] = addArea("hip_thigh" + x, {kPelvis, th}, {"hip", "thigh" + x});
-    area_id["thigh" + x] = addArea("thigh" + x, {th}, {"thigh" + x, "lower_thigh" + x});
-    area_id["knee" + x] = addArea("knee" + x, {th, ca}, {"lower_thigh" + x, "calf" + x});
-    area_id["calf" + x] = addArea("calf" + x, {ca}, {"calf" + x, "ankle" + x});
-    area_id["foot" + x] = addArea("foot" + x, {ca, fo, ba}, {"ankle" + x});
-  }
-  auto dist = [&](const std::string& plane, glm::vec3 p) {
-    const CuttingPlane& cp = pool.planes[planeIdx(plane)];
-    return pool.planeFrame(cp).signedDistance(p);
-  };
-  pool.vertex_area.resize(nv);
-  for (std::size_t i = 0; i < nv; ++i) {
-    const glm::vec3 p = P[i];
+  FIG_RETURN_IF_ERROR(rules::addStandardAreas(pool, /*hand_with_thumb=*/true));
+  const PlaneFrame hip_frame = pool.planeFrame(pool.planes[pool.findPlane("hip")]);
+  rules::assignVertexAreas(pool, P, [&](std::size_t i) {
     const int b = dom[i];
-    const bool right = p.x < 0;
-    const std::string x = right ? "_r" : "_l";
-    std::string area;
+    const rules::Side sd = P[i].x < 0 ? rules::Side::kRight : rules::Side::kLeft;
     const bool arm = b == kUpperArmL || b == kLowerArmL || b == kHandL || b == kThumbL ||
                      b == kUpperArmR || b == kLowerArmR || b == kHandR || b == kThumbR;
     const bool leg = b == kThighL || b == kCalfL || b == kFootL || b == kBallL || b == kThighR ||
                      b == kCalfR || b == kFootR || b == kBallR;
-    if (arm) {
-      if (dist("upper_arm" + x, p) < 0) area = "shoulder_arm" + x;
-      else if (dist("forearm" + x, p) < 0) area = "upper_arm" + x;
-      else if (dist("wrist" + x, p) < 0) area = "forearm" + x;
-      else if (dist("hand" + x, p) < 0) area = "wrist_hand" + x;
-      else area = "hand" + x;
-    } else if (leg || (b == kPelvis && dist("hip", p) < 0)) {
-      // Leg planes' normals point down the leg (bone direction).
-      if (dist("thigh" + x, p) < 0) area = "hip_thigh" + x;
-      else if (dist("lower_thigh" + x, p) < 0) area = "thigh" + x;
-      else if (dist("calf" + x, p) < 0) area = "knee" + x;
-      else if (dist("ankle" + x, p) < 0) area = "calf" + x;
-      else area = "foot" + x;
-    } else {
-      if (dist("waist", p) < 0) area = "hip_waist";
-      else if (dist("chest", p) < 0) area = "waist_chest";
-      else if (dist("shoulder", p) < 0) area = "chest_shoulder";
-      else if (dist("neck", p) < 0) area = "shoulder_neck";
-      else if (dist("head", p) < 0) area = "neck_head";
-      else area = "head_top";
-    }
-    pool.vertex_area[i] = static_cast<std::uint16_t>(area_id.at(area));
-  }
+    if (arm) return std::pair{rules::Limb::kArm, sd};
+    if (leg || (b == kPelvis && hip_frame.signedDistance(P[i]) < 0)) return std::pair{rules::Limb::kLeg, sd};
+    return std::pair{rules::Limb::kTrunk, sd};
+  });
 
   // Landmarks: cage vertices keep their index through subdivision (vertex points come first).
   const CageMarks& mk = mb[1].marks;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace figurine::avatar::rules {
 namespace {
@@ -91,6 +92,89 @@ std::uint32_t lateralVertexNear(const std::vector<glm::vec3>& positions, const s
     }
   }
   return best;
+}
+
+core::Status addStandardAreas(Pool& pool, bool hand_with_thumb) {
+  core::Status status = core::Status::ok();
+  auto bone = [&](const std::string& n) {
+    const int b = pool.skeleton.find(n);
+    if (b < 0 && status) status = core::Status::invalidArgument("bone '" + n + "' missing: the standard body areas need it");
+    return b;
+  };
+  auto add = [&](const std::string& name, std::vector<std::string> bones, std::vector<std::string> planes) {
+    BodyArea a;
+    a.name = name;
+    for (const std::string& b : bones) a.bones.push_back(bone(b));
+    for (const std::string& p : planes) {
+      const int k = pool.findPlane(p);
+      if (k < 0 && status) status = core::Status::invalidArgument("plane '" + p + "' missing: area '" + name + "' needs it");
+      a.planes.push_back(k);
+    }
+    pool.areas.push_back(std::move(a));
+  };
+  add("hip_waist", {"pelvis", "spine_01"}, {"hip", "waist"});
+  add("waist_chest", {"spine_01", "spine_02"}, {"waist", "chest"});
+  add("chest_shoulder", {"spine_02", "spine_03"}, {"chest", "shoulder"});
+  add("shoulder_neck", {"spine_03", "clavicle_l", "clavicle_r"}, {"shoulder", "neck"});
+  add("neck_head", {"neck_01", "head"}, {"neck", "head"});
+  add("head_top", {"head"}, {"head"});
+  for (const std::string x : {"_l", "_r"}) {
+    add("shoulder_arm" + x, {"clavicle" + x, "upperarm" + x}, {"shoulder", "upper_arm" + x});
+    add("upper_arm" + x, {"upperarm" + x, "lowerarm" + x}, {"upper_arm" + x, "forearm" + x});
+    add("forearm" + x, {"lowerarm" + x}, {"forearm" + x, "wrist" + x});
+    add("wrist_hand" + x, {"lowerarm" + x, "hand" + x}, {"wrist" + x, "hand" + x});
+    if (hand_with_thumb) add("hand" + x, {"hand" + x, "thumb_01" + x}, {"hand" + x});
+    else add("hand" + x, {"hand" + x}, {"hand" + x});
+    add("hip_thigh" + x, {"pelvis", "thigh" + x}, {"hip", "thigh" + x});
+    add("thigh" + x, {"thigh" + x}, {"thigh" + x, "lower_thigh" + x});
+    add("knee" + x, {"thigh" + x, "calf" + x}, {"lower_thigh" + x, "calf" + x});
+    add("calf" + x, {"calf" + x}, {"calf" + x, "ankle" + x});
+    add("foot" + x, {"calf" + x, "foot" + x, "ball" + x}, {"ankle" + x});
+  }
+  return status;
+}
+
+void assignVertexAreas(Pool& pool, const std::vector<glm::vec3>& positions,
+                       const std::function<std::pair<Limb, Side>(std::size_t)>& classify) {
+  auto area = [&](const std::string& n) {
+    for (std::size_t a = 0; a < pool.areas.size(); ++a)
+      if (pool.areas[a].name == n) return static_cast<std::uint16_t>(a);
+    return std::uint16_t(0);
+  };
+  // Plane frames once; leg planes' normals point down the leg (the bone direction), arm planes'
+  // towards the hand, trunk planes' upwards, so "below" a plane is a negative distance.
+  std::vector<PlaneFrame> frames;
+  frames.reserve(pool.planes.size());
+  for (const CuttingPlane& cp : pool.planes) frames.push_back(pool.planeFrame(cp));
+  auto dist = [&](const std::string& plane, glm::vec3 p) { return frames[pool.findPlane(plane)].signedDistance(p); };
+  pool.vertex_area.resize(positions.size());
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    const glm::vec3 p = positions[i];
+    const auto [limb, side] = classify(i);
+    const std::string x = side == Side::kLeft ? "_l" : "_r";
+    std::string a;
+    if (limb == Limb::kArm) {
+      if (dist("upper_arm" + x, p) < 0) a = "shoulder_arm" + x;
+      else if (dist("forearm" + x, p) < 0) a = "upper_arm" + x;
+      else if (dist("wrist" + x, p) < 0) a = "forearm" + x;
+      else if (dist("hand" + x, p) < 0) a = "wrist_hand" + x;
+      else a = "hand" + x;
+    } else if (limb == Limb::kLeg) {
+      if (dist("thigh" + x, p) < 0) a = "hip_thigh" + x;
+      else if (dist("lower_thigh" + x, p) < 0) a = "thigh" + x;
+      else if (dist("calf" + x, p) < 0) a = "knee" + x;
+      else if (dist("ankle" + x, p) < 0) a = "calf" + x;
+      else a = "foot" + x;
+    } else {
+      if (dist("waist", p) < 0) a = "hip_waist";
+      else if (dist("chest", p) < 0) a = "waist_chest";
+      else if (dist("shoulder", p) < 0) a = "chest_shoulder";
+      else if (dist("neck", p) < 0) a = "shoulder_neck";
+      else if (dist("head", p) < 0) a = "neck_head";
+      else a = "head_top";
+    }
+    pool.vertex_area[i] = area(a);
+  }
 }
 
 }  // namespace figurine::avatar::rules

@@ -7,11 +7,13 @@
 #include <cstdint>
 #include <functional>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <glm/vec3.hpp>
 
 #include "avatar/measurement.hpp"
+#include "avatar/pool.hpp"
 
 namespace figurine::avatar::rules {
 
@@ -31,5 +33,21 @@ enum class Side { kLeft, kRight };
 std::uint32_t lateralVertexNear(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
                                 const std::vector<int>& dominant_bone, const std::vector<int>& bones, Side side,
                                 double y, const std::function<bool(std::size_t)>& accept);
+
+/// Which part of the body a vertex belongs to, for its area (see assignVertexAreas).
+enum class Limb { kTrunk, kArm, kLeg };
+
+/// Appends the body areas b_i (Grabbe 2003 §4.2.1.3) of a humanoid pool with the standard planes
+/// (hip, waist, chest, shoulder, neck, head; per side upper_arm, forearm, wrist, hand, thigh,
+/// lower_thigh, calf, ankle): along each chain, the span between two consecutive planes. Bones are
+/// looked up by their humanoid names (humanoidBoneNames); `hand_with_thumb` adds thumb_01 to the
+/// hand areas. Fails naming the first bone or plane the pool lacks.
+core::Status addStandardAreas(Pool& pool, bool hand_with_thumb);
+
+/// Eq. 10: assigns every vertex of `positions` to exactly one of the standard areas, by the side
+/// of the chain's planes it lies on. `classify(i)` says which limb vertex i belongs to and on
+/// which side (the trunk's side is unused). Needs addStandardAreas first.
+void assignVertexAreas(Pool& pool, const std::vector<glm::vec3>& positions,
+                       const std::function<std::pair<Limb, Side>(std::size_t)>& classify);
 
 }  // namespace figurine::avatar::rules
