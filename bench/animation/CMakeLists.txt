@@ -15,3 +15,12 @@ if(FIGURINE_BUILD_ENGINE)
     nlohmann_json::nlohmann_json benchmark::benchmark Threads::Threads)
   target_compile_definitions(bench_dressed_walk PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
+# motion_diag: which body parts garments penetrate or tunnel through during a clip (diagnosis).
+if(FIGURINE_BUILD_ENGINE)
+  add_executable(motion_diag motion_diag.cpp
+    ${CMAKE_SOURCE_DIR}/apps/figurine/gpu/animate_sim.cpp ${CMAKE_SOURCE_DIR}/apps/figurine/garment_glue.cpp)
+  target_include_directories(motion_diag PRIVATE ${CMAKE_SOURCE_DIR}/apps/figurine/gpu ${CMAKE_SOURCE_DIR}/apps/figurine)
+  target_link_libraries(motion_diag PRIVATE figurine::avatar figurine::garment figurine::engine
+    nlohmann_json::nlohmann_json Threads::Threads)
+  target_compile_definitions(motion_diag PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

@@ -6,12 +6,14 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include <glm/geometric.hpp>
 
 #include "cloth/constraints.hpp"
 #include "cloth/instance.hpp"
+#include "cloth/motion_contact.hpp"
 #include "ray_triangle.hpp"
 #include "cloth/solver.hpp"
 
@@ -63,6 +65,8 @@ Status MotionOptions::validate() const {
   if (substeps < 1 || substeps > 256) return bad("substeps", substeps, "in 1..256");
   if (threads < 1 || threads > 16) return bad("threads", threads, "in 1..16");
   if (!(damping_per_s >= 0.0f && damping_per_s <= 100.0f)) return bad("damping_per_s", damping_per_s, "in 0..100");
+  if (!(body_point_thickness_m >= 0.0f && body_point_thickness_m <= 0.02f))
+    return bad("body_point_thickness_m", body_point_thickness_m, "in 0..0.02");
   return Status::ok();
 }
 
@@ -72,6 +76,9 @@ struct GarmentMotion::State {
   cloth::Solver solver;
   std::vector<glm::vec3> body_prev, body_now, body_step;
   MotionTimings timings;
+  std::optional<cloth::MotionContact> contact;
+  std::vector<glm::vec3> cloth_start, body_step_start, body_normals;
+  std::vector<std::uint32_t> body_triangles;
 };
 
 GarmentMotion::GarmentMotion() = default;
@@ -109,10 +116,19 @@ core::Result<GarmentMotion> GarmentMotion::create(const DrapedGarment& draped, c
   FIG_ASSIGN_OR_RETURN(cloth::Solver solver, cloth::Solver::create({options.threads}));
 
   GarmentMotion gm;
-  gm.m = std::unique_ptr<State>(new State{options, std::move(inst), std::move(solver), {}, {}, {}, {}});
+  gm.m = std::unique_ptr<State>(new State{options, std::move(inst), std::move(solver), {}, {}, {}, {}, {}, {}, {}, {}, {}});
   gm.m->body_prev = rest_body.positions_m;
   gm.m->body_now = rest_body.positions_m;
   gm.m->body_step.resize(rest_body.positions_m.size());
+  if (options.body_point_contacts) {
+    cloth::MotionContactOptions co;
+    co.thickness_m = options.body_point_thickness_m;
+    FIG_ASSIGN_OR_RETURN(cloth::MotionContact contact, cloth::MotionContact::create(*draped.fabric, co));
+    gm.m->contact.emplace(std::move(contact));
+    gm.m->body_step_start.resize(rest_body.positions_m.size());
+    gm.m->body_normals.resize(rest_body.positions_m.size());
+    gm.m->body_triangles = rest_body.triangles;
+  }
   return gm;
 }
 
@@ -136,10 +152,35 @@ Status GarmentMotion::advance(std::span<const glm::vec3> body_positions_m, float
     }
     FIG_RETURN_IF_ERROR(s.instance.updateBodyPositions(target));
     s.timings.collider_ms += msSince(t0);
+    if (s.contact) {
+      s.cloth_start.assign(s.instance.positions().begin(), s.instance.positions().end());
+      if (k == 1) std::copy(s.body_prev.begin(), s.body_prev.end(), s.body_step_start.begin());
+    }
     const auto t1 = std::chrono::steady_clock::now();
     const Status st = s.solver.step(s.instance, h);
     s.timings.cloth_ms += msSince(t1);
     if (!st) return st;
+    if (s.contact) {
+      // Body vertices against the cloth's triangles over the same step (the solver has kept the
+      // particles out of the body's triangles; this keeps the body's vertices out of the cloth's).
+      const auto t2 = std::chrono::steady_clock::now();
+      // Outward vertex normals of the body at the step's end: area-weighted sums of the face
+      // normals (counter-clockwise triangles; unnormalised, MotionContact only needs directions).
+      std::fill(s.body_normals.begin(), s.body_normals.end(), glm::vec3(0.0f));
+      for (std::size_t t = 0; t + 2 < s.body_triangles.size(); t += 3) {
+        const std::uint32_t i0 = s.body_triangles[t], i1 = s.body_triangles[t + 1], i2 = s.body_triangles[t + 2];
+        const glm::vec3 fn = glm::cross(target[i1] - target[i0], target[i2] - target[i0]);
+        s.body_normals[i0] += fn;
+        s.body_normals[i1] += fn;
+        s.body_normals[i2] += fn;
+      }
+      FIG_ASSIGN_OR_RETURN(const cloth::MotionContactStats cs,
+                           s.contact->resolve(s.instance, s.cloth_start, s.body_step_start, target, s.body_normals, h));
+      s.timings.crossings += cs.crossings;
+      s.timings.proximity += cs.proximity;
+      std::copy(target.begin(), target.end(), s.body_step_start.begin());
+      s.timings.contact_ms += msSince(t2);
+    }
     ++s.timings.steps;
   }
   return Status::ok();
@@ -185,6 +226,8 @@ Status MotionCheckOptions::validate() const {
   if (!(max_edge_ratio > 1.0f && std::isfinite(max_edge_ratio))) return bad("max_edge_ratio", max_edge_ratio, "finite and > 1");
   if (!(tunnel_min_thickness_m >= 0.0f && tunnel_min_thickness_m <= 0.1f))
     return bad("tunnel_min_thickness_m", tunnel_min_thickness_m, "in 0..0.1");
+  if (!(tunnel_min_depth_m >= 0.0f && tunnel_min_depth_m <= 0.05f))
+    return bad("tunnel_min_depth_m", tunnel_min_depth_m, "in 0..0.05");
   return Status::ok();
 }
 
@@ -340,6 +383,14 @@ void MotionCheck::anchor(std::span<const glm::vec3> body, std::span<const glm::v
   }
 }
 
+float MotionCheck::insideDepth(std::span<const glm::vec3> body, const glm::vec3& p) {
+  // Distance to the closest body triangle (Ericson 2005 §5.1.5) from a point known to be inside:
+  // its depth. Searched within 5 cm; deeper counts as 5 cm.
+  glm::vec3 q(0.0f);
+  constexpr float kReachM = 0.05f;
+  return closest(body, p, kReachM, kNoAnchor, q) == kNoAnchor ? kReachM : glm::length(q - p);
+}
+
 int MotionCheck::passes(std::span<const glm::vec3> body, const glm::vec3& a, const glm::vec3& b, float min_inside_m) {
   const glm::vec3 d = b - a;
   const float len = glm::length(d);
@@ -375,7 +426,9 @@ int MotionCheck::passes(std::span<const glm::vec3> body, const glm::vec3& a, con
   for (const Hit& h : m_hits) {
     if (n == 0 || (h.t - last) * len > 5e-5f) {
       if (n % 2 == 0) entered = h;
-      else if ((h.t - entered.t) * len > min_inside_m && !m_buried[entered.tri] && !m_buried[h.tri]) ++through;
+      else if ((h.t - entered.t) * len > min_inside_m && !m_buried[entered.tri] && !m_buried[h.tri] &&
+               insideDepth(body, a + d * (0.5f * (entered.t + h.t))) > m_options.tunnel_min_depth_m)
+        ++through;
       ++n;
     }
     last = h.t;

@@ -206,7 +206,7 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     auto draped = garment::drape(g.pattern, g.size, an.rest_body, dopt);
     if (!draped) return draped.status().withContext(label);
     garment::DrapedGarment d = std::move(*draped);
-    garment::MotionOptions mo;
+    garment::MotionOptions mo = rq.motion;
     mo.threads = rq.threads;
     auto gm = garment::GarmentMotion::create(d, g.pattern, an.rest_body, mo);
     if (!gm) return gm.status().withContext(label);

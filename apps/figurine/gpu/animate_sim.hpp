@@ -33,6 +33,8 @@ struct AnimateRequest {
   float edge_cm = 3.0f;                ///< garment mesh edge length
   int threads = 2;                     ///< cloth solver threads
   float blend_in_s = 0.3f;             ///< blend from the rest pose when the clip starts far from it
+  /// How each garment is simulated on the moving body (threads come from `threads`).
+  garment::MotionOptions motion;
   /// Called with (stage, done, total): stage "drape NAME:SIZE" or "animate". May be empty.
   std::function<void(const std::string&, int, int)> progress;
 };

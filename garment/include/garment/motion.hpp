@@ -32,6 +32,14 @@ struct MotionOptions {
   int threads = 1;                ///< solver threads (1..16)
   /// Velocity damping (1/s, 0..100). Lower than the drape's 6/s so garments swing with the body.
   float damping_per_s = 4.0f;
+  /// Body vertices push cloth triangles after every cloth step (cloth::MotionContact): a hand or
+  /// a forearm smaller than the particle spacing cannot slip through the cloth between particles.
+  /// Off by default: on the dressed walk it lowers tunnelling but pushes cloth caught between a
+  /// swinging hand and the hip into the hip (bench/README.md, animation), which needs the
+  /// solver's particle-triangle contacts in the same substep to resolve (a per-substep hook).
+  bool body_point_contacts = false;
+  /// Contact thickness of that pass (metres, 0..0.02; see cloth::MotionContactOptions).
+  float body_point_thickness_m = 0.0015f;
 
   /// Checks every field; the message names the field, the value and the rule.
   core::Status validate() const;
@@ -41,6 +49,9 @@ struct MotionOptions {
 struct MotionTimings {
   double collider_ms = 0.0;  ///< interpolating the body and Instance::updateBodyPositions
   double cloth_ms = 0.0;     ///< Solver::step (includes the solver's per-step body hash rebuild)
+  double contact_ms = 0.0;   ///< body vertices against cloth triangles (cloth::MotionContact)
+  int crossings = 0;         ///< body vertices that passed through a cloth triangle (then pushed)
+  int proximity = 0;         ///< body vertices that ended within the contact thickness
   int steps = 0;             ///< cloth steps taken
 };
 
@@ -92,6 +103,12 @@ struct MotionCheckOptions {
   /// A tunnelling path must run inside the body for more than this (metres, 0..0.1): thinner
   /// stretches are two body surfaces pressed together, not a limb (the thinnest, a wrist, is 4 cm).
   float tunnel_min_thickness_m = 0.005f;
+  /// ... and its middle must lie deeper inside than this (metres, 0..0.05): a vertex that slid
+  /// round a curved body part between two frames (cloth sliding on a swinging thigh) has a
+  /// straight path that cuts a shallow chord under the surface without passing through anything;
+  /// a path through the thinnest part a garment meets, a finger (~1 cm), is ~5 mm deep in its
+  /// middle, through a wrist (~4 cm) ~2 cm.
+  float tunnel_min_depth_m = 0.004f;
   /// Skinning can make two body parts overlap (armpit, groin); with this on, garment vertices
   /// inside the body at such a buried surface, and paths entering or leaving through one, are not
   /// counted (FrameCheck::buried_triangles says how much of the body overlaps).
@@ -106,7 +123,8 @@ struct FrameCheck {
   int penetrating = 0;             ///< vertices deeper than allowed_depth_m
   /// Vertices whose straight path from their anchor (the closest body point of the previous
   /// frame, carried along with the body) to their new position enters and leaves the body, inside
-  /// for more than tunnel_min_thickness_m: the vertex went through a body part (e.g. an arm).
+  /// for more than tunnel_min_thickness_m and deeper than tunnel_min_depth_m in the middle of that
+  /// stretch: the vertex went through a body part (e.g. an arm).
   int tunnelled = 0;
   float max_edge_ratio = 1.0f;     ///< longest stretch edge / its rest length
   int buried_triangles = 0;        ///< body triangles inside another part of the body
@@ -145,6 +163,7 @@ class MotionCheck {
   void buildGrid(std::span<const glm::vec3> body);
   void anchor(std::span<const glm::vec3> body, std::span<const glm::vec3> garment);
   int passes(std::span<const glm::vec3> body, const glm::vec3& a, const glm::vec3& b, float min_inside_m);
+  float insideDepth(std::span<const glm::vec3> body, const glm::vec3& p);
   std::uint32_t closest(std::span<const glm::vec3> body, const glm::vec3& p, float radius_m, std::uint32_t skip,
                         glm::vec3& q_out);
   glm::vec3 triangleNormal(std::span<const glm::vec3> body, std::uint32_t t) const;

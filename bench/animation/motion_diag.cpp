@@ -1,0 +1,138 @@
+// motion_diag: where garments fail on the moving body. Runs the `figurine animate` frame loop
+// (apps/figurine/gpu/animate_sim.cpp) for one clip with the shipped T-shirt and skirt on the
+// default female figurine, then re-checks every frame with garment::MotionCheck and prints, per
+// garment and frame, the penetrating and tunnelled vertices with the body bone they are nearest
+// now and were anchored to one frame before (bone of a triangle = the largest skin weight of its
+// first corner). Run: build-animd/bench/animation/motion_diag [CLIP] [SECONDS] [FPS] [EDGE_CM]
+// [BODY_POINT_CONTACTS 0|1] [CLOTH_STEPS_PER_S] [SUBSTEPS]
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include "animate_sim.hpp"
+#include "avatar/skinning.hpp"
+#include "cloth/constraints.hpp"
+
+namespace {
+
+using namespace figurine;
+
+struct Nearest {
+  std::uint32_t tri = 0;
+  float dist = 1e30f;
+  glm::vec3 q{0.0f};
+};
+
+Nearest nearestTri(const std::vector<glm::vec3>& x, const std::vector<std::uint32_t>& tris, const glm::vec3& p) {
+  Nearest n;
+  for (std::size_t t = 0; t < tris.size() / 3; ++t) {
+    const glm::vec3 q = cloth::closestPointOnTriangle(p, x[tris[3 * t]], x[tris[3 * t + 1]], x[tris[3 * t + 2]]);
+    const float d = glm::length(q - p);
+    if (d < n.dist) {
+      n.dist = d;
+      n.tri = static_cast<std::uint32_t>(t);
+      n.q = q;
+    }
+  }
+  return n;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  app::AnimateRequest rq;
+  rq.figurine = std::string(FIGURINE_SOURCE_DIR) + "/assets/pools/female.glb";
+  rq.clip = argc > 1 ? argv[1] : "walk";
+  rq.seconds = argc > 2 ? std::strtof(argv[2], nullptr) : 1.1f;
+  rq.fps = argc > 3 ? std::strtof(argv[3], nullptr) : 15.0f;
+  rq.edge_cm = argc > 4 ? std::strtof(argv[4], nullptr) : 5.0f;
+  rq.threads = 1;
+  if (argc > 5) rq.motion.body_point_contacts = std::atoi(argv[5]) != 0;
+  if (argc > 6) rq.motion.max_step_s = 1.0f / std::strtof(argv[6], nullptr);
+  if (argc > 7) rq.motion.substeps = std::atoi(argv[7]);
+  for (const char* g : {"tshirt:38", "skirt:38"}) {
+    auto r = app::resolveGarment(g);
+    if (!r) return std::fprintf(stderr, "%s\n", r.status().message().c_str()), 1;
+    rq.garments.push_back(std::move(*r));
+  }
+  auto an = app::simulateAnimation(rq);
+  if (!an) return std::fprintf(stderr, "simulate: code %d: %s\n", static_cast<int>(an.status().code()), an.status().message().c_str()), 1;
+  const avatar::Pool& pool = an->pool;
+  const auto& tris = an->rest_body.triangles;
+  auto boneOf = [&](std::uint32_t t) {
+    const std::uint32_t v = tris[3 * t];
+    int best = 0;
+    for (int i = 1; i < 4; ++i)
+      if (pool.mesh.weights[v][i] > pool.mesh.weights[v][best]) best = i;
+    return pool.skeleton.bones[pool.mesh.joints[v][best]].name;
+  };
+  std::vector<std::vector<glm::vec3>> bodies(static_cast<std::size_t>(an->frames));
+  for (int k = 0; k < an->frames; ++k) {
+    bodies[k].resize(an->rest_body.positions_m.size());
+    avatar::SkinningJob job;
+    job.joint_matrices = an->skinning[k];
+    job.in_positions = an->rest_body.positions_m;
+    job.joints = pool.mesh.joints;
+    job.weights = pool.mesh.weights;
+    job.out_positions = bodies[k];
+    if (!job.run()) return 1;
+  }
+  for (std::size_t g = 0; g < an->draped.size(); ++g) {
+    const app::GarmentMotionFigures& f = an->figures[g];
+    std::printf("== %s: max pen %.1f mm, deep %d, tunnelled %d of %d vertex-frames, edge %.2f\n", f.garment.c_str(),
+                f.max_penetration_mm, f.penetrating_vertex_frames, f.tunnelled_vertex_frames, f.vertex_frames,
+                f.max_edge_ratio);
+    garment::MotionCheckOptions co;
+    auto mc = garment::MotionCheck::create(tris, an->draped[g].fabric, co);
+    if (!mc || !mc->begin(bodies[0], an->garment_frames[g][0])) return 1;
+    std::map<std::string, int> pairs;
+    for (int k = 1; k < an->frames; ++k) {
+      const auto& x = an->garment_frames[g][k];
+      auto fc = mc->check(bodies[k], x);
+      if (!fc) return 1;
+      for (std::uint32_t v : fc->tunnelled_vertices) {
+        const Nearest before = nearestTri(bodies[k - 1], tris, an->garment_frames[g][k - 1][v]);
+        const Nearest now = nearestTri(bodies[k], tris, x[v]);
+        const glm::vec3 moved = x[v] - an->garment_frames[g][k - 1][v];
+        // The previous closest point carried along with the body (barycentric), against the new
+        // closest point: the angle between the body normals there, and the deepest point of the
+        // straight path between them (20 samples, signed distance on the posed body).
+        auto corner = [&](const std::vector<glm::vec3>& b, std::uint32_t t, int c) { return b[tris[3 * t + c]]; };
+        const glm::vec3 a0 = corner(bodies[k - 1], before.tri, 0), b0 = corner(bodies[k - 1], before.tri, 1),
+                        c0 = corner(bodies[k - 1], before.tri, 2);
+        const glm::vec3 e1 = b0 - a0, e2 = c0 - a0, fq = before.q - a0;
+        const float d00 = glm::dot(e1, e1), d01 = glm::dot(e1, e2), d11 = glm::dot(e2, e2);
+        const float d20 = glm::dot(fq, e1), d21 = glm::dot(fq, e2), den = d00 * d11 - d01 * d01;
+        const float bv = (d11 * d20 - d01 * d21) / den, bw = (d00 * d21 - d01 * d20) / den;
+        const glm::vec3 a1 = corner(bodies[k], before.tri, 0), b1 = corner(bodies[k], before.tri, 1),
+                        c1 = corner(bodies[k], before.tri, 2);
+        const glm::vec3 carried = a1 * (1.0f - bv - bw) + b1 * bv + c1 * bw;
+        const glm::vec3 n_then = glm::normalize(glm::cross(b1 - a1, c1 - a1));
+        const glm::vec3 q0 = corner(bodies[k], now.tri, 0), q1 = corner(bodies[k], now.tri, 1), q2 = corner(bodies[k], now.tri, 2);
+        const glm::vec3 n_now = glm::normalize(glm::cross(q1 - q0, q2 - q0));
+        std::vector<glm::vec3> samples;
+        for (int i = 0; i <= 20; ++i) samples.push_back(carried + n_then * 0.001f + (x[v] - carried - n_then * 0.001f) * (i / 20.0f));
+        garment::Body posed;
+        posed.positions_m = bodies[k];
+        posed.triangles = tris;
+        const std::vector<float> sd = garment::signedDistanceToBody(posed, samples, 0.2f);
+        float deepest = 0.0f;
+        for (float d : sd) deepest = std::min(deepest, d);
+        std::printf("   normals %.2f  path %.0f mm  deepest %.1f mm\n", glm::dot(n_then, n_now),
+                    glm::length(x[v] - carried) * 1e3f, -deepest * 1e3f);
+        ++pairs["tunnel " + boneOf(before.tri) + " -> " + boneOf(now.tri)];
+        std::printf("f%2d T v%4u  %s(%.0fmm) -> %s(%.0fmm) moved %.0f mm\n", k, v, boneOf(before.tri).c_str(),
+                    before.dist * 1e3f, boneOf(now.tri).c_str(), now.dist * 1e3f, glm::length(moved) * 1e3f);
+      }
+      for (std::uint32_t v : fc->penetrating_vertices) {
+        const Nearest now = nearestTri(bodies[k], tris, x[v]);
+        ++pairs["deep " + boneOf(now.tri)];
+      }
+    }
+    for (const auto& [k, n] : pairs) std::printf("  %-40s %d\n", k.c_str(), n);
+  }
+  return 0;
+}
