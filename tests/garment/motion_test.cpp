@@ -107,9 +107,10 @@ struct RunFigures {
 
 // Plays the rigid body motion `pose(t)` for `seconds` at 30 fps, checking every frame.
 template <class Pose>
-RunFigures play(const DrapedGarment& g, const Pattern& p, const Body& body, float seconds, Pose pose) {
+RunFigures play(const DrapedGarment& g, const Pattern& p, const Body& body, float seconds, Pose pose,
+                const MotionOptions& options = {}) {
   RunFigures f;
-  auto motion = GarmentMotion::create(g, p, body);
+  auto motion = GarmentMotion::create(g, p, body, options);
   EXPECT_TRUE(motion.isOk()) << motion.status().message();
   MotionCheckOptions co;
   co.allowed_depth_m = motion->skinOffsetM();
@@ -184,6 +185,31 @@ TEST(MotionCheck, FindsAPointTheLimbPassedThrough) {
   EXPECT_EQ(again->tunnelled, 0);
 }
 
+TEST(MotionCheck, ASlideRoundTheLimbIsNotATunnel) {
+  // A point 3 mm outside the limb (radius 5 cm) slides 45 degrees round it between two frames:
+  // the straight path from its anchor cuts a chord ~2 cm long but only ~1.5 mm deep under the
+  // surface (below tunnel_min_depth_m). With the depth rule off (0) the same chord counts.
+  const Body body = limb();
+  const float r = 0.053f, a = 0.25f * kPi;
+  const std::vector<glm::vec3> start = {{r, 0.8f, 0.0f}};
+  const std::vector<glm::vec3> slid = {{r * std::cos(a), 0.8f, r * std::sin(a)}};
+  auto check = MotionCheck::create(body.triangles, nullptr);
+  ASSERT_TRUE(check.isOk());
+  ASSERT_TRUE(check->begin(body.positions_m, start).isOk());
+  auto fc = check->check(body.positions_m, slid);
+  ASSERT_TRUE(fc.isOk()) << fc.status().message();
+  EXPECT_EQ(fc->tunnelled, 0);
+  EXPECT_EQ(fc->penetrating, 0);
+  MotionCheckOptions lengths_only;
+  lengths_only.tunnel_min_depth_m = 0.0f;
+  auto strict = MotionCheck::create(body.triangles, nullptr, lengths_only);
+  ASSERT_TRUE(strict.isOk());
+  ASSERT_TRUE(strict->begin(body.positions_m, start).isOk());
+  auto fs = strict->check(body.positions_m, slid);
+  ASSERT_TRUE(fs.isOk());
+  EXPECT_EQ(fs->tunnelled, 1);
+}
+
 TEST(MotionCheck, FindsAnExplodedGarment) {
   auto fabric = cloth::Fabric::build(cloth::gridFabricDesc(4, 4, 0.3f, 0.3f, 0.15f));
   ASSERT_TRUE(fabric.isOk()) << fabric.status().message();
@@ -217,6 +243,11 @@ TEST(MotionCheck, RejectsBadInput) {
   auto r = MotionCheck::create(body.triangles, nullptr, o);
   ASSERT_FALSE(r.isOk());
   EXPECT_NE(r.status().message().find("max_edge_ratio = 1"), std::string::npos) << r.status().message();
+  o = {};
+  o.tunnel_min_depth_m = -0.001f;
+  r = MotionCheck::create(body.triangles, nullptr, o);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_NE(r.status().message().find("tunnel_min_depth_m"), std::string::npos) << r.status().message();
   auto empty = MotionCheck::create({}, nullptr);
   ASSERT_FALSE(empty.isOk());
   EXPECT_NE(empty.status().message().find("multiple of 3"), std::string::npos) << empty.status().message();
@@ -267,6 +298,24 @@ TEST(GarmentMotion, SleeveStaysOnAFastLimb) {
   EXPECT_LT(f.max_axis_distance_m, 0.02f);
 }
 
+TEST(GarmentMotion, SleeveStaysOnAFastLimbWithBodyPointContacts) {
+  // The same swing with the body-vertex pass on (cloth::MotionContact after every cloth step):
+  // it must not push the sleeve into the limb or make it tunnel.
+  const Body body = limb();
+  const Pattern p = tube(28.0f, 20.0f);
+  const DrapedGarment g = drapeTube(p, body, 2.5f);
+  MotionOptions o;
+  o.body_point_contacts = true;
+  const RunFigures f = play(
+      g, p, body, 0.8f,
+      [](float t) { return glm::translate(glm::mat4(1.0f), {0.12f * std::sin(2.0f * kPi * 2.5f * t), 0.0f, 0.0f}); }, o);
+  EXPECT_EQ(f.frames, 24);
+  EXPECT_EQ(f.penetrating, 0) << "deepest " << f.max_penetration_m * 1e3f << " mm";
+  EXPECT_EQ(f.tunnelled, 0);
+  EXPECT_FALSE(f.exploded);
+  EXPECT_LT(f.max_axis_distance_m, 0.02f);
+}
+
 TEST(GarmentMotion, RejectsBadInput) {
   Body body = limb();
   const Pattern p = tube(28.0f, 20.0f);
@@ -276,6 +325,11 @@ TEST(GarmentMotion, RejectsBadInput) {
   auto bad_opt = GarmentMotion::create(g, p, body, o);
   ASSERT_FALSE(bad_opt.isOk());
   EXPECT_NE(bad_opt.status().message().find("max_step_s = 0.5"), std::string::npos) << bad_opt.status().message();
+  o = {};
+  o.body_point_thickness_m = 0.5f;
+  auto bad_thickness = GarmentMotion::create(g, p, body, o);
+  ASSERT_FALSE(bad_thickness.isOk());
+  EXPECT_NE(bad_thickness.status().message().find("body_point_thickness_m"), std::string::npos);
   DrapedGarment no_fabric = g;
   no_fabric.fabric.reset();
   EXPECT_FALSE(GarmentMotion::create(no_fabric, p, body).isOk());
