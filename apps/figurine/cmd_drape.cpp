@@ -39,8 +39,9 @@ void printHelp() {
       "  --threads  solver threads, 1..16 (default 2)\n"
       "  --quiet    no progress bar and no summary\n"
       "Verdicts per ring: too_tight when the garment is stretched round the body by > 4 %% (girth\n"
-      "strain) or the ease is < 2 cm; loose when the ease exceeds the pattern's intended ease for\n"
-      "the size by > 8 cm (no intended ease: > 16 cm at chest/waist/hip, > 10 cm at arm/thigh).\n");
+      "strain) or the ease, draped or as cut (rest_ease_cm), is < 2 cm; loose when the ease\n"
+      "exceeds the pattern's intended ease for the size by > 8 cm (no intended ease: > 16 cm at\n"
+      "chest/waist/hip, > 10 cm at arm/thigh).\n");
 }
 
 }  // namespace

@@ -561,6 +561,7 @@ FitReport measureFit(const DrapedGarment& draped, const Pattern& pattern, const 
     rf.girth_strain = cut.draped_m * 100.0f / cut.rest_cm - 1.0f;
     rf.body_girth_cm = ring.girth_m * 100.0f;
     rf.ease_cm = rf.garment_girth_cm - rf.body_girth_cm;
+    rf.rest_ease_cm = rf.rest_girth_cm - rf.body_girth_cm;
     rf.max_strain = max_strain;
     rf.plane_offset_cm = offset_cm;
     for (const Measure& m : pattern.measures)
@@ -576,10 +577,13 @@ FitReport measureFit(const DrapedGarment& draped, const Pattern& pattern, const 
       std::nth_element(near_strain.begin(), near_strain.begin() + static_cast<std::ptrdiff_t>(k), near_strain.end());
       p90 = near_strain[k];
     }
-    // Too tight: the fabric is stretched round the body there, or the ease is below the least
-    // wearing ease. Loose: the ease exceeds the pattern's intended ease for this size by more
-    // than two size steps (absolute thresholds where the pattern gives none).
-    const bool stretched = rf.girth_strain > th.tight_girth_strain || p90 > th.tight_strain;
+    // Too tight: the fabric is stretched round the body there, or the ease - draped, or of the
+    // garment as cut (which no mesh resolution or drape changes: a garment whose cut is within
+    // the least wearing ease of the body is tight however the solver stretched it) - is below the
+    // least wearing ease. Loose: the ease exceeds the pattern's intended ease for this size by
+    // more than two size steps (absolute thresholds where the pattern gives none).
+    const bool stretched = rf.girth_strain > th.tight_girth_strain || p90 > th.tight_strain ||
+                           rf.rest_ease_cm < th.tight_ease_cm;
     const bool too_loose = std::isfinite(rf.design_ease_cm)
                                ? rf.ease_cm - rf.design_ease_cm > th.loose_above_design_cm
                                : rf.ease_cm > loose;
@@ -611,6 +615,7 @@ std::string fitReportJson(const std::vector<FitReport>& reports) {
       j["verdict"] = f.verdict;
       j["girth_strain"] = std::round(static_cast<double>(f.girth_strain) * 1000.0) / 1000.0;
       j["rest_girth_cm"] = r1(f.rest_girth_cm);
+      j["rest_ease_cm"] = r1(f.rest_ease_cm);
       if (std::isfinite(f.design_ease_cm)) j["design_ease_cm"] = r1(f.design_ease_cm);
       j["plane_offset_cm"] = r1(f.plane_offset_cm);
       g["regions"].push_back(j);

@@ -119,4 +119,32 @@ TEST(DrapeCli, VerdictsOnTheDefaultPerson) {
   for (const auto& g : j) EXPECT_LE(g["max_penetration_mm"].get<double>(), 3.0) << g["garment"] << ":" << g["size"];
 }
 
+// Verdicts do not depend on the cloth mesh resolution: the T-shirt two sizes small is too tight
+// at the chest and the wearer's size fits, at 2 and at 3 cm edges alike.
+TEST(DrapeCli, TshirtVerdictsDoNotDependOnResolution) {
+  const auto dir = scratchDir("drape_resolution");
+  const auto fig = dir / "female38.glb";
+  const CliResult b = runFigurine({"build", "--sex", "female", "--size", "38", "--out", fig.string(), "--quiet"});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  for (const char* edge : {"2", "3"})
+    for (const auto& [garment, verdict] : {std::pair{"tshirt:34", "too_tight"}, std::pair{"tshirt:38", "fits"}}) {
+      const auto rep = dir / "fit.json";
+      const CliResult r = runFigurine({"drape", fig.string(), "--garment", garment, "--edge-cm", edge, "--report",
+                                       rep.string(), "--quiet"});
+      ASSERT_EQ(r.exit_code, 0) << garment << ": " << r.err;
+      std::ifstream f(rep);
+      std::stringstream ss;
+      ss << f.rdbuf();
+      const nlohmann::json j = nlohmann::json::parse(ss.str());
+      bool found = false;
+      for (const auto& reg : j[0]["regions"])
+        if (reg["region"] == "chest") {
+          found = true;
+          EXPECT_EQ(reg["verdict"], verdict) << garment << " at " << edge << " cm: " << reg.dump();
+          EXPECT_TRUE(reg.contains("rest_ease_cm")) << reg.dump();
+        }
+      EXPECT_TRUE(found) << garment << " at " << edge << " cm has no chest region: " << j.dump(1);
+    }
+}
+
 }  // namespace

@@ -149,6 +149,9 @@ struct RegionFit {
   /// pattern) − 1. Positive = the garment is stretched round the body there.
   float girth_strain = 0.0f;
   float rest_girth_cm = 0.0f;   ///< length of the same cut on the flat pattern (cm)
+  /// Ease of the garment as cut: rest_girth_cm − body_girth_cm (the finished, unstretched
+  /// garment against the body; does not depend on how the drape stretched it or on the mesh).
+  float rest_ease_cm = 0.0f;
   float design_ease_cm = std::numeric_limits<float>::quiet_NaN();  ///< pattern's intended ease
   float plane_offset_cm = 0.0f; ///< where the cut was taken, along the ring normal from the ring
 };
@@ -158,7 +161,8 @@ struct FitThresholds {
   /// 90th-percentile vertex stretch near the ring above this: too_tight (a gross local
   /// over-stretch; the girth strain below is the measure of a garment pulling round the body).
   float tight_strain = 0.25f;
-  float tight_ease_cm = 2.0f;   ///< ease below this (least wearing ease): too_tight
+  /// Ease below this (least wearing ease), draped or as cut (RegionFit::rest_ease_cm): too_tight.
+  float tight_ease_cm = 2.0f;
   float loose_ease_torso_cm = 16.0f;  ///< chest, waist, hip: ease above this is loose
   float loose_ease_limb_cm = 10.0f;   ///< arm and leg rings: ease above this is loose
   /// Girth stretch (RegionFit::girth_strain) above this: too_tight. Above the solver's baseline:
