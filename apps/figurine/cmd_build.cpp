@@ -82,6 +82,9 @@ nlohmann::ordered_json reportJson(const avatar::Figurine& fig, const Person& per
   for (std::size_t b = 0; b < fig.pool.skeleton.bones.size(); ++b)
     bones.push_back({{"name", fig.pool.skeleton.bones[b].name}, {"scale", round3(fig.bone_scale[b])}});
   j["bones"] = std::move(bones);
+  // Rest-pose elbow flexion (degrees; negative: hyperextension) that lets arm_length,
+  // upper_arm_length and forearm_length hold together (law of cosines).
+  j["elbow_flexion_deg"] = round3(fig.elbow_flexion_deg);
   nlohmann::ordered_json eq7 = nlohmann::ordered_json::array();
   for (const avatar::BoneLengthRule& r : builder.boneLengthTable()) {
     nlohmann::ordered_json terms = nlohmann::ordered_json::array();

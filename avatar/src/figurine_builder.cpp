@@ -41,6 +41,16 @@ constexpr double kPinDistanceM = 0.01;
 // Allowed bone scale (new length / pool length): outside this the figurine stops looking human.
 constexpr double kMinBoneScale = 0.5;
 constexpr double kMaxBoneScale = 2.0;
+// Elbow flexion of the rest pose that lets arm_length, upper_arm_length and forearm_length hold
+// at once. Beyond 30 degrees the arm no longer reads as hanging (ANSUR II measures the sleeve
+// outseam with the arm hanging straight, Gordon et al. 2014); below 0 the elbow is
+// hyperextended, of which a few degrees are within the normal range of motion, more often in
+// women (Soucie et al. 2011, normal joint range of motion). Outside the range forearm_length is
+// left off.
+constexpr double kMinElbowFlexionDeg = -10.0;
+constexpr double kMaxElbowFlexionDeg = 30.0;
+// Where the Jacobian's flexion column is taken and where a build starts the flexion.
+constexpr double kRefElbowFlexionDeg = 10.0;
 // An update re-skins the vertices of a bone whose transform moved a point within
 // kBodyExtentM of its origin by more than kReskinTolM: 2 µm, a thousandth of the accuracy the
 // builder promises, and above the noise (~0.2 µm) of a Gauss-Newton restart that changes nothing.
@@ -178,9 +188,13 @@ struct PlanePre {
 };
 
 /// A vertical parameter of a group of bones: the log of their length scale; a lift of their
-/// heads along the parent bone (metres); or the log of a height scale across the bone, along the
-/// direction of the first ancestor outside the group (the foot's height below the ankle).
-enum class VKind { kScale, kLift, kHeight };
+/// heads along the parent bone (metres); the log of a height scale across the bone, along the
+/// direction of the first ancestor outside the group (the foot's height below the ankle); or an
+/// elbow flexion θ (radians) of the bone and everything below it about its head, bringing it
+/// forward (+z); or a shear k of the bone's vertices along the bone in proportion to how far in
+/// front of it they lie (x' = x + k (f·(x − head)) d, f the forward direction across the bone):
+/// the front of the belly slides up against the flanks (see the "lumbar_shear" parameter).
+enum class VKind { kScale, kLift, kHeight, kBend, kShear };
 struct VParam {
   std::string name;
   std::vector<int> bones;
@@ -214,12 +228,25 @@ struct FigurineBuilder::Impl {
   std::vector<int> rule_group;     // table row -> parameter index
   std::vector<VParam> params;
   std::vector<int> vert_meas;      // pool.vertical indices that are imposed
+  /// The linearised vertical system: the imposed verticals except forearm_length, the
+  /// regularised least-squares gain K = (JᵀJ + λI)⁻¹ Jᵀ (params x measurements, the elbow
+  /// flexion held) and N = I − K J (the directions no vertical measurement fixes).
+  struct VSystem {
+    std::vector<int> meas;
+    std::vector<double> K, N;
+  };
+  VSystem vsys;
+  // The elbow flexion θ is solved by a 1-D Newton step on the forearm_length residual with
+  // the other verticals held (the Schur complement of the full Jacobian; its flexion column is
+  // taken afresh each step, as the law of cosines makes it vary with θ), clamped to
+  // [kMinElbowFlexionDeg, kMaxElbowFlexionDeg] (see Runner::gaussNewton). forearm_row: d forearm_length / d p.
+  int bend_param = -1;              // index into params of the elbow flexion, or -1
+  int forearm_meas = -1;            // pool.vertical index of forearm_length when imposed, or -1
+  std::vector<double> forearm_row;
   std::array<int, kMeasurementCount> vertical_of{};  // pool.vertical index per id or -1
   std::vector<std::uint32_t> probe;   // landmark + floor-candidate vertices
   std::vector<int> probe_of_landmark; // landmark -> index into probe
   std::size_t floor_begin = 0;        // probe[floor_begin..] are floor candidates
-  std::vector<double> K;              // (JᵀJ + λI)⁻¹ Jᵀ, params x imposed verticals
-  std::vector<double> N;              // I − K J: the directions no vertical measurement fixes
 
   // ---- horizontal -----------------------------------------------------------------------
   double chainAt(const std::vector<std::vector<double>>& a, std::size_t k, double r) const {
@@ -263,14 +290,18 @@ struct FigurineBuilder::Impl {
   std::vector<BoneXf> boneTransforms(const std::vector<double>& p, std::vector<Bone>* out) const {
     const auto& bones = pool.skeleton.bones;
     std::vector<double> scale(bones.size(), 1.0), lift(bones.size(), 0.0), height(bones.size(), 1.0);
+    std::vector<double> bend(bones.size(), 0.0), shear(bones.size(), 0.0);
     std::vector<glm::dvec3> height_axis(bones.size(), glm::dvec3(0.0));
     for (std::size_t j = 0; j < params.size(); ++j)
       for (int b : params[j].bones) {
         if (params[j].kind == VKind::kLift) lift[b] = p[j];
         else if (params[j].kind == VKind::kScale) scale[b] = std::exp(p[j]);
+        else if (params[j].kind == VKind::kBend) bend[b] = flexionAngle(p[j]);
+        else if (params[j].kind == VKind::kShear) shear[b] = p[j];
         else height[b] = std::exp(p[j]), height_axis[b] = heightAxis(j, b);
       }
     std::vector<BoneXf> xf(bones.size());
+    std::vector<glm::dmat3> rot(bones.size(), glm::dmat3(1.0));  // accumulated flexion
     if (out) *out = bones;
     for (std::size_t b = 0; b < bones.size(); ++b) {
       const glm::dvec3 head(bones[b].head_m), tail(bones[b].tail_m);
@@ -281,9 +312,17 @@ struct FigurineBuilder::Impl {
       const int par = bones[b].parent;
       if (par >= 0) {
         new_head = xf[par].A * head + xf[par].c;
+        rot[b] = rot[par];
         const glm::dvec3 pd = glm::dvec3(bones[par].tail_m) - glm::dvec3(bones[par].head_m);
         const double pl = glm::length(pd);
-        if (pl > 0) new_head += lift[b] * (pd / pl);
+        if (pl > 0) new_head += lift[b] * (rot[par] * (pd / pl));
+        if (bend[b] != 0.0 && pl > 0) {
+          // Elbow flexion: a hinge about the axis across the parent (upper arm) and the body's
+          // forward direction +z, turning this bone forward by θ (Rodrigues' formula).
+          glm::dvec3 axis = glm::cross(pd / pl, glm::dvec3(0.0, 0.0, 1.0));
+          const double al = glm::length(axis);
+          if (al > 1e-9) rot[b] = rot[b] * rodrigues(axis / al, bend[b]);
+        }
       }
       const double s = scale[b];
       // S = I + (s - 1) d dᵀ + (h - 1) c cᵀ: scale along the bone, and across it along c ⟂ d.
@@ -291,7 +330,16 @@ struct FigurineBuilder::Impl {
       const glm::dvec3 cax = height_axis[b];
       for (int i = 0; i < 3; ++i)
         for (int k = 0; k < 3; ++k) S[k][i] += (s - 1.0) * d[i] * d[k] + (height[b] - 1.0) * cax[i] * cax[k];
-      xf[b].A = S;
+      if (shear[b] != 0.0) {  // + k d fᵀ, f the forward direction +z made orthogonal to d
+        glm::dvec3 f = glm::dvec3(0.0, 0.0, 1.0) - d.z * d;
+        const double fl = glm::length(f);
+        if (fl > 1e-9) {
+          f /= fl;
+          for (int i = 0; i < 3; ++i)
+            for (int k = 0; k < 3; ++k) S[k][i] += shear[b] * d[i] * f[k];
+        }
+      }
+      xf[b].A = rot[b] * S;
       xf[b].c = new_head - xf[b].A * head;
       if (out) {
         (*out)[b].head_m = glm::vec3(new_head);
@@ -299,6 +347,21 @@ struct FigurineBuilder::Impl {
       }
     }
     return xf;
+  }
+  /// Flexion angle (radians) of a kBend parameter, within [kMinElbowFlexionDeg, kMaxElbowFlexionDeg].
+  static double flexionAngle(double p) {
+    return std::clamp(p, glm::radians(kMinElbowFlexionDeg), glm::radians(kMaxElbowFlexionDeg));
+  }
+  static glm::dmat3 rodrigues(const glm::dvec3& k, double theta) {
+    const double c = std::cos(theta), s = std::sin(theta);
+    glm::dmat3 R(c);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) R[j][i] += (1.0 - c) * k[i] * k[j];
+    // + s [k]x (column-major: R[col][row])
+    R[1][0] -= s * k[2], R[2][0] += s * k[1];
+    R[0][1] += s * k[2], R[2][1] -= s * k[0];
+    R[0][2] -= s * k[1], R[1][2] += s * k[0];
+    return R;
   }
   /// Unit axis of a height parameter for bone b: the direction of its first ancestor outside
   /// the parameter's group, made orthogonal to b.
@@ -328,15 +391,15 @@ struct FigurineBuilder::Impl {
     return wsum > 0 ? r / wsum : xd;
   }
   /// Vertical values (metres) of the imposed verticals for rest positions `rest`.
-  std::vector<double> verticalValues(const std::vector<double>& p,
-                                     const std::vector<glm::vec3>& rest) const {
+  std::vector<double> verticalValues(const std::vector<double>& p, const std::vector<glm::vec3>& rest,
+                                     const std::vector<int>& meas) const {
     const std::vector<BoneXf> xf = boneTransforms(p, nullptr);
     std::vector<glm::dvec3> q(probe.size());
     for (std::size_t k = 0; k < probe.size(); ++k) q[k] = skinOne(xf, probe[k], rest[probe[k]]);
     double floor_y = 1e30;
     for (std::size_t k = floor_begin; k < probe.size(); ++k) floor_y = std::min(floor_y, q[k].y);
     std::vector<double> out;
-    for (int vi : vert_meas) {
+    for (int vi : meas) {
       const VerticalMeasure& v = pool.vertical[vi];
       const glm::dvec3 a = q[probe_of_landmark[v.from]];
       if (v.to < 0) out.push_back(a.y - floor_y);
@@ -575,19 +638,15 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool, const Fi
     if (id && I.vertical_of[index(*id)] < 0) I.vertical_of[index(*id)] = static_cast<int>(k);
   }
   using MI = MeasurementId;
-  // Redundancy: arm_length, upper_arm_length and forearm_length are three distances along one
-  // straight chain of landmarks (acromion, elbow, wrist); only two are independent, and the
-  // survey's sleeve outseam is not the sum of the other two. arm_length (mandatory) and
-  // upper_arm_length are imposed; forearm_length follows.
+  // arm_length, upper_arm_length and forearm_length are three distances between the acromion,
+  // elbow and wrist landmarks; on a straight arm only two are independent, and the survey's
+  // sleeve outseam is not the sum of the other two (ANSUR II: 9-10 mm shorter at the median).
+  // All three are imposed through an elbow flexion of the rest pose (the "elbow_flexion"
+  // parameter below: law of cosines), within [kMinElbowFlexionDeg, kMaxElbowFlexionDeg].
   for (int mi = 0; mi < kMeasurementCount; ++mi) {
     const int vi = I.vertical_of[mi];
     if (vi < 0) {
       if (isVertical(measurementAt(mi))) I.not_imposed_note[mi] = "no landmarks for it in this pool";
-      continue;
-    }
-    if (measurementAt(mi) == MI::kForearmLength && I.vertical_of[index(MI::kArmLength)] >= 0 &&
-        I.vertical_of[index(MI::kUpperArmLength)] >= 0) {
-      I.not_imposed_note[mi] = "follows from arm_length and upper_arm_length (one straight chain)";
       continue;
     }
     // Two heights whose landmarks lie at the same height in every member (e.g. omphalion and
@@ -655,6 +714,33 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool, const Fi
   // the change between a shrug and a longer neck, which keeps either stretch small.
   addParam("clavicle_lift", bonesOf({"clavicle_l", "clavicle_r"}), VKind::kLift);
   addParam("neck_lift", bonesOf({"neck_01"}), VKind::kLift);
+  // iliac_crest_height − waist_height: the iliac crest (at the flank) and the omphalion (at the
+  // front) both hang on spine_01 a few centimetres apart in height, and the survey's difference
+  // ranges from −2.5 to +6 cm (ANSUR II women, 1st-99th percentile) while the pool's is one
+  // value: a bone scale changes it only in proportion to that small gap (the ill-conditioned
+  // split that made the Gauss-Newton oscillate). A shear of the lumbar region (its front
+  // slides along the bone against its flanks, about 0.1 m lever) moves the two apart directly;
+  // on the nearly vertical belly and back the surface slides along itself. Only when both are
+  // imposed.
+  if (I.vertical_of[index(MI::kIliacCrestHeight)] >= 0 &&
+      std::find(I.vert_meas.begin(), I.vert_meas.end(), I.vertical_of[index(MI::kIliacCrestHeight)]) != I.vert_meas.end() &&
+      std::find(I.vert_meas.begin(), I.vert_meas.end(), I.vertical_of[index(MI::kWaistHeight)]) != I.vert_meas.end())
+    addParam("lumbar_shear", bonesOf({"spine_01"}), VKind::kShear);
+  // Elbow flexion (both sides together), only when the three arm lengths are all measured.
+  for (int vi : I.vert_meas)
+    if (I.pool.vertical[vi].measurement == measurementName(MI::kForearmLength)) I.forearm_meas = vi;
+  if (I.forearm_meas >= 0 && I.vertical_of[index(MI::kArmLength)] >= 0 &&
+      I.vertical_of[index(MI::kUpperArmLength)] >= 0) {
+    const std::size_t before = I.params.size();
+    addParam("elbow_flexion", bonesOf({"lowerarm_l", "lowerarm_r"}), VKind::kBend);
+    if (I.params.size() > before) I.bend_param = static_cast<int>(before);
+  }
+  if (I.bend_param < 0 && I.forearm_meas >= 0) {  // no elbow to bend: a straight chain
+    I.not_imposed_note[index(MI::kForearmLength)] =
+        "follows from arm_length and upper_arm_length (one straight chain)";
+    I.vert_meas.erase(std::find(I.vert_meas.begin(), I.vert_meas.end(), I.forearm_meas));
+    I.forearm_meas = -1;
+  }
 
   // Eq. 7 table: each bone's length from the vertical measurements spanning it; a_sjk is taken
   // from the base member so that the pool's own measurements reproduce its own bones.
@@ -662,6 +748,7 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool, const Fi
   const RowSpec rows[] = {
       {"pelvis", MI::kIliacCrestHeight, MI::kHipHeight},
       {"spine_01", MI::kWaistHeight, MI::kIliacCrestHeight},
+      {"spine_01", MI::kWaistHeight, MI::kHipHeight},  // when the first spans under 2 cm
       {"spine_02", MI::kChestHeight, MI::kWaistHeight},
       {"spine_03", MI::kCervicaleHeight, MI::kChestHeight},
       {"neck_01", MI::kBodyHeight, MI::kCervicaleHeight},
@@ -679,7 +766,9 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool, const Fi
     if (vi < 0) return std::nullopt;
     return pool.verticalValue(pool.vertical[vi], base);
   };
+  std::vector<std::string> done;
   for (const RowSpec& r : rows) {
+    if (std::find(done.begin(), done.end(), r.bone) != done.end()) continue;
     int param = -1;
     for (std::size_t j = 0; j < I.params.size(); ++j)
       if (I.params[j].name == r.bone) param = static_cast<int>(j);
@@ -689,7 +778,10 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool, const Fi
     const std::optional<double> up = baseValue(r.upper);
     const std::optional<double> lo = r.lower ? baseValue(*r.lower) : std::optional<double>(0.0);
     const double len = glm::length(pool.skeleton.bones[I.params[param].bones[0]].direction());
-    if (up && lo && *up - *lo > 1e-4) rule.terms.push_back({r.upper, r.lower, len / (*up - *lo)});
+    const bool has_fallback = std::string(r.bone) == "spine_01" && r.lower == MI::kIliacCrestHeight;
+    if (up && lo && *up - *lo > (has_fallback ? 0.02 : 1e-4)) rule.terms.push_back({r.upper, r.lower, len / (*up - *lo)});
+    if (rule.terms.empty() && has_fallback) continue;
+    done.push_back(r.bone);
     I.table.push_back(rule);
     I.rule_group.push_back(param);
   }
@@ -712,41 +804,70 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool, const Fi
     if (fl[i]) I.probe.push_back(static_cast<std::uint32_t>(i));
 
   // Jacobian of the imposed verticals w.r.t. the parameters at the base member (central
-  // differences), and the regularised least-squares gain K = (JᵀJ + λI)⁻¹ Jᵀ used by the
-  // Gauss-Newton correction of eq. 7 (fixed J: the map is close to linear).
+  // differences; the elbow at kRefElbowFlexionDeg), and the regularised least-squares gains of
+  // the Gauss-Newton correction of eq. 7 (fixed J: the map is close to linear).
   const int np = static_cast<int>(I.params.size());
-  const int nm = static_cast<int>(I.vert_meas.size());
+  std::vector<double> ref(np, 0.0);
+  if (I.bend_param >= 0) ref[I.bend_param] = glm::radians(kRefElbowFlexionDeg);
+  I.vsys.meas = I.vert_meas;
+  if (I.forearm_meas >= 0) I.vsys.meas.erase(std::find(I.vsys.meas.begin(), I.vsys.meas.end(), I.forearm_meas));
+  const int nm = static_cast<int>(I.vsys.meas.size());
   if (np > 0 && nm > 0) {
-    std::vector<double> J(static_cast<std::size_t>(nm) * np);
+    std::vector<int> rows = I.vsys.meas;  // + forearm_length last when the elbow bends
+    if (I.bend_param >= 0) rows.push_back(I.forearm_meas);
+    const int nr = static_cast<int>(rows.size());
+    std::vector<double> J(static_cast<std::size_t>(nr) * np, 0.0);
     const double h = 1e-3;
     for (int j = 0; j < np; ++j) {
-      std::vector<double> pp(np, 0.0), pm(np, 0.0);
-      pp[j] = h, pm[j] = -h;
-      const std::vector<double> a = I.verticalValues(pp, base), b = I.verticalValues(pm, base);
-      for (int k = 0; k < nm; ++k) J[k * np + j] = (a[k] - b[k]) / (2 * h);
+      std::vector<double> pp = j == I.bend_param ? ref : std::vector<double>(np, 0.0), pm = pp;
+      pp[j] += h, pm[j] -= h;
+      const std::vector<double> a = I.verticalValues(pp, base, rows), b = I.verticalValues(pm, base, rows);
+      for (int k = 0; k < nr; ++k) J[k * np + j] = (a[k] - b[k]) / (2 * h);
     }
+    // The gain of the held-flexion system: its column is left out (zero).
+    auto jAt = [&](int k, int a) { return a == I.bend_param ? 0.0 : J[k * np + a]; };
     const double lambda = 1e-7;
     std::vector<double> JtJ(static_cast<std::size_t>(np) * np, 0.0);
     for (int a = 0; a < np; ++a)
       for (int b = 0; b < np; ++b) {
-        double s = 0.0;
-        for (int k = 0; k < nm; ++k) s += J[k * np + a] * J[k * np + b];
-        JtJ[a * np + b] = s + (a == b ? lambda : 0.0);
+        double sum = 0.0;
+        for (int k = 0; k < nm; ++k) sum += jAt(k, a) * jAt(k, b);
+        JtJ[a * np + b] = sum + (a == b ? lambda : 0.0);
       }
-    I.K.assign(static_cast<std::size_t>(np) * nm, 0.0);
+    auto& K = I.vsys.K;
+    K.assign(static_cast<std::size_t>(np) * nm, 0.0);
     for (int k = 0; k < nm; ++k) {
       std::vector<double> rhs(np);
-      for (int a = 0; a < np; ++a) rhs[a] = J[k * np + a];
+      for (int a = 0; a < np; ++a) rhs[a] = jAt(k, a);
       const std::vector<double> col = solveDense(JtJ, rhs, np);
-      for (int a = 0; a < np; ++a) I.K[a * nm + k] = col[a];
+      for (int a = 0; a < np; ++a) K[a * nm + k] = col[a];
     }
-    I.N.assign(static_cast<std::size_t>(np) * np, 0.0);
+    auto& N = I.vsys.N;
+    N.assign(static_cast<std::size_t>(np) * np, 0.0);
     for (int a = 0; a < np; ++a)
       for (int b = 0; b < np; ++b) {
-        double s = a == b ? 1.0 : 0.0;
-        for (int k = 0; k < nm; ++k) s -= I.K[a * nm + k] * J[k * np + b];
-        I.N[a * np + b] = s;
+        double sum = a == b ? 1.0 : 0.0;
+        for (int k = 0; k < nm; ++k) sum -= K[a * nm + k] * jAt(k, b);
+        N[a * np + b] = sum;
       }
+    if (I.bend_param >= 0) {
+      const int b = I.bend_param;
+      I.forearm_row.assign(J.begin() + nm * np, J.begin() + (nm + 1) * np);
+      // Schur complement at the reference flexion: the held measurements move by J_ob dθ, the
+      // other parameters undo it by dx = −K J_ob dθ, and forearm_length moves by J_fb + J_fx dx.
+      double slope = J[nm * np + b];
+      for (int a = 0; a < np; ++a) {
+        if (a == b) continue;
+        double d = 0.0;
+        for (int k = 0; k < nm; ++k) d += K[a * nm + k] * J[k * np + b];
+        slope -= J[nm * np + a] * d;
+      }
+      if (!(std::abs(slope) > 1e-6)) {  // the flexion does not reach forearm_length here
+        I.not_imposed_note[index(MI::kForearmLength)] =
+            "follows from arm_length and upper_arm_length (one straight chain)";
+        I.bend_param = -1;
+      }
+    }
   }
   return FigurineBuilder(std::move(impl));
 }
@@ -887,10 +1008,77 @@ struct Runner {
     }
   }
 
+  /// Gauss-Newton (fixed gain) on the imposed verticals from st.p; each step also pulls the
+  /// directions no measurement fixes back to `prior`. The elbow flexion takes a Newton step on
+  /// the forearm_length residual (law of cosines through the Schur complement, see Impl),
+  /// clamped to its range; returns the forearm_length residual (metres) left at the end.
+  double gaussNewton(const std::vector<double>& prior) {
+    const auto& sys = I.vsys;
+    const int np = static_cast<int>(I.params.size());
+    const int nm = static_cast<int>(sys.meas.size());
+    const int b = I.bend_param;
+    std::vector<double> want(nm), r(nm), step(np);
+    for (int k = 0; k < nm; ++k)
+      want[k] = fig.wanted_cm[index(*findMeasurement(I.pool.vertical[sys.meas[k]].measurement))] / 100.0;
+    std::vector<int> rows = sys.meas;
+    double want_f = 0.0, e = 0.0;
+    if (b >= 0) {
+      rows.push_back(I.forearm_meas);
+      want_f = fig.wanted_cm[index(MeasurementId::kForearmLength)] / 100.0;
+    }
+    const double pmin = glm::radians(kMinElbowFlexionDeg), pmax = glm::radians(kMaxElbowFlexionDeg);
+    for (int it = 0; it < kMaxVerticalIterations; ++it) {
+      const std::vector<double> have = I.verticalValues(st.p, st.rest, rows);
+      double worst = 0.0;
+      for (int k = 0; k < nm; ++k) {
+        r[k] = want[k] - have[k];
+        worst = std::max(worst, std::abs(r[k]));
+      }
+      for (int a = 0; a < np; ++a) {
+        double d = 0.0;
+        for (int k = 0; k < nm; ++k) d += sys.K[a * nm + k] * r[k];
+        for (int c = 0; c < np; ++c) d += sys.N[a * np + c] * (prior[c] - st.p[c]);
+        step[a] = d;
+      }
+      if (b >= 0) {
+        step[b] = 0.0;
+        e = want_f - have[nm];
+        if (std::abs(e) > 0.1 * kVerticalTolM) {
+          // Newton on the Schur complement (see Impl): the flexion column by a forward
+          // difference at the current parameters, away from the nearer limit.
+          std::vector<double> q = st.p;
+          const double h = st.p[b] > 0.5 * (pmin + pmax) ? -1e-3 : 1e-3;
+          q[b] += h;
+          const std::vector<double> moved = I.verticalValues(q, st.rest, rows);
+          std::vector<double> dx(np, 0.0);
+          for (int a = 0; a < np; ++a) {
+            if (a == b) continue;
+            for (int k = 0; k < nm; ++k) dx[a] -= sys.K[a * nm + k] * (moved[k] - have[k]) / h;
+          }
+          double slope = (moved[nm] - have[nm]) / h;
+          for (int a = 0; a < np; ++a) slope += I.forearm_row[a] * dx[a];
+          const double pb = std::abs(slope) > 1e-9 ? std::clamp(st.p[b] + e / slope, pmin, pmax) : st.p[b];
+          const double db = pb - st.p[b];
+          step[b] = db;
+          for (int a = 0; a < np; ++a) step[a] += dx[a] * db;
+          // Held at a limit: forearm_length cannot be met, the rest still converges.
+          if (std::abs(db) < 1e-12) e = std::min(std::abs(e), kVerticalTolM * 0.5);
+        }
+        worst = std::max(worst, std::abs(e));
+      }
+      double size = 0.0;
+      for (double d : step) size = std::max(size, std::abs(d));
+      if (worst < kVerticalTolM && size < 1e-6) break;
+      for (int a = 0; a < np; ++a) st.p[a] += step[a];
+    }
+    if (b < 0) return 0.0;
+    const std::vector<int> fa{I.forearm_meas};
+    return want_f - I.verticalValues(st.p, st.rest, fa)[0];
+  }
+
   /// Eq. 7 start (when `fresh`) + Gauss-Newton on the imposed verticals.
   core::Status solveVertical(bool fresh) {
     const int np = static_cast<int>(I.params.size());
-    const int nm = static_cast<int>(I.vert_meas.size());
     // The eq. 7 start. It also fixes the directions that no vertical measurement determines
     // (e.g. how body height splits between neck and head): each Gauss-Newton step pulls them
     // back to it, so the result does not depend on the path (a slider gives what a build gives).
@@ -906,58 +1094,56 @@ struct Runner {
         if (new_len > 0 && len > 0) prior[I.rule_group[r]] = std::log(new_len / len);
       }
     }
+    if (I.bend_param >= 0) prior[I.bend_param] = glm::radians(kRefElbowFlexionDeg);
     if (fresh || st.p.size() != prior.size()) st.p = prior;
-    if (np == 0 || nm == 0) return core::Status::ok();
-    std::vector<double> want(nm);
-    for (int k = 0; k < nm; ++k) {
-      const std::optional<MeasurementId> id = findMeasurement(I.pool.vertical[I.vert_meas[k]].measurement);
-      want[k] = fig.wanted_cm[index(*id)] / 100.0;
-    }
-    for (int it = 0; it < kMaxVerticalIterations; ++it) {
-      const std::vector<double> have = I.verticalValues(st.p, st.rest);
-      double worst = 0.0;
-      std::vector<double> r(nm);
-      for (int k = 0; k < nm; ++k) {
-        r[k] = want[k] - have[k];
-        worst = std::max(worst, std::abs(r[k]));
+    fig.elbow_flexion_deg = 0.0;
+    if (np == 0 || I.vsys.meas.empty()) return core::Status::ok();
+    const FigurineBuilder::Impl::VSystem* sys = &I.vsys;
+    const double e = gaussNewton(prior);
+    if (I.bend_param >= 0) {
+      // arm_length, upper_arm_length and forearm_length with the elbow flexion (law of cosines).
+      // When they need more hyperextension or flexion than the range allows, the flexion is
+      // held at the limit and forearm_length follows, with a note.
+      std::string& note = st.dropped[index(MeasurementId::kForearmLength)];
+      note.clear();
+      if (std::abs(e) > kVerticalTolM) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "not reachable together with arm_length and upper_arm_length within %.0f to %.0f degrees "
+                      "of elbow flexion (%s); it follows",
+                      kMinElbowFlexionDeg, kMaxElbowFlexionDeg,
+                      e > 0.0 ? "it needs more flexion" : "it needs a longer, straighter arm");
+        note = buf;
       }
-      double drift = 0.0;
-      for (int a = 0; a < np; ++a) drift = std::max(drift, std::abs(st.p[a] - prior[a]));
-      std::vector<double> step(np, 0.0);
-      for (int a = 0; a < np; ++a) {
-        double d = 0.0;
-        for (int k = 0; k < nm; ++k) d += I.K[a * nm + k] * r[k];
-        for (int b = 0; b < np; ++b) d += I.N[a * np + b] * (prior[b] - st.p[b]);
-        step[a] = d;
-      }
-      double size = 0.0;
-      for (double d : step) size = std::max(size, std::abs(d));
-      if (worst < kVerticalTolM && size < 1e-6) break;
-      for (int a = 0; a < np; ++a) st.p[a] += step[a];
+      fig.elbow_flexion_deg = glm::degrees(FigurineBuilder::Impl::flexionAngle(st.p[I.bend_param]));
     }
+    const int nm = static_cast<int>(sys->meas.size());
     // Not converged: the wanted proportions are beyond what bone scaling of this pool reaches.
     {
-      const std::vector<double> have = I.verticalValues(st.p, st.rest);
+      std::vector<double> want(nm);
+      for (int k = 0; k < nm; ++k)
+        want[k] = fig.wanted_cm[index(*findMeasurement(I.pool.vertical[sys->meas[k]].measurement))] / 100.0;
+      const std::vector<double> have = I.verticalValues(st.p, st.rest, sys->meas);
       int worst = -1;
       double worst_err = 1e-3;  // 1 mm
       for (int k = 0; k < nm; ++k)
         if (std::abs(want[k] - have[k]) > worst_err) worst_err = std::abs(want[k] - have[k]), worst = k;
       if (worst >= 0) {
-        const std::string& mname = I.pool.vertical[I.vert_meas[worst]].measurement;
+        const std::string& mname = I.pool.vertical[sys->meas[worst]].measurement;
         return core::Status::outOfRange(mname + " = " + cm1(want[worst] * 100.0) +
                                         " cm: the skeleton of this pool does not reach it by bone scaling (" +
                                         cm1(have[worst] * 100.0) + " cm with the other vertical measurements kept)");
       }
     }
     for (int a = 0; a < np; ++a) {
-      if (I.params[a].kind == VKind::kLift) continue;
+      if (I.params[a].kind == VKind::kLift || I.params[a].kind == VKind::kBend || I.params[a].kind == VKind::kShear) continue;
       const double s = std::exp(st.p[a]);
       if (!(s >= kMinBoneScale && s <= kMaxBoneScale)) {
         // Name the vertical measurement that drives this bone most.
         int best = 0;
         for (int k = 1; k < nm; ++k)
-          if (std::abs(I.K[a * nm + k]) > std::abs(I.K[a * nm + best])) best = k;
-        const std::string& mname = I.pool.vertical[I.vert_meas[best]].measurement;
+          if (std::abs(sys->K[a * nm + k]) > std::abs(sys->K[a * nm + best])) best = k;
+        const std::string& mname = I.pool.vertical[sys->meas[best]].measurement;
         const double v = fig.wanted_cm[index(*findMeasurement(mname))];
         char buf[64];
         std::snprintf(buf, sizeof buf, "%.2f", s);
@@ -1254,6 +1440,20 @@ static core::Status checkPlane(const FigurineBuilder::Impl& I, const PlanePre& p
   return core::Status::ok();
 }
 
+/// Pool::verticalValue of `v` with the floor (the lowest vertex, found once per figurine instead
+/// of once per height) given: the same value, without a pass over the mesh per measurement.
+static double verticalValueOnFloor(const Pool& pool, const VerticalMeasure& v,
+                                   const std::vector<glm::vec3>& positions, float floor_y) {
+  const glm::vec3 a = positions[pool.landmarks[v.from].vertex];
+  if (v.to < 0) return double(a.y) - floor_y;
+  return glm::length(positions[pool.landmarks[v.to].vertex] - a);
+}
+static float lowestY(const std::vector<glm::vec3>& positions) {
+  float floor_y = positions.empty() ? 0.0f : positions[0].y;
+  for (const glm::vec3& p : positions) floor_y = std::min(floor_y, p.y);
+  return floor_y;
+}
+
 /// The report rows. After an update only the planes with a moved near vertex are measured again
 /// (the others keep their values); each measurement is taken on the first plane carrying it, as
 /// measureFigurine() does, so both paths report the same numbers.
@@ -1284,11 +1484,12 @@ static void fillOutcomes(const FigurineBuilder::Impl& I, Figurine& fig) {
         measured[index(*id)] = v * 100.0;
       }
     }
+    const float floor_y = lowestY(P);
     for (const VerticalMeasure& v : fig.pool.vertical) {
       const auto id = findMeasurement(v.measurement);
       if (!id || seen[index(*id)]) continue;
       seen[index(*id)] = true;
-      measured[index(*id)] = fig.pool.verticalValue(v, P) * 100.0;
+      measured[index(*id)] = verticalValueOnFloor(fig.pool, v, P, floor_y) * 100.0;
     }
   }
   fig.outcomes.clear();
@@ -1445,10 +1646,15 @@ std::array<std::optional<double>, kMeasurementCount> measureFigurine(const Pool&
       out[index(*id)] = v * 100.0;
     }
   }
+  const float floor_y = lowestY(P);
   for (const VerticalMeasure& v : pool.vertical) {
     const auto id = findMeasurement(v.measurement);
     if (!id || out[index(*id)]) continue;
-    out[index(*id)] = pool.verticalValue(v, P) * 100.0;
+    if (v.from < 0 || v.from >= static_cast<int>(pool.landmarks.size()) ||
+        v.to >= static_cast<int>(pool.landmarks.size()) ||
+        pool.landmarks[v.from].vertex >= P.size() || (v.to >= 0 && pool.landmarks[v.to].vertex >= P.size()))
+      continue;  // a broken pool carries no value for it (validate() names the fault)
+    out[index(*id)] = verticalValueOnFloor(pool, v, P, floor_y) * 100.0;
   }
   return out;
 }

@@ -44,8 +44,11 @@ TEST(BuildCli, DefaultPersonWritesFigurineAndReport) {
   ASSERT_TRUE(fs::exists(rep));
   EXPECT_NE(r.out.find("size 38"), std::string::npos) << r.out;
   const nlohmann::json j = readJson(rep);
-  for (const char* key : {"person", "pool", "vertices", "triangles", "measurements", "planes", "bones", "eq7", "timings_ms"})
+  for (const char* key : {"person", "pool", "vertices", "triangles", "measurements", "planes", "bones",
+                          "elbow_flexion_deg", "eq7", "timings_ms"})
     EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_GE(j["elbow_flexion_deg"].get<double>(), -10.0);
+  EXPECT_LE(j["elbow_flexion_deg"].get<double>(), 30.0);
   ASSERT_EQ(j["measurements"].size(), 36u);
   int imposed = 0;
   for (const auto& m : j["measurements"]) {

@@ -3,6 +3,7 @@
 // invariants of the skinned output and the file round trip.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -123,14 +124,21 @@ TEST(FigurineBuilder, ReportsWhatItDoesNotImpose) {
     EXPECT_FALSE(fig->outcomes[index(id)].imposed) << measurementName(id);
     EXPECT_FALSE(fig->outcomes[index(id)].measured_cm) << measurementName(id);
   }
-  // forearm_length is measured but follows arm_length and upper_arm_length (one straight
-  // chain of landmarks); iliac_crest_height's landmark lies on the waist ring of every member.
-  for (MI id : {MI::kForearmLength, MI::kIliacCrestHeight}) {
-    EXPECT_FALSE(fig->outcomes[index(id)].imposed) << measurementName(id);
-    EXPECT_TRUE(fig->outcomes[index(id)].measured_cm) << measurementName(id);
+  // iliac_crest_height is imposed (by the lumbar shear) unless the pool puts its landmark at the
+  // omphalion's height in every member; then the note says so.
+  {
+    const MeasurementOutcome& o = fig->outcomes[index(MI::kIliacCrestHeight)];
+    EXPECT_TRUE(o.measured_cm);
+    if (!o.imposed) {
+      EXPECT_NE(o.note.find("lies at the height of 'omphalion'"), std::string::npos) << o.note;
+    }
   }
-  // shoulder_height is imposed through the clavicle and neck lifts.
-  EXPECT_TRUE(fig->outcomes[index(MI::kShoulderHeight)].imposed);
+  // shoulder_height is imposed through the clavicle and neck lifts; the three arm lengths
+  // through the elbow flexion.
+  for (MI id : {MI::kShoulderHeight, MI::kArmLength, MI::kUpperArmLength, MI::kForearmLength})
+    EXPECT_TRUE(fig->outcomes[index(id)].imposed) << measurementName(id) << ": " << fig->outcomes[index(id)].note;
+  EXPECT_GE(fig->elbow_flexion_deg, 0.0);
+  EXPECT_LE(fig->elbow_flexion_deg, 30.0);
 }
 
 // Issue 5 evidence: people of the ANSUR II training split, the mandatory set entered and the
@@ -157,6 +165,10 @@ TEST(FigurineBuilder, AnsurPeopleWithinTwoMillimetres) {
   std::map<std::string, Stat> stats;  // "girth" / "width/depth" / "vertical"
   int built = 0, rejected = 0;
   std::map<std::string, int> reasons;
+  // Elbow flexion that imposes arm_length, upper_arm_length and forearm_length together, and
+  // the people for whom forearm_length had to be left off (by reason).
+  double flex_min = 1e9, flex_max = -1e9, flex_sum = 0.0;
+  std::map<std::string, int> forearm_off;
   for (Sex sex : {Sex::kFemale, Sex::kMale}) {
     std::vector<const Subject*> pool_of;
     for (const Subject& s : *subjects)
@@ -180,6 +192,10 @@ TEST(FigurineBuilder, AnsurPeopleWithinTwoMillimetres) {
         continue;
       }
       ++built;
+      flex_min = std::min(flex_min, fig->elbow_flexion_deg);
+      flex_max = std::max(flex_max, fig->elbow_flexion_deg);
+      flex_sum += fig->elbow_flexion_deg;
+      if (!fig->outcomes[index(MI::kForearmLength)].imposed) ++forearm_off[fig->outcomes[index(MI::kForearmLength)].note];
       for (const MeasurementOutcome& o : fig->outcomes) {
         const bool vertical = isVertical(o.id);
         if (vertical) {
@@ -209,8 +225,16 @@ TEST(FigurineBuilder, AnsurPeopleWithinTwoMillimetres) {
   for (const auto& [kind, st] : stats)
     std::printf("%-24s %10.4f %10.4f  %s\n", kind.c_str(), st.max_cm * 10.0, st.sum_cm * 10.0 / std::max(1, st.n),
                 st.worst.c_str());
+  std::printf("elbow flexion: min %.2f, mean %.2f, max %.2f deg\n", flex_min, flex_sum / std::max(1, built), flex_max);
+  int off = 0;
+  for (const auto& [note, n] : forearm_off) {
+    std::printf("forearm_length not imposed x%d: %s\n", n, note.c_str());
+    off += n;
+  }
   // The default pools span 2nd-98th percentile +-10 %: nearly everyone must be buildable.
   EXPECT_GE(built, (built + rejected) * 9 / 10);
+  // The three arm lengths hold together for nearly everyone.
+  EXPECT_LE(off, built / 20) << "forearm_length left off for " << off << " of " << built << " people";
 }
 
 TEST(FigurineBuilder, RejectsValuesOutsideThePool) {
@@ -396,10 +420,27 @@ TEST(FigurineBuilder, OutputKeepsTopologyWeightsAndBoneDirections) {
   EXPECT_EQ(out.mesh.weights, pool.mesh.weights);
   EXPECT_EQ(out.mesh.positions, out.members[0].positions);
   ASSERT_EQ(out.skeleton.bones.size(), pool.skeleton.bones.size());
+  // Bones keep their directions (scaled along themselves only), except the forearms and what
+  // hangs on them: turned by the elbow flexion, the forearm itself by exactly that angle.
+  auto below = [&](std::size_t b, const char* name) {
+    for (int a = static_cast<int>(b); a >= 0; a = pool.skeleton.bones[a].parent)
+      if (pool.skeleton.bones[a].name.rfind(name, 0) == 0) return true;
+    return false;
+  };
+  const double flex = fig->elbow_flexion_deg;
   for (std::size_t b = 0; b < out.skeleton.bones.size(); ++b) {
     const glm::vec3 d0 = glm::normalize(pool.skeleton.bones[b].direction());
     const glm::vec3 d1 = glm::normalize(out.skeleton.bones[b].direction());
-    EXPECT_GT(glm::dot(d0, d1), 0.9999f) << pool.skeleton.bones[b].name;  // scale along the bone only
+    const double turn = glm::degrees(std::acos(std::clamp(double(glm::dot(d0, d1)), -1.0, 1.0)));
+    if (below(b, "lowerarm_")) {
+      EXPECT_LE(turn, std::abs(flex) + 0.05) << pool.skeleton.bones[b].name;
+      if (pool.skeleton.bones[b].name.rfind("lowerarm_", 0) == 0) {
+        EXPECT_NEAR(turn, std::abs(flex), 0.5) << pool.skeleton.bones[b].name;
+        EXPECT_GT(d1.z - d0.z, flex > 0 ? 0.0f : -1.0f) << "flexion turns the forearm forward";
+      }
+    } else {
+      EXPECT_GT(glm::dot(d0, d1), 0.9999f) << pool.skeleton.bones[b].name;
+    }
     EXPECT_NEAR(glm::length(out.skeleton.bones[b].direction()),
                 fig->bone_scale[b] * glm::length(pool.skeleton.bones[b].direction()), 1e-5);
   }

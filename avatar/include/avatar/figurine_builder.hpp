@@ -100,6 +100,10 @@ struct Figurine {
   std::vector<MeasurementOutcome> outcomes;  ///< all 36, in catalogue order
   std::vector<PlaneSolution> planes;
   std::vector<double> bone_scale;            ///< new length / pool length, per bone
+  /// Elbow flexion of the rest pose (degrees, both arms, forearm turned forward about the
+  /// elbow) that lets arm_length, upper_arm_length and forearm_length hold together; 0 when the
+  /// pool has no elbow or the arm stays straight.
+  double elbow_flexion_deg = 0.0;
   FigurineTimings timings;
 
   /// Internal state kept for update() (plane targets, factors); opaque to callers.
