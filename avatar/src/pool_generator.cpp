@@ -429,27 +429,27 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
                 0.0, 2.2, {{145, 30, 0.4 * glute}, {215, 30, 0.4 * glute}}});
   // The male trunk tapers from the latissimus at the armpit to a rounder, narrower waist (the
   // V of a men's mannequin); calibration keeps every girth, so only the shape changes.
-  const double waist_w = female ? 0.5 : 0.46, waist_df = female ? 0.55 : 0.58, waist_db = female ? 0.45 : 0.48;
+  const double waist_w = female ? 0.5 : 0.43, waist_df = female ? 0.55 : 0.60, waist_db = female ? 0.45 : 0.50;
   tr.push_back({y_waist, waist_w * d.waist_w, waist_df * d.waist_d, waist_db * d.waist_d, 0.0, 2.1, {{180, 10, -0.004}}});
-  const double nat_w = female ? 0.44 : 0.45;
+  const double nat_w = female ? 0.44 : 0.42;
   tr.push_back({lerp(y_waist, y_chest, 0.4), nat_w * d.waist_w, (female ? 0.50 : 0.53) * d.waist_d,
                 (female ? 0.45 : 0.47) * d.waist_d, 0.0, 2.1, {{180, 10, -0.005}}});
   std::vector<Section::Bump> under_chest = {{180, 10, -0.004}};
   if (!female) under_chest = {{180, 10, -0.004}, {118, 22, 0.006}, {242, 22, 0.006}};
-  tr.push_back({y_chest - 0.06, 0.47 * d.chest_w, female ? 0.40 * d.chest_d : 0.47 * d.chest_d,
+  tr.push_back({y_chest - 0.06, (female ? 0.47 : 0.50) * d.chest_w, female ? 0.40 * d.chest_d : 0.47 * d.chest_d,
                 0.46 * d.chest_d, 0.0, 2.2, under_chest});
   // Female: the bust. Male: pectorals either side of a flat sternum, latissimus at the back.
   std::vector<Section::Bump> chest_bumps;
   if (female) chest_bumps = {{32, 20, 0.034}, {-32, 20, 0.034}};
   else chest_bumps = {{30, 20, 0.010}, {-30, 20, 0.010}, {0, 8, -0.004}, {118, 24, 0.012}, {242, 24, 0.012}};
-  tr.push_back({y_chest, 0.5 * d.chest_w, female ? 0.42 * d.chest_d : 0.48 * d.chest_d,
+  tr.push_back({y_chest, (female ? 0.5 : 0.54) * d.chest_w, female ? 0.42 * d.chest_d : 0.48 * d.chest_d,
                 0.44 * d.chest_d, 0.0, 2.3, chest_bumps});
   // Arm openings between rings 7 (armpit) and 11 (acromion).
   std::vector<Section::Bump> upper_chest = female ? std::vector<Section::Bump>{{30, 22, 0.012}, {-30, 22, 0.012}}
                                                   : std::vector<Section::Bump>{{32, 24, 0.010}, {-32, 24, 0.010}};
   upper_chest.push_back({140, 20, female ? 0.006 : 0.010});
   upper_chest.push_back({220, 20, female ? 0.006 : 0.010});
-  tr.push_back({y_arm, 0.5 * d.chest_w + 0.004, 0.46 * d.chest_d, 0.46 * d.chest_d, 0.0, 2.4, upper_chest});
+  tr.push_back({y_arm, 0.5 * d.chest_w + (female ? 0.004 : 0.016), 0.46 * d.chest_d, 0.46 * d.chest_d, 0.0, 2.4, upper_chest});
   const double sw = 0.5 * d.shoulder_w;
   for (int i = 1; i <= 3; ++i) {
     const double t = i / 4.0;
