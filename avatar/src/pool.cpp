@@ -200,7 +200,7 @@ core::Status addStandardVerticalMeasures(Pool& pool) {
       {MI::kShoulderHeight, "acromion_l", nullptr},
       {MI::kChestHeight, "chest_front", nullptr},
       {MI::kWaistHeight, "omphalion", nullptr},
-      {MI::kIliacCrestHeight, "iliac_crest_l", nullptr},
+      {MI::kIliacCrestHeight, "iliocristale_l", nullptr},
       {MI::kHipHeight, "trochanter_l", nullptr},
       {MI::kCrotchHeight, "crotch", nullptr},
       {MI::kKneeHeight, "knee_l", nullptr},

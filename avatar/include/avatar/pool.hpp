@@ -113,7 +113,7 @@ struct Pool {
 };
 
 /// Appends the 15 vertical measurements, taken between the standard landmarks both pool sources
-/// name (top_of_head, cervicale, acromion_l, chest_front, omphalion, iliac_crest_l, trochanter_l,
+/// name (top_of_head, cervicale, acromion_l, chest_front, omphalion, iliocristale_l, trochanter_l,
 /// crotch, knee_l, ankle_l, elbow_l, wrist_l, hand_tip_l, heel_l, toe_tip_l), to
 /// `pool.vertical`. Fails naming the first landmark the pool lacks.
 core::Status addStandardVerticalMeasures(Pool& pool);
