@@ -15,6 +15,10 @@ namespace figurine::cloth {
 
 struct Instance::Scratch {
   std::vector<glm::vec3> x_prev;            // positions at the start of the substep
+  // Pre-stabilisation shifts of the substep start positions (self-collision, [UPP] §4.4),
+  // applied to x_prev after the collider pass, and the particles that have one.
+  std::vector<glm::vec3> prestab_shift;
+  std::vector<std::uint32_t> prestab_touched;
   std::vector<glm::vec3> x_frame;           // positions at the start of the step (for rollback)
   std::vector<glm::vec3> v_frame;           // velocities at the start of the step
   std::vector<glm::vec3> pin_start;         // pinned positions at the start of the step

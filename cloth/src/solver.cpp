@@ -230,6 +230,7 @@ Status Solver::step(Instance& inst, float dt_s) {
   const std::vector<float>& w = inst.m_w;
 
   s.x_prev.resize(n);
+  if (s.prestab_shift.size() != n) s.prestab_shift.assign(n, glm::vec3(0.0f));
   s.normals.resize(n);
   s.contact.resize(n, 0);
   s.x_frame = x;
@@ -783,10 +784,19 @@ Status Solver::step(Instance& inst, float dt_s) {
         const float approach = std::clamp(std::min(d_start, self_h) - d_now, 0.0f, needed);
         const float stale = 1.0f - approach / needed;
         if (stale <= 0.0f) continue;
-        s.x_prev[ip] += (x[ip] - p0) * stale;
-        s.x_prev[ia] += (x[ia] - a0) * stale;
-        s.x_prev[ib] += (x[ib] - b0) * stale;
-        s.x_prev[ic] += (x[ic] - c0) * stale;
+        // Collected here and applied to x_prev after the collider pass: the body collider's
+        // side and sweep tests need the true start of the substep (a start position shifted
+        // towards a moving body let cloth caught between two limbs be pushed through one).
+        const std::uint32_t ids[4] = {ip, ia, ib, ic};
+        const glm::vec3 moved[4] = {x[ip] - p0, x[ia] - a0, x[ib] - b0, x[ic] - c0};
+        // Particles the body pushed in the previous substep take no shift: their velocity is the
+        // body's push, which they must keep to follow a moving body.
+        for (int q = 0; q < 4; ++q) {
+          if (s.contact[ids[q]]) continue;
+          glm::vec3& sh = s.prestab_shift[ids[q]];
+          if (sh == glm::vec3(0.0f)) s.prestab_touched.push_back(ids[q]);
+          sh += moved[q] * stale;
+        }
       }
     }
 
@@ -827,6 +837,11 @@ Status Solver::step(Instance& inst, float dt_s) {
       touched.fetch_add(local, std::memory_order_relaxed);
     });
     contacts = touched.load();
+    for (std::uint32_t k : s.prestab_touched) {
+      s.x_prev[k] += s.prestab_shift[k];
+      s.prestab_shift[k] = glm::vec3(0.0f);
+    }
+    s.prestab_touched.clear();
 
     // Velocities from positions, with damping ([Small] Alg. 1 line 10), then the next substep's
     // prediction of the same particle (one pass over the particles instead of two).
