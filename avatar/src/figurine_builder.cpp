@@ -596,11 +596,21 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool, const Fi
       W.swap(next);
     }
   }
+  // The weights above are linear in the distance to the planes (eq. 21, and the harmonic
+  // smoothing is linear along a limb), so r has a kink at every plane whose neighbours' r differ
+  // from its own: a crease along the plane's ring (the hip ring at crotch height, where r_hip
+  // differs most from r_waist and r_thigh). Each weight goes through the quintic smootherstep
+  // s(w) = 6w⁵ − 15w⁴ + 10w³ (Perlin 2002, "Improving noise") before normalising: s(1) = 1 with
+  // s'(1) = s''(1) = 0, so r is flat across each pinned ring and the measured rings keep their
+  // plane's factor, and s(w) + s(1 − w) = 1 keeps two-plane blends normalised. The cubic
+  // 3w² − 2w³ (C¹ only) left a visible line; size 38's worst front edge at the hip ring went
+  // from 24° (linear) to 10° (cubic) and 8° (quintic) against 1-3° in the pool members.
+  auto smoothstep = [](float w) { return w * w * w * (w * (6.0f * w - 15.0f) + 10.0f); };
   I.vp.resize(I.nv), I.vw.resize(I.nv);
   for (std::size_t i = 0; i < I.nv; ++i) {
     std::vector<std::pair<float, int>> ws;
     for (std::size_t k = 0; k < P; ++k)
-      if (W[i * P + k] > 1e-4f) ws.push_back({W[i * P + k], static_cast<int>(k)});
+      if (W[i * P + k] > 1e-4f) ws.push_back({smoothstep(std::min(W[i * P + k], 1.0f)), static_cast<int>(k)});
     std::sort(ws.begin(), ws.end(), [](auto& a, auto& b) { return a.first > b.first; });
     if (ws.size() > kBlendPlanes) ws.resize(kBlendPlanes);
     float sum = 0.0f;
@@ -813,15 +823,15 @@ core::Result<FigurineBuilder> FigurineBuilder::create(const Pool& pool, const Fi
   if (I.forearm_meas >= 0) I.vsys.meas.erase(std::find(I.vsys.meas.begin(), I.vsys.meas.end(), I.forearm_meas));
   const int nm = static_cast<int>(I.vsys.meas.size());
   if (np > 0 && nm > 0) {
-    std::vector<int> rows = I.vsys.meas;  // + forearm_length last when the elbow bends
-    if (I.bend_param >= 0) rows.push_back(I.forearm_meas);
-    const int nr = static_cast<int>(rows.size());
+    std::vector<int> vrows = I.vsys.meas;  // + forearm_length last when the elbow bends
+    if (I.bend_param >= 0) vrows.push_back(I.forearm_meas);
+    const int nr = static_cast<int>(vrows.size());
     std::vector<double> J(static_cast<std::size_t>(nr) * np, 0.0);
     const double h = 1e-3;
     for (int j = 0; j < np; ++j) {
       std::vector<double> pp = j == I.bend_param ? ref : std::vector<double>(np, 0.0), pm = pp;
       pp[j] += h, pm[j] -= h;
-      const std::vector<double> a = I.verticalValues(pp, base, rows), b = I.verticalValues(pm, base, rows);
+      const std::vector<double> a = I.verticalValues(pp, base, vrows), b = I.verticalValues(pm, base, vrows);
       for (int k = 0; k < nr; ++k) J[k * np + j] = (a[k] - b[k]) / (2 * h);
     }
     // The gain of the held-flexion system: its column is left out (zero).

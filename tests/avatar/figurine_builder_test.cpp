@@ -362,18 +362,14 @@ std::map<std::pair<std::uint32_t, std::uint32_t>, double> edgeAngles(const std::
 // §4.2.6: transitions between areas stay smooth. Every edge's dihedral angle on the built figurine
 // stays within kSmoothDeg of the largest it has on any pool member.
 TEST(FigurineBuilder, TransitionsAreSmooth) {
-  // Measured on the default female pool: 28.8-34.2 degrees at most (28.8-37.4 with the
-  // length-by-scale form of E_ul), at two places:
-  // - the gluteal cleft just above the hip plane at the back midline (hip_waist area): the
-  //   person's hip width is 11 % narrower than the pool's shape at that girth (chest 15 %), and
-  //   eq. 19 meets it by interpolating u and the rest with different factors;
-  // - the toe joint: the pool's ankle landmark is 1.4 cm above the survey's, and the minimum-norm
-  //   skeleton step lowers it by shortening the sloping foot bone (x0.82) while the toes keep
-  //   foot_length (x1.52).
-  // Next come the buttock's sides (hip_waist/hip_thigh border, 28 degrees, same cause); away
-  // from the buttock and the toes the largest is 16 degrees (waist sides, size 46).
-  constexpr double kSmoothDeg = 38.0;
-  constexpr double kSmoothScaleDeg = 40.0;
+  // Measured on the default female pool: 8.8-11.9 degrees at most (8.5-11.8 with the
+  // length-by-scale form of E_ul), at the shoulder/neck and chest/shoulder rings and the waist
+  // sides. Before the eq. 21 weights went through the smootherstep (FigurineBuilder::create),
+  // r had a kink at every plane: 28.8-34.2 degrees at the hip ring (the crease across the thighs
+  // at crotch height, 24 degrees over the base member at the front; the gluteal cleft at the
+  // back). The bound is the aim of 15 degrees, which the linear blend misses there.
+  constexpr double kSmoothDeg = 15.0;
+  constexpr double kSmoothScaleDeg = 15.0;
   const Pool& pool = femalePool();
   FigurineBuilderOptions by_scale;
   by_scale.length_by_scale = true;
