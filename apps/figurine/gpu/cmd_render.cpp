@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <system_error>
 
 #include "../args.hpp"
 #include "../commands.hpp"
@@ -17,9 +19,9 @@ constexpr const char* kUsage =
     "                       [--turntable N] [--width W] [--height H] [--wireframe] [--planes]\n"
     "                       [--morph NAME=WEIGHT]... [--device NAME] [--msaa 1|4] [--no-ground]\n"
     "                       [--clip NAME|FILE.bvh|FILE.glb[#ANIM] [--time S] [--in-place]]\n"
-    "                       [--frames N [--fps F]] [--cpu-skinning]\n"
+    "                       [--frames N [--fps F]] [--cpu-skinning] [--depth-out DEPTH.png]\n"
     "       figurine render --scene SCENE.json --out IMAGE.png [--width W] [--height H] [--device NAME]\n"
-    "                       [--frames N [--fps F]] [--cpu-skinning]\n"
+    "                       [--frames N [--fps F]] [--cpu-skinning] [--depth-out DEPTH.png]\n"
     "\n"
     "Renders offscreen (Vulkan; lavapipe when there is no GPU) and writes a PNG.\n"
     "  --view V         named camera view (default front); the figurine is framed automatically\n"
@@ -42,6 +44,11 @@ constexpr const char* kUsage =
     "                   dir/walk_0000.png, dir/walk_0001.png, ... (the camera frames all of them)\n"
     "  --fps F          frame rate of --frames, 0.01-1000 (default 30)\n"
     "  --cpu-skinning   skin on the CPU (LBS reference) and draw static meshes\n"
+    "  --depth-out D    also write the depth buffer as an 8-bit greyscale PNG (W x H, sample 0 of\n"
+    "                   each pixel): z = linear view distance along the camera axis, grey\n"
+    "                   round(254 (z - near) / (far - near)) with near/far the smallest/largest z\n"
+    "                   drawn (printed on stdout), so 0 = nearest (black); 255 = nothing drawn.\n"
+    "                   Not with --turntable or --frames\n"
     "  --no-malloc-tuning  keep glibc malloc defaults (for benchmarking the lavapipe malloc fix)\n"
     "Environment: FIGURINE_VK_VALIDATION=1 enables the Khronos validation layer.\n";
 
@@ -51,7 +58,7 @@ int cmdRender(int argc, const char* const* argv) {
   ArgSpec spec;
   spec.command = "render";
   spec.value_options = {"out", "view", "turntable", "width", "height", "scene", "device", "msaa",
-                        "clip", "time", "frames", "fps"};
+                        "clip", "time", "frames", "fps", "depth-out"};
   spec.multi_options = {"morph"};
   spec.flags = {"wireframe", "planes", "no-ground", "help", "no-malloc-tuning", "in-place", "cpu-skinning"};
   spec.max_positional = 1;
@@ -117,6 +124,35 @@ int cmdRender(int argc, const char* const* argv) {
     std::printf("wrote %s ... %s (%d frames at %g fps, %d x %d, %s)\n", frameFileName(job->out, 0).string().c_str(),
                 frameFileName(job->out, job->frames - 1).filename().string().c_str(), job->frames,
                 static_cast<double>(job->fps), size.x, size.y, (*renderer)->device().name.c_str());
+    return 0;
+  }
+  if (!job->depth_out.empty()) {
+    auto both = renderImageWithDepth(**renderer, *scene, *job);
+    if (!both) return fail(both.status());
+    auto gray = depthToGray(both->depth, both->projection);
+    if (!gray) return fail(gray.status());
+    if (desc.validation) {
+      for (const std::string& m : (*renderer)->validationMessages()) {
+        std::fprintf(stderr, "figurine render: validation: %s\n", m.c_str());
+      }
+    }
+    // Depth first, then the image; a failed image write removes the depth file, so a failure
+    // leaves neither.
+    if (const core::Status st = writeDepthPng(*gray, job->depth_out); !st) {
+      std::fprintf(stderr, "figurine render: %s\n", st.message().c_str());
+      return 1;
+    }
+    if (const core::Status st = engine::writePng(both->image, job->out); !st) {
+      std::error_code ec;
+      std::filesystem::remove(job->depth_out, ec);
+      std::fprintf(stderr, "figurine render: %s\n", st.message().c_str());
+      return 1;
+    }
+    std::printf("wrote %s (%d x %d, %s)\n", job->out.string().c_str(), both->image.width, both->image.height,
+                (*renderer)->device().name.c_str());
+    std::printf("wrote %s (depth, 8-bit grey: 0 = %.4f m ... 254 = %.4f m view distance, 255 = nothing drawn; "
+                "%ld of %d pixels drawn)\n",
+                job->depth_out.string().c_str(), gray->near_m, gray->far_m, gray->drawn, gray->width * gray->height);
     return 0;
   }
   auto image = renderImage(**renderer, *scene, *job);

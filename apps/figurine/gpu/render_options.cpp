@@ -1,8 +1,14 @@
 #include "render_options.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <system_error>
+
+#include <stb/stb_image_write.h>
+
+#include "core/file_io.hpp"
 
 namespace figurine::app {
 
@@ -94,18 +100,39 @@ Result<RenderJob> parseRenderJob(const Args& args, const std::string& command) {
     if (*m != "1" && *m != "4") return Status::invalidArgument("--msaa " + *m + ": must be 1 or 4");
     job.msaa = *m == "1" ? 1 : 4;
   }
+  // A PNG path whose folder exists.
+  auto checkPng = [](const std::string& flag, const std::string& value) -> Status {
+    const std::filesystem::path path = value;
+    std::string ext = path.extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != ".png") return Status::invalidArgument(flag + value + ": must end in .png");
+    const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) {
+      return Status::notFound(flag + value + ": folder " + dir.string() + " does not exist");
+    }
+    return Status::ok();
+  };
   const auto out = args.value(render ? "out" : "screenshot");
   if (render && !out) return Status::invalidArgument("missing --out IMAGE.png");
   if (out) {
+    FIG_RETURN_IF_ERROR(checkPng(render ? "--out " : "--screenshot ", *out));
     job.out = *out;
-    std::string ext = job.out.extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    const std::string flag = render ? "--out " : "--screenshot ";
-    if (ext != ".png") return Status::invalidArgument(flag + *out + ": must end in .png");
-    const std::filesystem::path dir = job.out.has_parent_path() ? job.out.parent_path() : ".";
-    std::error_code ec;
-    if (!std::filesystem::is_directory(dir, ec)) {
-      return Status::notFound(flag + *out + ": folder " + dir.string() + " does not exist");
+  }
+  if (auto depth = args.value("depth-out")) {
+    if (job.turntable) {
+      return Status::invalidArgument("--depth-out cannot be combined with --turntable (one depth image per render)");
+    }
+    if (job.frames) {
+      return Status::invalidArgument("--depth-out cannot be combined with --frames (one depth image per render)");
+    }
+    FIG_RETURN_IF_ERROR(checkPng("--depth-out ", *depth));
+    job.depth_out = *depth;
+    std::error_code e1, e2;
+    const std::filesystem::path c1 = std::filesystem::weakly_canonical(job.depth_out, e1);
+    const std::filesystem::path c2 = std::filesystem::weakly_canonical(job.out, e2);
+    if ((!e1 && !e2 && c1 == c2) || job.depth_out.lexically_normal() == job.out.lexically_normal()) {
+      return Status::invalidArgument("--depth-out " + *depth + ": must differ from --out " + job.out.string());
     }
   }
   return job;
@@ -139,6 +166,84 @@ Status renderSequence(engine::Renderer& renderer, Scene& scene, const RenderJob&
     FIG_RETURN_IF_ERROR(sink(i, img));
   }
   return Status::ok();
+}
+
+Result<ImageWithDepth> renderImageWithDepth(engine::Renderer& renderer, Scene& scene, const RenderJob& job) {
+  if (job.turntable) return Status::invalidArgument("--depth-out cannot be combined with --turntable");
+  FIG_RETURN_IF_ERROR(renderer.resize(job.width, job.height));
+  FIG_RETURN_IF_ERROR(scene.upload(renderer));
+  const float aspect = static_cast<float>(job.width) / static_cast<float>(job.height);
+  const std::vector<engine::DrawItem> draws = scene.draws(scene.spec().wireframe);
+  const engine::OrbitCamera cam = scene.camera(aspect);
+  engine::FrameDesc frame = scene.frame(cam, aspect);
+  frame.readback_depth = true;
+  FIG_RETURN_IF_ERROR(renderer.drawFrame(frame, draws));
+  ImageWithDepth out;
+  FIG_ASSIGN_OR_RETURN(out.image, renderer.readback());
+  FIG_ASSIGN_OR_RETURN(out.depth, renderer.readbackDepth());
+  out.projection = frame.projection;
+  return out;
+}
+
+Result<DepthGray> depthToGray(const engine::DepthImage& depth, const glm::mat4& p) {
+  if (depth.width <= 0 || depth.height <= 0 ||
+      depth.depth.size() != static_cast<size_t>(depth.width) * static_cast<size_t>(depth.height)) {
+    return Status::invalidArgument("depth image " + std::to_string(depth.width) + " x " +
+                                   std::to_string(depth.height) + " has no or inconsistent values");
+  }
+  // A perspective projection in Vulkan clip space (glm column-major p[column][row]) has
+  // clip.z = p[2][2] z_e + p[3][2] and clip.w = -z_e, so window depth d = clip.z / clip.w gives the
+  // view distance z = -z_e = p[3][2] / (d + p[2][2]); for glm::perspectiveRH_ZO(fov, a, n, f) this
+  // is z = n f / (f - d (f - n)) (engine/README.md, "Mesh lifetime and depth readback").
+  if (p[2][3] != -1.0f || p[3][3] != 0.0f || !(p[3][2] < 0.0f)) {
+    return Status::invalidArgument("depth: the camera projection is not a perspective (Vulkan depth 0..1) matrix");
+  }
+  const double a = p[2][2], b = p[3][2];
+  DepthGray g;
+  g.width = depth.width;
+  g.height = depth.height;
+  std::vector<double> z(depth.depth.size(), -1.0);
+  double lo = std::numeric_limits<double>::max(), hi = 0.0;
+  for (size_t i = 0; i < depth.depth.size(); ++i) {
+    const double d = depth.depth[i];
+    if (!(d >= 0.0 && d < 1.0)) continue;  // 1 = cleared (nothing drawn); NaN is treated alike
+    const double zi = b / (d + a);
+    if (!std::isfinite(zi) || zi <= 0.0) continue;
+    z[i] = zi;
+    lo = std::min(lo, zi);
+    hi = std::max(hi, zi);
+    ++g.drawn;
+  }
+  if (g.drawn == 0) lo = hi = 0.0;
+  g.near_m = lo;
+  g.far_m = hi;
+  g.gray.resize(z.size());
+  const double span = hi - lo;
+  for (size_t i = 0; i < z.size(); ++i) {
+    if (z[i] < 0.0) {
+      g.gray[i] = 255;
+    } else {
+      const double t = span > 0.0 ? (z[i] - lo) / span : 0.0;
+      g.gray[i] = static_cast<std::uint8_t>(std::clamp(std::lround(254.0 * t), 0L, 254L));
+    }
+  }
+  return g;
+}
+
+Status writeDepthPng(const DepthGray& g, const std::filesystem::path& path) {
+  if (g.width <= 0 || g.height <= 0 || g.gray.size() != static_cast<size_t>(g.width) * static_cast<size_t>(g.height)) {
+    return Status::invalidArgument(path.string() + ": depth image has no or inconsistent pixels");
+  }
+  std::vector<std::uint8_t> bytes;
+  const int ok = stbi_write_png_to_func(
+      [](void* ctx, void* data, int size) {
+        auto* sink = static_cast<std::vector<std::uint8_t>*>(ctx);
+        const auto* q = static_cast<const std::uint8_t*>(data);
+        sink->insert(sink->end(), q, q + size);
+      },
+      &bytes, g.width, g.height, 1, g.gray.data(), g.width);
+  if (!ok) return Status::ioError(path.string() + ": PNG encoding failed");
+  return core::writeFileAtomic(path, bytes);
 }
 
 Result<engine::Rgba8Image> renderImage(engine::Renderer& renderer, Scene& scene, const RenderJob& job) {
