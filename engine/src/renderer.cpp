@@ -28,6 +28,32 @@
 namespace figurine::engine {
 namespace {
 
+// The two external dependencies of the main pass and of its depth-output variant
+// (VkSubpassDependency / VkSubpassDependency2 have the same fields): one definition keeps the two
+// passes compatible at 1x, since dependencies are part of render pass compatibility.
+// deps[0]: the previous frame's transfer reads of the resolved image and depth tests before new
+// writes; deps[1]: colour (and depth) writes before the readback copy.
+template <class Dependency>
+void setMainPassDependencies(Dependency (&deps)[2]) {
+  const VkPipelineStageFlags fragment_out = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+                                            VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
+                                            VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  const VkAccessFlags attachment_writes = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+  deps[0].dstSubpass = 0;
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | fragment_out;
+  deps[0].dstStageMask = fragment_out;
+  deps[0].srcAccessMask = attachment_writes;
+  deps[0].dstAccessMask = attachment_writes | VK_ACCESS_COLOR_ATTACHMENT_READ_BIT |
+                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT;
+  deps[1].srcSubpass = 0;
+  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+  deps[1].srcStageMask = fragment_out;
+  deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+  deps[1].srcAccessMask = attachment_writes;
+  deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+}
+
 using core::Result;
 using core::Status;
 
@@ -934,25 +960,7 @@ Status VulkanRenderer::createLayoutsAndPipelines() {
   // The dependencies are those of the depth-output pass (createDepthOutput), so that at 1x the
   // two passes stay compatible (dependencies are part of render pass compatibility).
   VkSubpassDependency deps[2]{};
-  const VkPipelineStageFlags fragment_out = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
-                                            VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
-                                            VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-  const VkAccessFlags attachment_writes = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-  // Previous frame's transfer reads of the resolved image and depth tests before new writes.
-  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
-  deps[0].dstSubpass = 0;
-  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | fragment_out;
-  deps[0].dstStageMask = fragment_out;
-  deps[0].srcAccessMask = attachment_writes;
-  deps[0].dstAccessMask = attachment_writes | VK_ACCESS_COLOR_ATTACHMENT_READ_BIT |
-                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT;
-  // Colour (and depth) writes before the readback copy.
-  deps[1].srcSubpass = 0;
-  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
-  deps[1].srcStageMask = fragment_out;
-  deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
-  deps[1].srcAccessMask = attachment_writes;
-  deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  setMainPassDependencies(deps);
   auto rp = make<VkRenderPassCreateInfo>(VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO);
   rp.attachmentCount = static_cast<std::uint32_t>(atts.size());
   rp.pAttachments = atts.data();
@@ -1058,25 +1066,9 @@ Status VulkanRenderer::createDepthOutput() {
   sub.pResolveAttachments = msaa ? &rref : nullptr;
   // As the main pass, plus: the depth (and its resolve, which runs in the colour-output stage)
   // is written before the transfer reads it.
-  const VkPipelineStageFlags fragment_out = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
-                                            VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
-                                            VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-  const VkAccessFlags attachment_writes = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
   VkSubpassDependency2 deps[2] = {make<VkSubpassDependency2>(VK_STRUCTURE_TYPE_SUBPASS_DEPENDENCY_2),
                                   make<VkSubpassDependency2>(VK_STRUCTURE_TYPE_SUBPASS_DEPENDENCY_2)};
-  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
-  deps[0].dstSubpass = 0;
-  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | fragment_out;
-  deps[0].dstStageMask = fragment_out;
-  deps[0].srcAccessMask = attachment_writes;
-  deps[0].dstAccessMask = attachment_writes | VK_ACCESS_COLOR_ATTACHMENT_READ_BIT |
-                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT;
-  deps[1].srcSubpass = 0;
-  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
-  deps[1].srcStageMask = fragment_out;
-  deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
-  deps[1].srcAccessMask = attachment_writes;
-  deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  setMainPassDependencies(deps);
   auto rp = make<VkRenderPassCreateInfo2>(VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO_2);
   rp.attachmentCount = static_cast<std::uint32_t>(atts.size());
   rp.pAttachments = atts.data();
