@@ -8,8 +8,8 @@
 
 #include "args.hpp"
 #include "avatar/measurement_model.hpp"
-#include "avatar/size_chart.hpp"
 #include "commands.hpp"
+#include "person_options.hpp"
 
 namespace figurine::app {
 namespace {
@@ -51,31 +51,6 @@ void printHelp() {
 
 double round1(double v) { return std::round(v * 10.0) / 10.0; }
 double round2(double v) { return std::round(v * 100.0) / 100.0; }
-
-core::Status setEntered(avatar::FillInput& input, const std::string& text) {
-  const size_t eq = text.find('=');
-  if (eq == std::string::npos) {
-    return core::Status::invalidArgument("--set '" + text + "': expected NAME=VALUE, e.g. " +
-                                         "--set waist_girth=78.5");
-  }
-  const std::string name = text.substr(0, eq);
-  const std::string value = text.substr(eq + 1);
-  if (name.empty()) {
-    return core::Status::invalidArgument("--set '" + text + "': the measurement name is missing");
-  }
-  FIG_ASSIGN_OR_RETURN(MeasurementId id, avatar::measurementByName(name));
-  if (value.empty()) {
-    return core::Status::invalidArgument("--set " + name + "= has no value: give it in cm");
-  }
-  FIG_ASSIGN_OR_RETURN(double v, parseNumber("--set " + name, value));
-  auto& slot = input.entered[static_cast<size_t>(avatar::index(id))];
-  if (slot) return core::Status::invalidArgument("--set " + name + " given more than once");
-  if (v <= 0.0) {
-    return core::Status::outOfRange("--set " + name + " = " + value + ": must be positive (cm)");
-  }
-  slot = v;
-  return core::Status::ok();
-}
 
 void printTable(const avatar::FilledMeasurements& f, const std::string& size_text) {
   std::string age = f.age_years ? std::to_string(static_cast<int>(std::lround(*f.age_years))) +
@@ -139,8 +114,8 @@ void printJson(const avatar::FilledMeasurements& f) {
 int cmdFill(int argc, const char* const* argv) {
   ArgSpec spec;
   spec.command = kCommand;
-  spec.value_options = {"sex", "age", "size", "chart", "method"};
-  spec.multi_options = {"set"};
+  spec.value_options = personValueOptions();
+  spec.multi_options = personMultiOptions();
   spec.flags = {"json", "help"};
   auto args = Args::parse(spec, argc, argv, 2);
   if (!args) return failUsage(kCommand, args.status());
@@ -148,60 +123,20 @@ int cmdFill(int argc, const char* const* argv) {
     printHelp();
     return 0;
   }
-  avatar::FillInput input;
-  if (auto sex = args->value("sex")) {
-    auto s = avatar::parseSex(*sex);
-    if (!s) return failUsage(kCommand, core::Status::invalidArgument("--sex " + s.status().message().substr(6)));
-    input.sex = *s;
-  }
-  auto age = args->number("age", avatar::kSurveyMinAge, avatar::kMaxAcceptedAge);
-  if (!age) return failUsage(kCommand, age.status());
-  input.age_years = *age;
-  if (auto method = args->value("method")) {
-    auto m = avatar::parseFillMethod(*method);
-    if (!m) {
-      return failUsage(kCommand, core::Status::invalidArgument("--method '" + *method +
-                                                               "': must be paper or stat"));
-    }
-    input.method = *m;
-  }
-  for (const std::string& s : args->values("set")) {
-    if (auto st = setEntered(input, s); !st) return failUsage(kCommand, st);
-  }
-  bool any_entered = false;
-  for (const auto& e : input.entered) any_entered = any_entered || e.has_value();
-
-  const avatar::SizeChart* chart = &avatar::SizeChart::builtin();
-  std::optional<avatar::SizeChart> loaded;
-  if (auto file = args->value("chart")) {
-    auto c = avatar::SizeChart::load(*file);
-    if (!c) return failUsage(kCommand, c.status().withContext("--chart"));
-    loaded = std::move(c).value();
-    chart = &*loaded;
-  }
-  std::optional<std::string> label = args->value("size");
-  if (!label && !any_entered) label = avatar::defaultSizeLabel(input.sex);
-  std::string size_text = "no size";
-  if (label) {
-    auto entry = chart->find(input.sex, *label);
-    if (!entry) return failUsage(kCommand, core::Status::notFound("--size " + entry.status().message()));
-    input.size = entry->value_cm;
-    size_text = "size " + entry->label + (loaded ? " (" + chart->origin() + ")" : " (default chart)");
-    if (!args->has("size")) size_text += ", the default person";
-  }
-  auto filled = avatar::fillMeasurements(input);
-  if (!filled) {
-    const core::StatusCode code = filled.status().code();
+  auto person = parsePerson(*args);
+  if (!person) {
+    const core::StatusCode code = person.status().code();
     if (code == core::StatusCode::kInternal || code == core::StatusCode::kNumerical) {
-      std::fprintf(stderr, "figurine fill: %s\n", filled.status().message().c_str());
+      std::fprintf(stderr, "figurine fill: %s\n", person.status().message().c_str());
       return 1;
     }
-    return failUsage(kCommand, filled.status());
+    return failUsage(kCommand, person.status());
   }
+  const avatar::FilledMeasurements* filled = &person->filled;
   if (args->has("json")) {
     printJson(*filled);
   } else {
-    printTable(*filled, size_text);
+    printTable(*filled, person->size_text);
   }
   return 0;
 }

@@ -58,16 +58,18 @@ core::Result<Person> parsePerson(const Args& args) {
     chart = &*loaded;
   }
   Person person;
-  person.description = avatar::sexName(input.sex);
+  person.size_text = "no size";
   std::optional<std::string> label = args.value("size");
   if (!label && !any_entered) label = avatar::defaultSizeLabel(input.sex);
   if (label) {
     auto entry = chart->find(input.sex, *label);
     if (!entry) return core::Status::notFound("--size " + entry.status().message());
     input.size = entry->value_cm;
-    person.description += ", size " + entry->label + (loaded ? " (" + chart->origin() + ")" : " (default chart)");
-    if (!args.has("size")) person.description += ", the default person";
+    person.size_text = "size " + entry->label + (loaded ? " (" + chart->origin() + ")" : " (default chart)");
+    if (!args.has("size")) person.size_text += ", the default person";
   }
+  person.description = avatar::sexName(input.sex);
+  if (label) person.description += ", " + person.size_text;
   if (any_entered) person.description += ", entered measurements";
   FIG_ASSIGN_OR_RETURN(person.filled, avatar::fillMeasurements(input));
   return person;

@@ -1,6 +1,6 @@
-// The person options shared by the commands that start from a person (figurine build; fill could
-// use it too): --sex --age --size --chart --set NAME=VALUE... --method, turned into the 36
-// completed measurements (avatar::fillMeasurements).
+// The person options shared by the commands that start from a person (figurine fill, build,
+// tryon): --sex --age --size --chart --set NAME=VALUE... --method, turned into the 36 completed
+// measurements (avatar::fillMeasurements).
 #pragma once
 
 #include <string>
@@ -19,10 +19,12 @@ std::vector<std::string> personMultiOptions();   ///< set
 struct Person {
   avatar::FilledMeasurements filled;
   std::string description;  ///< e.g. "female, size 38 (default chart), the default person"
+  std::string size_text;    ///< e.g. "size 38 (default chart), the default person"; "no size"
 };
 
 /// Reads the person options from `args` and completes the measurements. Without --size and
-/// --set the default person is used (women's 38, men's 50). Errors name the option and value.
+/// --set the default person is used (women's 38, men's 50). Errors name the option and value;
+/// errors of avatar::fillMeasurements keep their code (kInternal/kNumerical are not bad input).
 core::Result<Person> parsePerson(const Args& args);
 
 }  // namespace figurine::app
