@@ -334,6 +334,13 @@ Status Instance::setAttachmentTarget(std::uint32_t attachment, const glm::vec3& 
   return Status::ok();
 }
 
+void Instance::setSubstepHook(SubstepHook hook) {
+  m_substep_hook = std::move(hook);
+  wake();
+}
+
+std::span<const glm::vec3> Instance::substepStartPositions() const { return m_scratch->x_prev; }
+
 void Instance::reset() {
   m_x = m_x_initial;
   std::fill(m_v.begin(), m_v.end(), glm::vec3(0.0f));

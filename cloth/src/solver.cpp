@@ -843,6 +843,11 @@ Status Solver::step(Instance& inst, float dt_s) {
     }
     s.prestab_touched.clear();
 
+    // The user's per-substep hook (SubstepHook): after the collider pass, before the velocities
+    // are taken from the positions, so whatever it moves stays moved.
+    if (inst.m_substep_hook)
+      inst.m_substep_hook(inst, sub, substeps, static_cast<float>(sub) / static_cast<float>(substeps), t1);
+
     // Velocities from positions, with damping ([Small] Alg. 1 line 10), then the next substep's
     // prediction of the same particle (one pass over the particles instead of two).
     // Rest damping below rest_speed_m_s (see SimParams): factor 1 − c·h·(1 − |v|/v_rest).

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -97,6 +98,34 @@ struct StepStats {
   bool asleep = false;            ///< the instance slept through the step (see SimParams)
 };
 
+class Instance;
+
+/// Per-substep hook: user code run inside Solver::step() once per substep, e.g. a contact push of
+/// body vertices against cloth triangles (cloth::MotionContact) that must act at the substep's
+/// resolution rather than once per frame. Arguments: the instance being stepped, the substep
+/// index (0 .. substeps−1), the substep count of the step, and the fractions t0 < t1 of the step
+/// (in [0, 1]) at which the substep starts and ends (a body that moves over the step is at
+/// lerp(previous, current, t1) at the end of the substep).
+///
+/// Where it runs, within each substep ([Small] Algorithm 1): predict → constraint projections
+/// (bend, shear, stretch, strain-limiting sweeps in the last substep, tethers, seams,
+/// attachments) → self-collision → sphere / capsule / body collider pass (with friction) → the
+/// self-collision pre-stabilisation shifts of the substep start positions → **the hook** →
+/// velocities from positions, v = (x − x_start) / h, and damping. So a particle the hook moves
+/// stays where the hook put it at the end of the substep, and its velocity includes the move (as
+/// for a collider push); the next substep starts from there.
+///
+/// Inside the hook, read and write through the Instance accessors: substepPositions() (positions
+/// at the end of the substep, writable), substepStartPositions() (at its start),
+/// inverseMasses() (0 = pinned: leave those alone). The hook must not call any other mutating
+/// Instance function (setPositions, setBodyMesh, ...) nor step the instance. It runs on the
+/// thread that called step(), serially, so results stay deterministic for any thread count if
+/// the hook is. Non-finite positions it writes fail the step like any divergence (rolled back).
+/// A sleeping instance skips its steps, and with them the hook: call wake() when what the hook
+/// acts on changes. Unset (the default), it costs one branch per substep.
+using SubstepHook =
+    std::function<void(Instance& instance, int substep, int substeps, float t0, float t1)>;
+
 /// One simulated cloth.
 class Instance {
  public:
@@ -160,6 +189,17 @@ class Instance {
   /// Moves an attachment's target point.
   core::Status setAttachmentTarget(std::uint32_t attachment, const glm::vec3& target_m);
 
+  /// Sets (or, with an empty function, removes) the per-substep hook (see SubstepHook); wakes
+  /// the instance.
+  void setSubstepHook(SubstepHook hook);
+  bool hasSubstepHook() const { return static_cast<bool>(m_substep_hook); }
+  /// Positions at the end of the current substep, writable: for a SubstepHook only (elsewhere use
+  /// setPositions, which also wakes a sleeping instance).
+  std::span<glm::vec3> substepPositions() { return m_x; }
+  /// Positions at the start of the current substep (for a SubstepHook: the particle's path over
+  /// the substep runs from here to substepPositions()). Empty before the first step.
+  std::span<const glm::vec3> substepStartPositions() const;
+
   /// Back to the initial positions, zero velocities (after a numerical failure, for example).
   void reset();
 
@@ -215,6 +255,7 @@ class Instance {
   std::vector<Sphere> m_spheres;
   std::vector<Capsule> m_capsules;
 
+  SubstepHook m_substep_hook;
   StepStats m_stats;
   bool m_asleep = false;
   int m_quiet_steps = 0;  // consecutive steps with every particle below sleep_speed_m_s
