@@ -9,4 +9,4 @@ add_library(figurine::engine ALIAS figurine_engine)
 target_include_directories(figurine_engine PUBLIC include PRIVATE src)
 target_include_directories(figurine_engine SYSTEM PRIVATE ${FIGURINE_STB_INCLUDE_DIR})
 target_link_libraries(figurine_engine PUBLIC figurine::core glm::glm
-  PRIVATE Vulkan::Vulkan glfw figurine_shaders)
+  PRIVATE Vulkan::Vulkan glfw figurine_shaders Threads::Threads)

@@ -4,6 +4,8 @@
 // load. One configuration per process, so the malloc setting is clean:
 //   bench_render_probe [--frames N] [--msaa 1|4] [--static | --static-100k] [--no-ground] [--no-readback]
 //                      [--no-mesh] [--tiled] [--malloc-tuning] [--shadow-map N] [--update-mesh]
+//                      [--skinning auto|device|host] [--skinning-threads N]
+// --skinning: where the skinned mesh is deformed (RendererDesc::skinning; auto = host on lavapipe).
 // --update-mesh: before every frame, Renderer::updateMesh replaces all positions and normals (what
 // CPU skinning does per frame; the values are unchanged, so the image is too) and the caller's
 // time for it is printed separately.
@@ -71,6 +73,8 @@ double now(clockid_t c) {
 
 int main(int argc, char** argv) {
   int frames = 60, msaa = 1, shadow = 0;
+  engine::SkinningMode skinning = engine::SkinningMode::kAuto;
+  int skinning_threads = 2;
   bool is_static = false, ground = true, readback = true, tuned = false, mesh = true, tiled = false, small = false,
        update = false;
   for (int i = 1; i < argc; ++i) {
@@ -87,6 +91,17 @@ int main(int argc, char** argv) {
     else if (a == "--tiled") tiled = true;
     else if (a == "--malloc-tuning") tuned = true;
     else if (a == "--update-mesh") update = true;
+    else if (a == "--skinning-threads") skinning_threads = next();
+    else if (a == "--skinning" && i + 1 < argc) {
+      const std::string m = argv[++i];
+      if (m == "auto") skinning = engine::SkinningMode::kAuto;
+      else if (m == "device") skinning = engine::SkinningMode::kDevice;
+      else if (m == "host") skinning = engine::SkinningMode::kHost;
+      else {
+        std::fprintf(stderr, "bench_render_probe: --skinning %s: must be auto, device or host\n", m.c_str());
+        return 2;
+      }
+    }
     else {
       std::fprintf(stderr, "bench_render_probe: unknown option '%s'\n", a.c_str());
       return 2;
@@ -94,6 +109,8 @@ int main(int argc, char** argv) {
   }
   if (tuned) engine::applyMallocTuning();
   bench::RenderScene scene;
+  scene.skinning = skinning;
+  scene.skinning_threads = skinning_threads;
   const core::Status s = scene.init(msaa, !is_static, shadow, tiled ? 8 : 0, tiled ? 16 : 0, small);
   if (!s) {
     std::fprintf(stderr, "bench_render_probe: %s\n", s.message().c_str());
@@ -132,8 +149,9 @@ int main(int argc, char** argv) {
   const auto cpu1 = threadCpu();
   double load[3] = {0, 0, 0};
   if (getloadavg(load, 3) < 0) load[0] = -1;
-  std::printf("%s %s msaa %d%s%s%s%s: %.1f fps, wall %.2f ms/frame, cpu %.2f ms/frame, load %.2f\n",
-              is_static ? "static" : "skinned", is_static && !small ? "1M" : "100k", msaa, ground ? "" : " no-ground",
+  std::printf("%s %s msaa %d%s%s%s%s%s: %.1f fps, wall %.2f ms/frame, cpu %.2f ms/frame, load %.2f\n",
+              is_static ? "static" : "skinned", is_static && !small ? "1M" : "100k", msaa,
+              scene.renderer->hostSkinning() ? " host-skinning" : "", ground ? "" : " no-ground",
               readback ? "" : " no-readback", mesh ? "" : " no-mesh", tuned ? " malloc-tuned" : "", 1.0 / wall, 1e3 * wall, 1e3 * cpu,
               load[0]);
   if (update) {

@@ -71,6 +71,8 @@ struct RenderScene {
   bool skinned = true;
   bool draw_mesh = true;  ///< false: an empty frame (clears, ground, resolve, readback)
   int frame_index = 0;
+  engine::SkinningMode skinning = engine::SkinningMode::kAuto;  ///< set before init()
+  int skinning_threads = 2;                                     ///< set before init()
 
   /// msaa 1 or 4; skinned: 100k skinned triangles, else 1M static (100k with `small_static`);
   /// shadow_map 0 = default size; tile_rows/cols > 0: tiled triangle order (experiment).
@@ -82,6 +84,8 @@ struct RenderScene {
     desc.height = kHeight;
     desc.msaa_samples = msaa;
     if (shadow_map > 0) desc.shadow_map_size = shadow_map;
+    desc.skinning = skinning;
+    desc.skinning_threads = skinning_threads;
     auto r = engine::Renderer::create(desc);
     if (!r) return r.status();
     renderer = std::move(r).value();

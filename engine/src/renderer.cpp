@@ -18,6 +18,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "engine/window.hpp"
+#include "host_skinning.hpp"
 #include "line_frag.spv.h"
 #include "line_vert.spv.h"
 #include "mesh_frag.spv.h"
@@ -124,10 +125,13 @@ struct PipelineVariant {
   std::uint32_t shading = 0;  ///< kShading* of the fragment shader
   bool textured = false, colored = false, double_sided = false, skinned = false, morphed = false;
   bool depth_pass = false;  ///< for the main pass that resolves depth (4x MSAA depth readback)
+  /// Positions and normals come from a host-skinned vertex buffer (binding 1), the rest of the
+  /// attributes from the mesh's (binding 0); skinned and morphed are then false.
+  bool host_skinned = false;
   std::uint32_t key() const {
     return static_cast<std::uint32_t>(role) | shading << 2 | (textured ? 1u : 0u) << 5 | (colored ? 1u : 0u) << 6 |
            (double_sided ? 1u : 0u) << 7 | (skinned ? 1u : 0u) << 8 | (morphed ? 1u : 0u) << 9 |
-           (depth_pass ? 1u : 0u) << 10;
+           (depth_pass ? 1u : 0u) << 10 | (host_skinned ? 1u : 0u) << 11;
   }
 };
 
@@ -169,7 +173,11 @@ struct GpuMesh {
   bool live = false;
   std::uint16_t generation = 0;  ///< bumped on destroy: the high 16 bits of the handle
   std::uint32_t revision = 0;    ///< bumped on every updateMesh (part of the shadow-map key)
-  std::vector<Vertex> host_copy;  ///< the vertex data, kept only when `vertices` cannot be mapped
+  /// The vertex data, kept when `vertices` cannot be mapped or when host skinning must not read
+  /// device memory (a forced SkinningMode::kHost on a GPU).
+  std::vector<Vertex> host_copy;
+  bool host_skin = false;          ///< skinned or morphed on the host (SkinningMode)
+  std::vector<glm::vec4> host_morph;  ///< host skinning: morph deltas, layout of `morph`
 };
 
 /// Handle ids: low 16 bits = slot + 1, high 16 bits = the slot's generation.
@@ -228,6 +236,7 @@ class VulkanRenderer final : public Renderer {
   Status init();
 
   const DeviceInfo& device() const override { return m_info; }
+  bool hostSkinning() const override { return m_host_skinning; }
   glm::ivec2 extent() const override {
     return {static_cast<int>(m_extent.width), static_cast<int>(m_extent.height)};
   }
@@ -294,7 +303,7 @@ class VulkanRenderer final : public Renderer {
   Result<VkPipeline> makePipeline(VkRenderPass pass, VkPipelineLayout layout, bool shadow, bool lines,
                                   VkPolygonMode mode, VkCullModeFlags cull, VkCompareOp depth_op,
                                   bool depth_write, bool blend, float depth_bias,
-                                  const SpecData& spec = {});
+                                  const SpecData& spec = {}, bool host_skinned = false);
   /// The pipeline of a variant, created on first use and kept.
   Result<VkPipeline> pipeline(const PipelineVariant& v);
   /// The variant a mesh is drawn with in `role`.
@@ -377,6 +386,9 @@ class VulkanRenderer final : public Renderer {
   std::vector<GpuMesh> m_meshes;
   std::vector<std::uint32_t> m_free_slots;
   std::uint32_t m_live_meshes = 0;
+  bool m_host_skinning = false;     ///< RendererDesc::skinning resolved for the device
+  std::vector<Buffer> m_skinned;    ///< host skinning: one vertex buffer per draw index, reused
+
   FrameStats m_stats;
 
   // Depth readback (FrameDesc::readback_depth): a main pass that stores depth (1x: compatible
@@ -768,7 +780,7 @@ Result<VkPipeline> VulkanRenderer::makePipeline(VkRenderPass pass, VkPipelineLay
                                                 bool shadow, bool lines, VkPolygonMode mode,
                                                 VkCullModeFlags cull, VkCompareOp depth_op,
                                                 bool depth_write, bool blend, float depth_bias,
-                                                const SpecData& spec_data) {
+                                                const SpecData& spec_data, bool host_skinned) {
   static_assert(sizeof(SpecData) == 7 * 4, "one 4-byte entry per constant_id");
   std::array<VkSpecializationMapEntry, 7> entries{};
   for (std::uint32_t i = 0; i < entries.size(); ++i) entries[i] = {i, 4 * i, 4};
@@ -792,6 +804,19 @@ Result<VkPipeline> VulkanRenderer::makePipeline(VkRenderPass pass, VkPipelineLay
     bindings.push_back({0, sizeof(LineVertex), VK_VERTEX_INPUT_RATE_VERTEX});
     attrs.push_back({0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(LineVertex, position)});
     attrs.push_back({1, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(LineVertex, color)});
+  } else if (host_skinned) {
+    // Skinned positions and normals from binding 1, uv and colour from the mesh; no joints.
+    bindings.push_back({0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX});
+    bindings.push_back({1, sizeof(SkinnedVertex), VK_VERTEX_INPUT_RATE_VERTEX});
+    attrs.push_back({0, 1, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SkinnedVertex, position)});
+    if (!shadow) {
+      attrs.push_back({1, 1, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SkinnedVertex, normal)});
+      attrs.push_back({2, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv)});
+      attrs.push_back({3, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, color)});
+    }
+    // The shaders declare joints and weights (unused without kSkinned): feed them from the mesh.
+    attrs.push_back({4, 0, VK_FORMAT_R16G16B16A16_UINT, offsetof(Vertex, joints)});
+    attrs.push_back({5, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, weights)});
   } else {
     bindings.push_back({0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX});
     attrs.push_back({0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)});
@@ -1096,8 +1121,9 @@ Result<VkPipeline> VulkanRenderer::linePipeline(bool hidden, bool depth_pass) {
 PipelineVariant VulkanRenderer::variantOf(const GpuMesh& g, PipelineRole role) const {
   PipelineVariant v;
   v.role = role;
-  v.skinned = g.joint_count != 0;
-  v.morphed = g.target_count != 0;
+  v.host_skinned = g.host_skin;
+  v.skinned = g.joint_count != 0 && !g.host_skin;
+  v.morphed = g.target_count != 0 && !g.host_skin;
   if (role == PipelineRole::kMesh) {
     v.shading = static_cast<std::uint32_t>(g.material.shading);
     v.textured = g.has_texture;
@@ -1126,7 +1152,7 @@ Result<VkPipeline> VulkanRenderer::pipeline(const PipelineVariant& requested) {
     case PipelineRole::kMesh:
       p = makePipeline(mainPass(v.depth_pass), m_pipeline_layout, false, false, VK_POLYGON_MODE_FILL,
                        v.double_sided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT, VK_COMPARE_OP_LESS, true,
-                       false, 0.0f, spec);
+                       false, 0.0f, spec, v.host_skinned);
       break;
     case PipelineRole::kGround:
       p = makePipeline(mainPass(v.depth_pass), m_pipeline_layout, false, false, VK_POLYGON_MODE_FILL, VK_CULL_MODE_NONE,
@@ -1135,14 +1161,14 @@ Result<VkPipeline> VulkanRenderer::pipeline(const PipelineVariant& requested) {
     case PipelineRole::kWire:
       p = makePipeline(mainPass(v.depth_pass), m_pipeline_layout, false, false,
                        m_fill_non_solid ? VK_POLYGON_MODE_LINE : VK_POLYGON_MODE_FILL, VK_CULL_MODE_BACK_BIT,
-                       VK_COMPARE_OP_LESS_OR_EQUAL, false, true, -1.0f, spec);
+                       VK_COMPARE_OP_LESS_OR_EQUAL, false, true, -1.0f, spec, v.host_skinned);
       break;
     case PipelineRole::kShadow:
       // The light's projection has no y flip, so its winding is mirrored: culling "back" faces
       // keeps the faces turned away from the light (front-face culling for shadow maps, which
       // halves the work and moves acne off the lit side).
       p = makePipeline(m_shadow_pass, m_pipeline_layout, true, false, VK_POLYGON_MODE_FILL, VK_CULL_MODE_BACK_BIT,
-                       VK_COMPARE_OP_LESS, true, false, 0.0f, spec);
+                       VK_COMPARE_OP_LESS, true, false, 0.0f, spec, v.host_skinned);
       break;
   }
   if (p) m_variants.emplace(v.key(), *p);
@@ -1360,6 +1386,12 @@ void VulkanRenderer::destroySwapchain() {
 Status VulkanRenderer::init() {
   FIG_RETURN_IF_ERROR(createInstance());
   FIG_RETURN_IF_ERROR(pickDevice());
+  if (m_desc.skinning_threads < 1 || m_desc.skinning_threads > 8) {
+    return Status::invalidArgument("skinning_threads = " + std::to_string(m_desc.skinning_threads) +
+                                   ": must be within 1..8");
+  }
+  m_host_skinning = m_desc.skinning == SkinningMode::kHost ||
+                    (m_desc.skinning == SkinningMode::kAuto && m_info.is_cpu);
   FIG_RETURN_IF_ERROR(createDevice());
   FIG_RETURN_IF_ERROR(createLayoutsAndPipelines());
   FIG_RETURN_IF_ERROR(createShadowResources());
@@ -1449,6 +1481,7 @@ Result<MeshHandle> VulkanRenderer::createMesh(const MeshDesc& d) {
   g.material = d.material;
   g.material.texture = nullptr;
   g.has_colors = !d.colors.empty();
+  g.host_skin = m_host_skinning && (skinned || g.target_count != 0);
   std::vector<Vertex> verts(n);
   for (size_t i = 0; i < n; ++i) {
     Vertex& v = verts[i];
@@ -1461,7 +1494,9 @@ Result<MeshHandle> VulkanRenderer::createMesh(const MeshDesc& d) {
     v.weights = skinned ? d.weights[i] : glm::vec4(1, 0, 0, 0);
   }
   FIG_RETURN_IF_ERROR(createVertexBuffer(verts.data(), verts.size() * sizeof(Vertex), g.vertices));
-  if (!g.vertices.mapped) g.host_copy = verts;
+  // Host skinning reads the rest vertices every frame: from the mapped buffer only where that is
+  // ordinary cached memory (a CPU device), else from a host copy.
+  if (!g.vertices.mapped || (g.host_skin && !m_info.is_cpu)) g.host_copy = verts;
   FIG_RETURN_IF_ERROR(uploadBuffer(d.indices.data(), d.indices.size() * 4,
                                    VK_BUFFER_USAGE_INDEX_BUFFER_BIT, g.indices));
   if (g.target_count) {
@@ -1474,8 +1509,12 @@ Result<MeshHandle> VulkanRenderer::createMesh(const MeshDesc& d) {
         }
       }
     }
-    FIG_RETURN_IF_ERROR(uploadBuffer(deltas.data(), deltas.size() * sizeof(glm::vec4),
-                                     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, g.morph));
+    if (g.host_skin) {
+      g.host_morph = std::move(deltas);  // the device never reads them
+    } else {
+      FIG_RETURN_IF_ERROR(uploadBuffer(deltas.data(), deltas.size() * sizeof(glm::vec4),
+                                       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, g.morph));
+    }
   }
   if (d.material.texture && !d.material.texture->empty()) {
     const Rgba8Image& t = *d.material.texture;
@@ -1548,11 +1587,15 @@ Status VulkanRenderer::updateMesh(MeshHandle mesh, const MeshUpdate& u) {
   if (u.positions.empty() && u.normals.empty() && u.colors.empty()) return Status::ok();
   // drawFrame waits for its fence, so between frames the device no longer reads the buffer: a
   // mapped (coherent) buffer is written in place, the next submission makes the writes visible.
-  Vertex* verts = g->vertices.mapped ? static_cast<Vertex*>(g->vertices.mapped) : g->host_copy.data();
+  // With a host copy, it is written and then copied to the device (mapped or staged).
+  Vertex* verts = g->host_copy.empty() ? static_cast<Vertex*>(g->vertices.mapped) : g->host_copy.data();
   for (size_t i = 0; i < u.positions.size(); ++i) verts[i].position = u.positions[i];
   for (size_t i = 0; i < u.normals.size(); ++i) verts[i].normal = u.normals[i];
   for (size_t i = 0; i < u.colors.size(); ++i) verts[i].color = u.colors[i];
-  if (!g->vertices.mapped) FIG_RETURN_IF_ERROR(uploadInto(verts, n * sizeof(Vertex), g->vertices));
+  if (!g->host_copy.empty()) {
+    if (g->vertices.mapped) std::memcpy(g->vertices.mapped, verts, n * sizeof(Vertex));
+    else FIG_RETURN_IF_ERROR(uploadInto(verts, n * sizeof(Vertex), g->vertices));
+  }
   if (!u.colors.empty()) g->has_colors = true;
   ++g->revision;
   return Status::ok();
@@ -1609,7 +1652,13 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
                                  const std::vector<std::uint32_t>& morph_counts) {
   const VkDeviceSize zero = 0;
   auto bindMesh = [&](const GpuMesh& g, size_t i) {
-    vkCmdBindVertexBuffers(cmd, 0, 1, &g.vertices.buffer, &zero);
+    if (g.host_skin) {
+      const VkBuffer buffers[2] = {g.vertices.buffer, m_skinned[i].buffer};
+      const VkDeviceSize offsets[2] = {0, 0};
+      vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+    } else {
+      vkCmdBindVertexBuffers(cmd, 0, 1, &g.vertices.buffer, &zero);
+    }
     vkCmdBindIndexBuffer(cmd, g.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
     const std::uint32_t offsets[2] = {joint_offsets[i], morph_offsets[i]};
     const VkDescriptorSet sets[3] = {m_frame_set, g.set, m_draw_set};
@@ -1862,6 +1911,40 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   u.studio = glm::vec4(std::max(frame.camera_fill, 0.0f), std::max(frame.rim, 0.0f), 0.0f, 0.0f);
   std::memcpy(m_uniforms.mapped, &u, sizeof u);
 
+  // Host skinning (SkinningMode): each skinned or morphed draw gets its own vertex buffer of
+  // deformed positions and normals, which both passes then read as a static mesh.
+  std::uint64_t host_skinned_vertices = 0;
+  for (size_t i = 0; i < draws.size(); ++i) {
+    const DrawItem& d = draws[i];
+    const GpuMesh& g = meshOf(d.mesh);
+    if (!g.host_skin) continue;
+    if (m_skinned.size() <= i) m_skinned.resize(i + 1);
+    const VkDeviceSize bytes = static_cast<VkDeviceSize>(g.vertex_count) * sizeof(SkinnedVertex);
+    if (m_skinned[i].size < bytes) {
+      destroyBuffer(m_skinned[i]);  // the previous frame has completed (fence wait)
+      FIG_RETURN_IF_ERROR(createBuffer(bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, true, m_skinned[i]));
+    }
+    std::vector<ActiveMorph> active;
+    for (size_t t = 0; t < d.morph_weights.size(); ++t) {
+      const float w = d.morph_weights[t];
+      if (!std::isfinite(w)) return Status::invalidArgument("draw " + std::to_string(i) + " morph weight is not finite");
+      if (w != 0.0f) active.push_back({static_cast<std::uint32_t>(t), w});
+    }
+    SkinSource src;
+    src.base = reinterpret_cast<const std::uint8_t*>(g.host_copy.empty() ? g.vertices.mapped : g.host_copy.data());
+    src.stride = sizeof(Vertex);
+    src.position_offset = offsetof(Vertex, position);
+    src.normal_offset = offsetof(Vertex, normal);
+    src.joints_offset = offsetof(Vertex, joints);
+    src.weights_offset = offsetof(Vertex, weights);
+    src.vertex_count = g.vertex_count;
+    src.skinned = g.joint_count != 0;
+    src.morph = g.host_morph.data();
+    src.target_count = g.target_count;
+    skinMesh(src, d.joint_matrices, active, m_desc.skinning_threads, static_cast<SkinnedVertex*>(m_skinned[i].mapped));
+    host_skinned_vertices += g.vertex_count;
+  }
+
   // Per-draw joint matrices and active morph weights into the arena.
   const VkDeviceSize align = std::max<VkDeviceSize>(m_props.limits.minStorageBufferOffsetAlignment, 16);
   VkDeviceSize cursor = 0;
@@ -1871,7 +1954,7 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   for (size_t i = 0; i < draws.size(); ++i) {
     const DrawItem& d = draws[i];
     const GpuMesh& g = meshOf(d.mesh);
-    if (g.joint_count) {
+    if (g.joint_count && !g.host_skin) {
       cursor = (cursor + align - 1) / align * align;
       if (cursor + kJointRange > kArenaSize) return Status::outOfRange("too many skinned draws in one frame");
       std::memcpy(arena + cursor, d.joint_matrices.data(), d.joint_matrices.size_bytes());
@@ -2006,6 +2089,7 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   }
   m_stats = {};
   m_stats.shadow_pass = shadow_pass;
+  m_stats.host_skinned_vertices = host_skinned_vertices;
   for (const DrawItem& d : draws) {
     m_stats.triangles += meshOf(d.mesh).index_count / 3;
     ++m_stats.draws;
@@ -2064,6 +2148,8 @@ void VulkanRenderer::destroy() {
       destroyImage(g.texture);
     }
     m_meshes.clear();
+    for (Buffer& b : m_skinned) destroyBuffer(b);
+    m_skinned.clear();
     destroyBuffer(m_lines);
     destroyBuffer(m_uniforms);
     destroyBuffer(m_arena);

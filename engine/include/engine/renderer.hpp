@@ -1,6 +1,6 @@
 // The Vulkan renderer: one code path for offscreen images (default; no window system) and a GLFW
 // window with a swapchain. It draws static and skinned meshes (joint matrices in a storage buffer,
-// four influences, skinning and morph targets on the GPU), per-vertex colours, a wireframe overlay,
+// four influences, skinning and morph targets on the GPU, or on the host for CPU devices), per-vertex colours, a wireframe overlay,
 // measurement-plane lines, a ground plane with a shadow map, skin / fabric / default materials with
 // an optional base-colour texture, 4x MSAA into an sRGB target. No Vulkan type appears here.
 #pragma once
@@ -29,6 +29,15 @@ class Window;
 /// frames here, see ../shared/VULKAN-NOTES.md). Call once at start-up; idempotent.
 void applyMallocTuning();
 
+/// Where skinned and morphed meshes are deformed.
+enum class SkinningMode {
+  /// On the host when the device is a CPU rasteriser (lavapipe: its vertex stage fetches the four
+  /// joint matrices lane by lane, once per pass), else on the device.
+  kAuto,
+  kDevice,  ///< in the vertex shaders (shaders/common/skin.glsl), once per pass
+  kHost,    ///< once per draw and frame on the calling thread(s), then drawn as a static mesh
+};
+
 /// How to create a renderer. Zero values are the documented defaults.
 struct RendererDesc {
   int width = 0;              ///< offscreen image width in pixels (0 = 1280); ignored with a window
@@ -38,6 +47,8 @@ struct RendererDesc {
   bool validation = false;    ///< enable VK_LAYER_KHRONOS_validation (core + synchronization)
   bool vsync = true;          ///< window only: FIFO present mode when true
   int shadow_map_size = 1024; ///< texels per side of the shadow map
+  SkinningMode skinning = SkinningMode::kAuto;
+  int skinning_threads = 2;   ///< host skinning: threads per mesh (the caller included), 1..8
 };
 
 /// The device the renderer runs on.
@@ -151,6 +162,8 @@ struct FrameStats {
   /// Whether the frame rendered the shadow map; it is reused while the first light's projection
   /// and every draw (mesh, model, joint matrices, morph weights) stay the same.
   bool shadow_pass = false;
+  /// Vertices skinned (or morphed) on the host this frame (SkinningMode; 0 = all on the device).
+  std::uint64_t host_skinned_vertices = 0;
 };
 
 class Renderer {
@@ -162,6 +175,9 @@ class Renderer {
   virtual ~Renderer() = default;
 
   virtual const DeviceInfo& device() const = 0;
+  /// Whether skinned and morphed meshes are deformed on the host (RendererDesc::skinning resolved
+  /// for this device).
+  virtual bool hostSkinning() const = 0;
   /// Current image size in pixels.
   virtual glm::ivec2 extent() const = 0;
 
