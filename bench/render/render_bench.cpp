@@ -5,7 +5,9 @@
 // the default-malloc runs are registered (and therefore run) first, the tuned ones after, since
 // mallopt() cannot be undone. Items per second = triangles per second; fps is a counter; the
 // tuned/default ratio is printed at the end. Run the whole binary (no --benchmark_filter), or keep
-// the order: Default before Tuned.
+// the order: Default before Tuned. The skinned cases use the renderer's default skinning (on the
+// host for lavapipe, RendererDesc::skinning); *_DeviceSkinning repeats them with the skinning in
+// the vertex shaders, and the host/device ratio is printed too.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -22,15 +24,17 @@ namespace {
 
 using namespace figurine;
 
-std::map<std::string, double> g_fps;
+std::map<std::string, double> g_fps, g_cpu_ms;
 
-void runFrames(benchmark::State& state, bool tuned, bool skinned, int msaa) {
+void runFrames(benchmark::State& state, bool tuned, bool skinned, int msaa,
+               engine::SkinningMode skinning = engine::SkinningMode::kAuto) {
   if (tuned) engine::applyMallocTuning();
   // Experiment knobs (unset for the reported runs): shadow map size and ground plane on/off, to
   // see where a frame's time goes (bench_render_probe splits the time by thread).
   int shadow_map = 0;
   if (const char* v = std::getenv("FIGURINE_BENCH_SHADOW_MAP")) shadow_map = std::atoi(v);
   bench::RenderScene scene;
+  scene.skinning = skinning;
   if (const core::Status s = scene.init(msaa, skinned, shadow_map); !s) {
     state.SkipWithError(s.message().c_str());
     return;
@@ -72,6 +76,12 @@ void BM_Static1M_Msaa4_MallocDefault(benchmark::State& s) { runFrames(s, false, 
 void BM_Skinned100k_Msaa4_MallocTuned(benchmark::State& s) { runFrames(s, true, true, 4); }
 void BM_Skinned100k_Msaa1_MallocTuned(benchmark::State& s) { runFrames(s, true, true, 1); }
 void BM_Static1M_Msaa4_MallocTuned(benchmark::State& s) { runFrames(s, true, false, 4); }
+void BM_Skinned100k_Msaa4_DeviceSkinning_MallocTuned(benchmark::State& s) {
+  runFrames(s, true, true, 4, engine::SkinningMode::kDevice);
+}
+void BM_Skinned100k_Msaa1_DeviceSkinning_MallocTuned(benchmark::State& s) {
+  runFrames(s, true, true, 1, engine::SkinningMode::kDevice);
+}
 
 BENCHMARK(BM_Skinned100k_Msaa4_MallocDefault)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Skinned100k_Msaa1_MallocDefault)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
@@ -79,6 +89,8 @@ BENCHMARK(BM_Static1M_Msaa4_MallocDefault)->Unit(benchmark::kMillisecond)->MinTi
 BENCHMARK(BM_Skinned100k_Msaa4_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Skinned100k_Msaa1_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Static1M_Msaa4_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Skinned100k_Msaa4_DeviceSkinning_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Skinned100k_Msaa1_DeviceSkinning_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 // Collects fps per benchmark to print the tuned / default ratios.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -87,6 +99,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (const Run& r : runs) {
       auto it = r.counters.find("fps");
       if (it != r.counters.end()) g_fps[r.benchmark_name()] = it->second.value;
+      auto cpu = r.counters.find("cpu_ms/frame");
+      if (cpu != r.counters.end()) g_cpu_ms[r.benchmark_name()] = cpu->second.value;
     }
     ConsoleReporter::ReportRuns(runs);
   }
@@ -104,6 +118,16 @@ int main(int argc, char** argv) {
     if (d != g_fps.end() && t != g_fps.end() && d->second > 0) {
       std::printf("%s: %.1f fps default malloc, %.1f fps tuned, ratio tuned/default %.2f\n", name, d->second,
                   t->second, t->second / d->second);
+    }
+  }
+  for (const char* name : {"BM_Skinned100k_Msaa4", "BM_Skinned100k_Msaa1"}) {
+    const auto h = g_fps.find(std::string(name) + "_MallocTuned/min_time:2.000/real_time");
+    const auto d = g_fps.find(std::string(name) + "_DeviceSkinning_MallocTuned/min_time:2.000/real_time");
+    if (h != g_fps.end() && d != g_fps.end() && d->second > 0) {
+      const double hc = g_cpu_ms[h->first], dc = g_cpu_ms[d->first];
+      std::printf("%s tuned malloc: host skinning %.1f fps (%.1f cpu ms/frame), device skinning %.1f fps (%.1f), "
+                  "host/device fps %.2f, cpu %.2f\n",
+                  name, h->second, hc, d->second, dc, h->second / d->second, dc > 0 ? hc / dc : 0.0);
     }
   }
   benchmark::Shutdown();

@@ -4,7 +4,8 @@
 // load. One configuration per process, so the malloc setting is clean:
 //   bench_render_probe [--frames N] [--msaa 1|4] [--static | --static-100k] [--no-ground] [--no-readback]
 //                      [--no-mesh] [--tiled] [--malloc-tuning] [--shadow-map N] [--update-mesh]
-//                      [--skinning auto|device|host] [--skinning-threads N]
+//                      [--skinning auto|device|host] [--skinning-threads N] [--save FILE.png]
+// --save: one more frame after the timed ones, written as a PNG (to compare two paths' images).
 // --skinning: where the skinned mesh is deformed (RendererDesc::skinning; auto = host on lavapipe).
 // --update-mesh: before every frame, Renderer::updateMesh replaces all positions and normals (what
 // CPU skinning does per frame; the values are unchanged, so the image is too) and the caller's
@@ -75,6 +76,7 @@ int main(int argc, char** argv) {
   int frames = 60, msaa = 1, shadow = 0;
   engine::SkinningMode skinning = engine::SkinningMode::kAuto;
   int skinning_threads = 2;
+  std::string save;
   bool is_static = false, ground = true, readback = true, tuned = false, mesh = true, tiled = false, small = false,
        update = false;
   for (int i = 1; i < argc; ++i) {
@@ -92,6 +94,7 @@ int main(int argc, char** argv) {
     else if (a == "--malloc-tuning") tuned = true;
     else if (a == "--update-mesh") update = true;
     else if (a == "--skinning-threads") skinning_threads = next();
+    else if (a == "--save" && i + 1 < argc) save = argv[++i];
     else if (a == "--skinning" && i + 1 < argc) {
       const std::string m = argv[++i];
       if (m == "auto") skinning = engine::SkinningMode::kAuto;
@@ -154,6 +157,13 @@ int main(int argc, char** argv) {
               scene.renderer->hostSkinning() ? " host-skinning" : "", ground ? "" : " no-ground",
               readback ? "" : " no-readback", mesh ? "" : " no-mesh", tuned ? " malloc-tuned" : "", 1.0 / wall, 1e3 * wall, 1e3 * cpu,
               load[0]);
+  if (!save.empty()) {
+    scene.frame.readback = true;
+    if (!scene.step() || !engine::writePng(*scene.renderer->readback(), save)) {
+      std::fprintf(stderr, "bench_render_probe: could not save %s\n", save.c_str());
+      return 1;
+    }
+  }
   if (update) {
     std::printf("  updateMesh (%zu vertices)  %7.3f ms/frame (caller CPU)\n", grid.positions.size(),
                 1e3 * update_s / frames);

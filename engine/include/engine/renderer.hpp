@@ -1,8 +1,9 @@
 // The Vulkan renderer: one code path for offscreen images (default; no window system) and a GLFW
-// window with a swapchain. It draws static and skinned meshes (joint matrices in a storage buffer,
-// four influences, skinning and morph targets on the GPU, or on the host for CPU devices), per-vertex colours, a wireframe overlay,
-// measurement-plane lines, a ground plane with a shadow map, skin / fabric / default materials with
-// an optional base-colour texture, 4x MSAA into an sRGB target. No Vulkan type appears here.
+// window with a swapchain. It draws static and skinned meshes (four influences and morph targets,
+// deformed in the vertex shaders with joint matrices in a storage buffer, or on the host for CPU
+// devices: SkinningMode), per-vertex colours, a wireframe overlay, measurement-plane lines, a
+// ground plane with a shadow map, skin / fabric / default materials with an optional base-colour
+// texture, 4x MSAA into an sRGB target. No Vulkan type appears here.
 #pragma once
 
 #include <cstdint>
