@@ -134,6 +134,11 @@ int cmdBuild(int argc, const char* const* argv) {
   const std::optional<std::string> out = args->value("out");
   if (!out || out->empty())
     return failUsage(kCommand, core::Status::invalidArgument("--out FIGURINE.glb is required (see figurine build --help)"));
+  for (const char* o : {"out", "report"}) {
+    if (auto path = args->value(o)) {
+      if (core::Status s = core::checkOutputPath(*path); !s) return failUsage(kCommand, s.withContext(std::string("--") + o));
+    }
+  }
   core::Result<Person> person = parsePerson(*args);
   if (!person) {
     const core::StatusCode code = person.status().code();

@@ -77,6 +77,13 @@ int cmdDrape(int argc, const char* const* argv) {
   auto threads = args->integer("threads", 1, 16);
   if (!threads) return failUsage(kCommand, threads.status());
   const bool quiet = args->has("quiet");
+  // Every output is checked before the simulation: a bad path fails at once, and never after
+  // another output was written.
+  for (const char* o : {"out", "report", "render"}) {
+    if (auto path = args->value(o)) {
+      if (core::Status s = core::checkOutputPath(*path); !s) return failUsage(kCommand, s.withContext(std::string("--") + o));
+    }
+  }
 
   std::vector<GarmentRequest> requests;
   for (const std::string& s : specs) {

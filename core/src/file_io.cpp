@@ -45,9 +45,26 @@ Status commitTempFile(const fs::path& temp, const fs::path& path) {
   std::error_code ec;
   fs::rename(temp, path, ec);
   if (ec) {
+    const std::string reason = ec.message();
     fs::remove(temp, ec);
-    return Status::ioError(path.string() + ": cannot write (" + ec.message() + ")");
+    return Status::ioError(path.string() + ": cannot write (" + reason + ")");
   }
+  return Status::ok();
+}
+
+Status checkOutputPath(const fs::path& path) {
+  if (path.empty()) return Status::invalidArgument("the output path is empty");
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return Status::invalidArgument(path.string() + ": is a folder, not a file");
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (!fs::exists(folder, ec)) return Status::notFound(path.string() + ": folder " + folder.string() + " does not exist");
+  if (!fs::is_directory(folder, ec)) return Status::invalidArgument(path.string() + ": " + folder.string() + " is not a folder");
+  const fs::path probe = tempPathFor(path);
+  {
+    std::ofstream out(probe, std::ios::binary | std::ios::trunc);
+    if (!out) return Status::ioError(path.string() + ": cannot write there (" + std::strerror(errno) + ")");
+  }
+  fs::remove(probe, ec);
   return Status::ok();
 }
 

@@ -1,6 +1,10 @@
 #include "core/file_io.hpp"
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -44,6 +48,36 @@ TEST(FileIo, UnwritableTargetLeavesNothing) {
   Status s = writeFileAtomic(file, std::string_view("x"));
   EXPECT_FALSE(s.isOk());
   EXPECT_FALSE(fs::exists(file));
+  fs::remove_all(dir);
+}
+
+TEST(FileIo, CheckOutputPathAcceptsAWritablePathAndLeavesNothing) {
+  const fs::path dir = scratchDir();
+  EXPECT_TRUE(checkOutputPath(dir / "out.glb").isOk());
+  EXPECT_TRUE(fs::is_empty(dir));  // the probe file is gone
+  fs::remove_all(dir);
+}
+
+TEST(FileIo, CheckOutputPathNamesWhatIsWrong) {
+  const fs::path dir = scratchDir();
+  struct Case {
+    fs::path path;
+    std::string expected;
+  };
+  std::ofstream(dir / "plain.txt") << "x";
+  const std::vector<Case> cases = {
+      {"", "empty"},
+      {dir, "is a folder"},
+      {dir / "missing_sub" / "x.glb", "does not exist"},
+      {dir / "plain.txt" / "x.glb", "is not a folder"},
+      {dir / std::string(400, 'n'), "cannot write there"},  // longer than NAME_MAX
+  };
+  for (const Case& c : cases) {
+    const Status s = checkOutputPath(c.path);
+    EXPECT_FALSE(s.isOk()) << c.path;
+    EXPECT_NE(s.message().find(c.expected), std::string::npos) << s.message();
+  }
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // plain.txt only
   fs::remove_all(dir);
 }
 

@@ -111,6 +111,8 @@ Result<RenderJob> parseRenderJob(const Args& args, const std::string& command) {
     if (!std::filesystem::is_directory(dir, ec)) {
       return Status::notFound(flag + value + ": folder " + dir.string() + " does not exist");
     }
+    // A name too long, a folder in the way or no permission: fail before rendering.
+    if (Status s = core::checkOutputPath(path); !s) return Status(s.code(), flag + s.message());
     return Status::ok();
   };
   const auto out = args.value(render ? "out" : "screenshot");

@@ -33,4 +33,11 @@ std::filesystem::path tempPathFor(const std::filesystem::path& path);
 /// Renames `temp` to `path`; removes `temp` on failure.
 Status commitTempFile(const std::filesystem::path& temp, const std::filesystem::path& path);
 
+/// Checks that `path` can be written, before any work is done: it is not empty and not a folder,
+/// its folder exists, and a file can be created there (probed with a temporary file beside it,
+/// removed at once). Commands with several outputs check them all first, so a bad one fails at
+/// once instead of after a long computation, and never after another output was written.
+/// Fails with kInvalidArgument, kNotFound or kIoError naming the path and the reason.
+Status checkOutputPath(const std::filesystem::path& path);
+
 }  // namespace figurine::core
