@@ -63,6 +63,7 @@ struct Instance::Scratch {
   std::vector<glm::vec3> tri_lo, tri_hi, tri_v;     // per triangle: box and mean velocity
   std::vector<glm::vec3> tri_glo, tri_ghi;          // ... box grown by the largest pair reach
   std::vector<std::uint32_t> cluster_order;
+  std::vector<glm::vec3> sweep_lo, sweep_hi;        // cluster_lo/hi in cluster_order
   // Self-collision candidate pairs of this step.
   struct SelfPair {
     std::uint32_t particle;

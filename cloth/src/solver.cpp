@@ -338,6 +338,13 @@ Status Solver::step(Instance& inst, float dt_s) {
     std::sort(s.cluster_order.begin(), s.cluster_order.end(), [&](std::uint32_t l, std::uint32_t r) {
       return s.cluster_lo[l][ax] < s.cluster_lo[r][ax];
     });
+    // The boxes in sweep order, contiguous, so that the sweep below streams through memory.
+    s.sweep_lo.resize(nc);
+    s.sweep_hi.resize(nc);
+    for (std::size_t o = 0; o < nc; ++o) {
+      s.sweep_lo[o] = s.cluster_lo[s.cluster_order[o]];
+      s.sweep_hi[o] = s.cluster_hi[s.cluster_order[o]];
+    }
     const auto rest = fabric.restPositions();
     const bool seams = !s.seam_keys.empty();
     const float self_h2 = self_h * self_h;
@@ -349,12 +356,14 @@ Status Solver::step(Instance& inst, float dt_s) {
       auto& out = s.self_pairs_t[static_cast<std::size_t>(th)];
       for (std::size_t oa = oa_begin; oa < oa_end; ++oa) {
         const std::uint32_t ca = s.cluster_order[oa];
+        const glm::vec3 alo = s.sweep_lo[oa], ahi = s.sweep_hi[oa];
+        const float a_end = ahi[ax];
         for (std::size_t ob = oa + 1; ob < nc; ++ob) {
+          const glm::vec3& blo = s.sweep_lo[ob];
+          if (blo[ax] > a_end) break;
+          const glm::vec3& bhi = s.sweep_hi[ob];
+          if (blo.y > ahi.y || alo.y > bhi.y || blo.z > ahi.z || alo.z > bhi.z) continue;
           const std::uint32_t cb = s.cluster_order[ob];
-          if (s.cluster_lo[cb][ax] > s.cluster_hi[ca][ax]) break;
-          if (s.cluster_lo[cb].y > s.cluster_hi[ca].y || s.cluster_lo[ca].y > s.cluster_hi[cb].y ||
-              s.cluster_lo[cb].z > s.cluster_hi[ca].z || s.cluster_lo[ca].z > s.cluster_hi[cb].z)
-            continue;
           const glm::ivec3 dc = s.cluster_cell[ca] - s.cluster_cell[cb];
           if (std::abs(dc.x) <= 1 && std::abs(dc.y) <= 1 && std::abs(dc.z) <= 1) continue;
           // Particles of one cluster against the triangles of the other, both ways.
@@ -663,21 +672,33 @@ Status Solver::step(Instance& inst, float dt_s) {
   for (auto& t : s.batch_tmp) t.resize(4 * largest_colour);
 
   // Predict one particle for the substep ending at fraction t1 of the step.
-  auto predict = [&](std::size_t k, float t1) {
-    s.x_prev[k] = x[k];
-    if (w[k] == 0.0f) {
-      if (inst.m_pin_moving[k]) x[k] = s.pin_start[k] + (inst.m_pin_target[k] - s.pin_start[k]) * t1;
+  // Raw pointers for the per-particle passes: the arrays are not resized within the step, and
+  // locals (unlike the vectors' own pointers) cannot alias the floats the passes store, so the
+  // compiler need not reload them after every store.
+  glm::vec3* const px = x.data();
+  glm::vec3* const pv = v.data();
+  glm::vec3* const pxp = s.x_prev.data();
+  const float* const pw = w.data();
+  const glm::vec3* const pnormal = s.normals.data();
+  const glm::vec3* const ppin_start = s.pin_start.data();
+  const glm::vec3* const ppin_target = inst.m_pin_target.data();
+  const std::uint8_t* const ppin_moving = inst.m_pin_moving.data();
+  auto predict = [px, pv, pxp, pw, pnormal, ppin_start, ppin_target, ppin_moving, g, h,
+                  drag_per_mass](std::size_t k, float t1) {
+    pxp[k] = px[k];
+    if (pw[k] == 0.0f) {
+      if (ppin_moving[k]) px[k] = ppin_start[k] + (ppin_target[k] - ppin_start[k]) * t1;
       return;
     }
-    glm::vec3 vk = v[k] + g * h;
+    glm::vec3 vk = pv[k] + g * h;
     if (drag_per_mass > 0.0f) {
-      const float vn = glm::dot(vk, s.normals[k]);
+      const float vn = glm::dot(vk, pnormal[k]);
       // Implicit in the normal speed so the drag can never reverse it: vn' = vn/(1+k|vn|h).
       const float vn_new = vn / (1.0f + drag_per_mass * std::abs(vn) * h);
-      vk += s.normals[k] * (vn_new - vn);
+      vk += pnormal[k] * (vn_new - vn);
     }
-    v[k] = vk;
-    x[k] += vk * h;
+    pv[k] = vk;
+    px[k] += vk * h;
   };
 
   for (int sub = 0; sub < substeps; ++sub) {
@@ -853,14 +874,15 @@ Status Solver::step(Instance& inst, float dt_s) {
     // Rest damping below rest_speed_m_s (see SimParams): factor 1 − c·h·(1 − |v|/v_rest).
     const bool last = sub + 1 == substeps;
     const float t1_next = static_cast<float>(sub + 2) / static_cast<float>(substeps);
+    const float v_scale = inv_h * damp;
     pool.run(n, [&](int, std::size_t b, std::size_t e) {
       for (std::size_t k = b; k < e; ++k) {
-        glm::vec3 vk = (x[k] - s.x_prev[k]) * (inv_h * damp);
+        glm::vec3 vk = (px[k] - pxp[k]) * v_scale;
         if (rest_damp_h > 0.0f) {
           const float s2 = glm::dot(vk, vk);
           if (s2 < rest_v2) vk *= std::max(0.0f, 1.0f - rest_damp_h * (1.0f - std::sqrt(s2) * inv_rest_v));
         }
-        v[k] = vk;
+        pv[k] = vk;
         if (!last) predict(k, t1_next);
       }
     });
