@@ -15,6 +15,11 @@ layout(constant_id = 1) const uint kShading = 0u;  // kShadingDefault .. kShadin
 layout(constant_id = 2) const bool kTextured = false;
 layout(constant_id = 3) const bool kColored = false;
 layout(constant_id = 4) const bool kDoubleSided = false;
+// ShadowFilter::kSoft: four taps (shadowFactor), chosen per frame where a shadow texel covers
+// more than 1.5 pixels, so that large images show a smooth shadow edge instead of the texel
+// staircase of one tap.
+layout(constant_id = 7) const bool kSoftShadow = false;
+const int kShadowTaps = kSoftShadow ? 4 : 1;
 
 layout(set = 0, binding = 1) uniform sampler2DShadow shadow_map;
 layout(set = 1, binding = 1) uniform sampler2D base_texture;
@@ -140,7 +145,7 @@ void main() {
     const vec3 l1 = frame.light_dir[1].xyz;
     vec3 light = frame.ambient.rgb;
     if (frame.light_dir[0].w > 0.0) {
-      light += shadowFactor(up, l0, 1) * max(l0.y, 0.0) * frame.light_color[0].rgb * frame.light_dir[0].w;
+      light += shadowFactor(up, l0, kShadowTaps) * max(l0.y, 0.0) * frame.light_color[0].rgb * frame.light_dir[0].w;
     }
     if (frame.light_dir[1].w > 0.0) light += max(l1.y, 0.0) * frame.light_color[1].rgb * frame.light_dir[1].w;
     // The ground quad carries its local coordinates in [-1, 1] as uv: fade into the background.
@@ -159,7 +164,7 @@ void main() {
   vec3 color = vec3(0.0);
   const vec3 l0 = frame.light_dir[0].xyz;  // unit length (normalised on the host)
   if (frame.light_dir[0].w > 0.0) {
-    color += shadowFactor(n, l0, 1) *
+    color += shadowFactor(n, l0, kShadowTaps) *
              shade(kShading, base.rgb, n, v, l0, frame.light_color[0].rgb * frame.light_dir[0].w, rough, draw.params.y);
   }
   if (frame.light_dir[1].w > 0.0) {

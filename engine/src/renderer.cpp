@@ -128,10 +128,11 @@ struct PipelineVariant {
   /// Positions and normals come from a host-skinned vertex buffer (binding 1), the rest of the
   /// attributes from the mesh's (binding 0); skinned and morphed are then false.
   bool host_skinned = false;
+  bool soft_shadow = false;  ///< four shadow taps (ShadowFilter::kSoft), mesh and ground roles
   std::uint32_t key() const {
     return static_cast<std::uint32_t>(role) | shading << 2 | (textured ? 1u : 0u) << 5 | (colored ? 1u : 0u) << 6 |
            (double_sided ? 1u : 0u) << 7 | (skinned ? 1u : 0u) << 8 | (morphed ? 1u : 0u) << 9 |
-           (depth_pass ? 1u : 0u) << 10 | (host_skinned ? 1u : 0u) << 11;
+           (depth_pass ? 1u : 0u) << 10 | (host_skinned ? 1u : 0u) << 11 | (soft_shadow ? 1u : 0u) << 12;
   }
 };
 
@@ -140,7 +141,7 @@ struct SpecData {
   VkBool32 unused0 = VK_FALSE;
   std::uint32_t shading = 0;
   VkBool32 textured = VK_FALSE, colored = VK_FALSE, double_sided = VK_FALSE, skinned = VK_FALSE,
-           morphed = VK_FALSE;
+           morphed = VK_FALSE, soft_shadow = VK_FALSE;
 };
 constexpr std::uint32_t kFlagSkinned = 1, kFlagTexture = 2, kFlagColors = 4, kFlagDoubleSided = 8;
 
@@ -781,8 +782,8 @@ Result<VkPipeline> VulkanRenderer::makePipeline(VkRenderPass pass, VkPipelineLay
                                                 VkCullModeFlags cull, VkCompareOp depth_op,
                                                 bool depth_write, bool blend, float depth_bias,
                                                 const SpecData& spec_data, bool host_skinned) {
-  static_assert(sizeof(SpecData) == 7 * 4, "one 4-byte entry per constant_id");
-  std::array<VkSpecializationMapEntry, 7> entries{};
+  static_assert(sizeof(SpecData) == 8 * 4, "one 4-byte entry per constant_id");
+  std::array<VkSpecializationMapEntry, 8> entries{};
   for (std::uint32_t i = 0; i < entries.size(); ++i) entries[i] = {i, 4 * i, 4};
   VkSpecializationInfo spec{static_cast<std::uint32_t>(entries.size()), entries.data(), sizeof spec_data,
                             &spec_data};
@@ -1147,6 +1148,7 @@ Result<VkPipeline> VulkanRenderer::pipeline(const PipelineVariant& requested) {
   spec.double_sided = v.double_sided ? VK_TRUE : VK_FALSE;
   spec.skinned = v.skinned ? VK_TRUE : VK_FALSE;
   spec.morphed = v.morphed ? VK_TRUE : VK_FALSE;
+  spec.soft_shadow = v.soft_shadow ? VK_TRUE : VK_FALSE;
   Result<VkPipeline> p = Status::internal("unset");
   switch (v.role) {
     case PipelineRole::kMesh:
@@ -1808,12 +1810,26 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
                                "(VK_RESOLVE_MODE_SAMPLE_ZERO_BIT); use msaa_samples = 1");
   }
   if (want_depth) FIG_RETURN_IF_ERROR(createDepthTargets());
+  // Shadow filter: how many pixels a shadow texel covers at the shadow centre (orthographic light
+  // frustum 2 r wide over the map; the camera's pixels per metre at the centre's view depth).
+  bool soft_shadow = m_desc.shadow_filter == ShadowFilter::kSoft;
+  if (m_desc.shadow_filter == ShadowFilter::kAuto) {
+    const float texel_m = 2.0f * std::max(frame.shadow_radius_m, 0.05f) /
+                          static_cast<float>(std::clamp(m_desc.shadow_map_size, 256, 8192));
+    float px_per_m = 0.5f * static_cast<float>(m_extent.height) * std::abs(frame.projection[1][1]);
+    if (frame.projection[2][3] != 0.0f) {  // perspective: divide by the view depth
+      const float depth = -(frame.view * glm::vec4(frame.shadow_center, 1.0f)).z;
+      px_per_m = depth > 1e-3f ? px_per_m / depth : 0.0f;
+    }
+    soft_shadow = texel_m * px_per_m > 1.5f;
+  }
   // Pipelines per draw (colour, wireframe, shadow), created on first use.
   std::vector<std::array<VkPipeline, 3>> pipes(draws.size());
   for (size_t i = 0; i < draws.size(); ++i) {
     const GpuMesh& g = meshOf(draws[i].mesh);
     PipelineVariant mv = variantOf(g, PipelineRole::kMesh);
     mv.depth_pass = want_depth;
+    mv.soft_shadow = soft_shadow;
     FIG_ASSIGN_OR_RETURN(pipes[i][0], pipeline(mv));
     if (draws[i].wireframe) {
       PipelineVariant wv = variantOf(g, PipelineRole::kWire);
@@ -1827,6 +1843,7 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
     PipelineVariant gv;
     gv.role = PipelineRole::kGround;
     gv.depth_pass = want_depth;
+    gv.soft_shadow = soft_shadow;
     FIG_ASSIGN_OR_RETURN(ground_pipe, pipeline(gv));
   }
   if (frame.lines && m_line_vertex_count) {
@@ -2090,6 +2107,7 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   m_stats = {};
   m_stats.shadow_pass = shadow_pass;
   m_stats.host_skinned_vertices = host_skinned_vertices;
+  m_stats.shadow_taps = soft_shadow ? 4u : 1u;
   for (const DrawItem& d : draws) {
     m_stats.triangles += meshOf(d.mesh).index_count / 3;
     ++m_stats.draws;

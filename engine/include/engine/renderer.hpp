@@ -39,6 +39,15 @@ enum class SkinningMode {
   kHost,    ///< once per draw and frame on the calling thread(s), then drawn as a static mesh
 };
 
+/// How the first light's shadow map is filtered on meshes and the ground.
+enum class ShadowFilter {
+  /// kSoft where a shadow texel covers more than 1.5 pixels at the shadow centre (large images:
+  /// the one-tap edge shows the texel staircase there), else kSharp.
+  kAuto,
+  kSharp,  ///< one bilinear compare tap (2 x 2 PCF)
+  kSoft,   ///< four bilinear compare taps one texel apart (3 x 3 texel tent, 16 compares)
+};
+
 /// How to create a renderer. Zero values are the documented defaults.
 struct RendererDesc {
   int width = 0;              ///< offscreen image width in pixels (0 = 1280); ignored with a window
@@ -50,6 +59,7 @@ struct RendererDesc {
   int shadow_map_size = 1024; ///< texels per side of the shadow map
   SkinningMode skinning = SkinningMode::kAuto;
   int skinning_threads = 2;   ///< host skinning: threads per mesh (the caller included), 1..8
+  ShadowFilter shadow_filter = ShadowFilter::kAuto;
 };
 
 /// The device the renderer runs on.
@@ -165,6 +175,8 @@ struct FrameStats {
   bool shadow_pass = false;
   /// Vertices skinned (or morphed) on the host this frame (SkinningMode; 0 = all on the device).
   std::uint64_t host_skinned_vertices = 0;
+  /// Bilinear shadow-compare taps per shaded pixel this frame: 1 (kSharp) or 4 (kSoft).
+  std::uint32_t shadow_taps = 1;
 };
 
 class Renderer {
