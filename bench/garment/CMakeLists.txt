@@ -5,3 +5,10 @@ add_executable(bench_garment bench_garment.cpp ${CMAKE_SOURCE_DIR}/apps/figurine
 target_include_directories(bench_garment PRIVATE ${CMAKE_SOURCE_DIR}/apps/figurine)
 target_compile_definitions(bench_garment PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(bench_garment PRIVATE figurine::garment figurine::avatar figurine::core nlohmann_json::nlohmann_json)
+
+# garment_diag: shape diagnosis of one drape (open boundary loops, top edge, deepest and fastest
+# particles, fit report).
+add_executable(garment_diag garment_diag.cpp ${CMAKE_SOURCE_DIR}/apps/figurine/garment_glue.cpp)
+target_include_directories(garment_diag PRIVATE ${CMAKE_SOURCE_DIR}/apps/figurine)
+target_compile_definitions(garment_diag PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(garment_diag PRIVATE figurine::garment figurine::avatar figurine::core nlohmann_json::nlohmann_json)

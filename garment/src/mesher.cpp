@@ -12,6 +12,10 @@ namespace {
 
 using core::Status;
 
+// Seam samples closer than this fraction of the edge length to a panel corner are that corner,
+// and seam breakpoints (corners of either side) closer than it are merged (see sideSamples).
+constexpr float kCornerSnapEdges = 0.3f;
+
 // A sample on a panel outline: polygon edge `edge`, parameter t in [0, 1) along it.
 struct EdgeParam {
   int edge;
@@ -41,9 +45,15 @@ float distanceToOutline(const std::vector<glm::vec2>& p, glm::vec2 q) {
   return best;
 }
 
-// Maps arc-length fractions along a seam side to polygon edge parameters.
+// Maps arc-length fractions along a seam side to polygon edge parameters. A fraction within
+// `snap_cm` of arc length of one of the side's corners is that corner: both sides of a seam are
+// sampled at the same fractions, and a corner of one side (the shorts' outseam at the hip on the
+// front) lies a few millimetres from the other side's corner in fraction; sampling both left a
+// corner and a near-duplicate beside it on each side, joined by a 0.2 mm edge that the drape
+// stretched by 125 % (and a hair-off duplicate that Delaunay dropped took its seam pair with it:
+// a hole at the shorts' centre back). The caller merges breakpoints closer than snap_cm first.
 std::vector<EdgeParam> sideSamples(const SeamSide& side, const Panel& panel,
-                                   const std::vector<float>& fractions) {
+                                   const std::vector<float>& fractions, float snap_cm) {
   const int n = static_cast<int>(panel.points_cm.size());
   const std::vector<int> idx = seamSidePoints(side, n);
   std::vector<float> cum{0.0f};
@@ -54,24 +64,20 @@ std::vector<EdgeParam> sideSamples(const SeamSide& side, const Panel& panel,
   std::vector<EdgeParam> out;
   for (float f : fractions) {
     const float s = f * total;
-    std::size_t k = 0;
-    while (k + 2 < cum.size() && s > cum[k + 1] - 1e-5f * total) ++k;
-    const float seg = cum[k + 1] - cum[k];
-    float local = seg > 0 ? (s - cum[k]) / seg : 0.0f;
-    local = std::clamp(local, 0.0f, 1.0f);
-    if (local > 1.0f - 1e-5f) {  // the end corner of this path segment
-      out.push_back({idx[k + 1], 0.0f});
+    // The nearest corner of the path (a polygon point is the start, t = 0, of its polygon edge).
+    std::size_t corner = 0;
+    for (std::size_t j = 1; j < cum.size(); ++j)
+      if (std::abs(cum[j] - s) < std::abs(cum[corner] - s)) corner = j;
+    if (std::abs(cum[corner] - s) < snap_cm) {
+      out.push_back({idx[corner], 0.0f});
       continue;
     }
-    if (!side.reversed) {
-      out.push_back({idx[k], local});
-    } else {
-      // Walking backward, path segment idx[k] → idx[k+1] is polygon edge idx[k+1] run in reverse.
-      if (local < 1e-5f)
-        out.push_back({idx[k], 0.0f});
-      else
-        out.push_back({idx[k + 1], 1.0f - local});
-    }
+    std::size_t k = 0;
+    while (k + 2 < cum.size() && s > cum[k + 1]) ++k;
+    const float seg = cum[k + 1] - cum[k];
+    const float local = std::clamp(seg > 0 ? (s - cum[k]) / seg : 0.0f, 0.0f, 1.0f);
+    // Walking backward, path segment idx[k] → idx[k+1] is polygon edge idx[k+1] run in reverse.
+    out.push_back(side.reversed ? EdgeParam{idx[k + 1], 1.0f - local} : EdgeParam{idx[k], local});
   }
   return out;
 }
@@ -186,17 +192,33 @@ core::Result<PatternMesh> meshPattern(const Pattern& pattern, const std::vector<
     const std::vector<float> bb = cornerFractions(s.b, B);
     br.insert(br.end(), bb.begin(), bb.end());
     std::sort(br.begin(), br.end());
-    br.erase(std::unique(br.begin(), br.end(), [](float x, float y) { return y - x < 1e-4f; }),
-             br.end());
     const float len = std::max(seamSideLength_cm(s.a, A), seamSideLength_cm(s.b, B));
+    // Corners of the two sides closer than the snap distance become one breakpoint (their
+    // mean; the path ends stay at 0 and 1), where each side then takes its own corner.
+    const float snap_cm = kCornerSnapEdges * h;
+    {
+      std::vector<float> merged;
+      for (float b : br) {
+        if (!merged.empty() && (b - merged.back()) * len < snap_cm) {
+          if (merged.size() > 1 && b < 1.0f) merged.back() = 0.5f * (merged.back() + b);
+          else if (b >= 1.0f) merged.back() = 1.0f;
+          continue;
+        }
+        merged.push_back(b);
+      }
+      if (merged.size() < 2) merged = {0.0f, 1.0f};
+      merged.front() = 0.0f;
+      merged.back() = 1.0f;
+      br = std::move(merged);
+    }
     std::vector<float> fr{0.0f};
     for (std::size_t k = 0; k + 1 < br.size(); ++k) {
       const int m = std::max(1, static_cast<int>(std::lround((br[k + 1] - br[k]) * len / h)));
       for (int q = 1; q <= m; ++q) fr.push_back(br[k] + (br[k + 1] - br[k]) * q / m);
     }
     fr.back() = 1.0f;
-    std::array<SideSamples, 2> ss{SideSamples{pa, sideSamples(s.a, A, fr)},
-                                  SideSamples{pb, sideSamples(s.b, B, fr)}};
+    std::array<SideSamples, 2> ss{SideSamples{pa, sideSamples(s.a, A, fr, snap_cm)},
+                                  SideSamples{pb, sideSamples(s.b, B, fr, snap_cm)}};
     for (const SideSamples& side : ss) {
       for (const EdgeParam& e : side.samples)
         if (e.t > 0.0f) params[static_cast<std::size_t>(side.panel)][static_cast<std::size_t>(e.edge)].push_back(e.t);

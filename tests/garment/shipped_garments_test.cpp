@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -85,6 +86,46 @@ TEST_P(Shipped, EveryVertexIsInATriangle) {
         EXPECT_LT(pr[0], m->points_cm.size());
         EXPECT_LT(pr[1], m->points_cm.size());
       }
+    }
+}
+
+// Number of connected open boundary loops of the welded mesh.
+int openLoops(const PatternMesh& m, const std::vector<std::uint32_t>& weld) {
+  std::map<std::uint32_t, std::vector<std::uint32_t>> adj;
+  for (const auto& e : boundaryEdges(m, weld)) {
+    adj[e[0]].push_back(e[1]);
+    adj[e[1]].push_back(e[0]);
+  }
+  std::set<std::uint32_t> seen;
+  int loops = 0;
+  for (const auto& [start, nb] : adj) {
+    if (seen.count(start)) continue;
+    ++loops;
+    std::vector<std::uint32_t> stack{start};
+    while (!stack.empty()) {
+      const std::uint32_t v = stack.back();
+      stack.pop_back();
+      if (!seen.insert(v).second) continue;
+      for (std::uint32_t w : adj[v]) stack.push_back(w);
+    }
+  }
+  return loops;
+}
+
+// After welding, each garment is closed except at its openings: no hole where seams meet (the
+// shorts had one at the centre back's hip corner: a corner sample a hair off the corner became a
+// duplicate vertex and its seam pair was dropped). T-shirt: neck, hem, two sleeve ends; skirt:
+// waist, hem; shorts: waist, two leg ends; dress: neck, hem, two armholes.
+TEST_P(Shipped, WeldedGarmentIsOpenOnlyAtItsOpenings) {
+  const std::map<std::string, int> openings{{"tshirt", 4}, {"skirt", 2}, {"shorts", 3}, {"dress", 4}};
+  auto p = loadPattern(kDir / (std::string(GetParam()) + ".json"));
+  ASSERT_TRUE(p.isOk()) << p.status().message();
+  for (const auto& s : p->sizes)
+    for (float edge : {1.0f, 1.5f, 2.0f, 3.0f}) {
+      auto m = meshPattern(*p, *p->gradedPanels(s), edge);
+      ASSERT_TRUE(m.isOk()) << s << ": " << m.status().message();
+      const auto weld = weldMap(*m, nullptr);
+      EXPECT_EQ(openLoops(*m, weld), openings.at(GetParam())) << GetParam() << ":" << s << " at " << edge << " cm";
     }
 }
 
