@@ -29,6 +29,9 @@ nlohmann::json toJson(const fb::SceneResult& r) {
   j["cpu_ms_per_active_frame"] = r.cpu_ms_per_active_frame;
   j["ms_per_1k_particles"] = r.ms_per_frame * 1000.0 / r.particles;
   j["max_edge_ratio"] = r.max_edge_ratio;
+  j["max_edge_ratio_frame"] = r.max_edge_ratio_frame;
+  j["max_edge_ratio_particle"] = r.max_edge_ratio_particle;
+  j["last_frame_max_edge_ratio"] = r.last_frame_max_edge_ratio;
   j["mean_strain"] = r.mean_strain;
   j["penetrating"] = r.penetrating ? nlohmann::json(*r.penetrating) : nlohmann::json(nullptr);
   j["max_penetration_mm"] =

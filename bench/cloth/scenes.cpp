@@ -132,7 +132,11 @@ SceneResult measure(const SceneSpec& scene, const std::string& solver, ClothRun&
     int edges = 0;
     auto edge = [&](int a, int b) {
       const double ratio = glm::length(x[a] - x[b]) / rest;
-      r.max_edge_ratio = std::max(r.max_edge_ratio, ratio);
+      if (ratio > r.max_edge_ratio) {
+        r.max_edge_ratio = ratio;
+        r.max_edge_ratio_frame = f;
+        r.max_edge_ratio_particle = a;
+      }
       if (ratio > frame_max) { frame_max = ratio; worst = x[a]; worst_a = a; }
       frame_sum += std::abs(ratio - 1.0);
       ++edges;
@@ -143,6 +147,7 @@ SceneResult measure(const SceneSpec& scene, const std::string& solver, ClothRun&
         if (row + 1 < n) edge(row * n + c, (row + 1) * n + c);
       }
     strain_sum += frame_sum / edges;
+    r.last_frame_max_edge_ratio = frame_max;
     if (trace_p >= 0 && trace_p < static_cast<int>(x.size()))
       std::fprintf(stderr, "p%d frame %d (%.5f %.5f %.5f) |x| %.5f speed %.4f\n", trace_p, f, x[trace_p].x,
                    x[trace_p].y, x[trace_p].z, glm::length(x[trace_p]),

@@ -72,6 +72,12 @@ struct SceneResult {
   int active_frames = 0;
   double cpu_ms_per_active_frame = 0;
   double max_edge_ratio = 0, mean_strain = 0;
+  // Where and when the largest edge ratio occurred: frame (0-based), the edge's first particle
+  // (grid index row * N + col) and the largest ratio of the last frame (the steady state, when
+  // the cloth has come to rest).
+  int max_edge_ratio_frame = -1;
+  int max_edge_ratio_particle = -1;
+  double last_frame_max_edge_ratio = 0;
   std::optional<int> penetrating;           // empty for scenes without a sphere
   std::optional<double> max_penetration_mm;
   std::optional<int> frames_to_rest;        // empty when never at rest

@@ -11,7 +11,7 @@ def fmt(v, f="{:.2f}"):
 
 rows = json.load(sys.stdin)
 print("| scene | solver | threads | particles | ms/frame (CPU) | CPU ms per moving frame (frames) | ms/frame wall, mean / p95 | "
-      "wall ms per 1k particles | max edge ratio | mean strain | particles inside | deepest (mm) | "
+      "wall ms per 1k particles | max edge ratio (frame) / last frame | mean strain | particles inside | deepest (mm) | "
       "frames to rest | failed |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
@@ -19,7 +19,9 @@ for r in rows:
         r["scene"], r["solver"], r["threads"], r["particles"], fmt(r["cpu_ms_per_frame"]),
         fmt(r.get("cpu_ms_per_active_frame")), r.get("active_frames", "—"),
         fmt(r["ms_per_frame"]), fmt(r["ms_per_frame_p95"]), fmt(r["ms_per_1k_particles"], "{:.3f}"),
-        fmt(r["max_edge_ratio"], "{:.3f}"), fmt(r["mean_strain"], "{:.4f}"),
+        "{} ({}) / {}".format(fmt(r["max_edge_ratio"], "{:.3f}"), r.get("max_edge_ratio_frame", "—"),
+                              fmt(r.get("last_frame_max_edge_ratio"), "{:.3f}")),
+        fmt(r["mean_strain"], "{:.4f}"),
         fmt(r["penetrating"], "{}"), fmt(r["max_penetration_mm"], "{:.1f}"),
         fmt(r["frames_to_rest"], "{}"), "yes" if r["failed"] else "no"))
 print()
