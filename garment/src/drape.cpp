@@ -20,6 +20,9 @@ namespace {
 
 using core::Status;
 constexpr float kPi = 3.14159265358979f;
+// Height above the crotch over which a leg panel's placement moves from the leg's cylinder onto
+// the pelvis's (placePanels).
+constexpr float kSeatBlend_m = 0.04f;
 
 const BodyRegion* findRegion(const Body& body, const std::string& name) {
   for (const BodyRegion& r : body.regions)
@@ -230,6 +233,7 @@ core::Result<std::vector<glm::vec3>> placePanels(const Pattern& pattern, const s
     radius_m[r->name] = std::max(r->radius_m + clearance_cm * 0.01f,
                                  width_cm[r->name] * 0.01f / (2.0f * kPi) * 1.02f);
   }
+  const BodyRegion* pelvis = findRegion(body, "pelvis");
   std::vector<glm::vec3> out(mesh.points_cm.size());
   for (std::size_t v = 0; v < out.size(); ++v) {
     const Panel& pn = panels[mesh.panel[v]];
@@ -242,6 +246,25 @@ core::Result<std::vector<glm::vec3>> placePanels(const Pattern& pattern, const s
     const float theta = (q.x - centre_x[mesh.panel[v]]) * 0.01f / rad;
     out[v] = r.anchor_m + r.axis * ((q.y - pn.placement.anchor_y_cm) * 0.01f) +
              (o * std::cos(theta) + right * std::sin(theta)) * rad;
+    // A leg panel above the crotch (the seat and front rise of trousers) lies around the pelvis,
+    // not the leg: the leg's cylinder crosses the midline there and put the seat inside the
+    // buttocks (male shorts: back panels 1 cm inside, caught there, 50 % stretched and the skin
+    // showing through). Above the anchor, the point is pushed out radially from the pelvis axis
+    // to the pelvis cylinder (radius + clearance), fading in over kSeatBlend_m so the panel stays
+    // continuous at the crotch.
+    if (pelvis && (r.name == "left_leg" || r.name == "right_leg")) {
+      const float above_m = (q.y - pn.placement.anchor_y_cm) * 0.01f;
+      if (above_m > 0.0f) {
+        const glm::vec3 c = pelvis->anchor_m + pelvis->axis * glm::dot(out[v] - pelvis->anchor_m, pelvis->axis);
+        const glm::vec3 d = out[v] - c;
+        const float dist = glm::length(d);
+        const float want = pelvis->radius_m + clearance_cm * 0.01f;
+        if (dist > 1e-6f && dist < want) {
+          const float t = std::min(1.0f, above_m / kSeatBlend_m);
+          out[v] = c + d * ((dist + (want - dist) * t) / dist);
+        }
+      }
+    }
   }
   return out;
 }

@@ -2,6 +2,7 @@
 // a cone widening above it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -82,6 +83,37 @@ TEST(Drape, PlacementIsOutsideTheBody) {
   ASSERT_TRUE(placed.isOk()) << placed.status().message();
   for (const glm::vec3& x : *placed)
     EXPECT_GT(std::hypot(x.x, x.z), 0.25f + 0.02f);
+}
+
+// A leg panel reaching above the crotch (trousers' seat) is placed around the pelvis there, not
+// on the leg's cylinder, which crosses the midline and would put the seat inside the buttocks.
+TEST(Drape, LegPanelAboveTheCrotchIsPlacedAroundThePelvis) {
+  Body body = revolvedBody();
+  body.regions.push_back({"pelvis", {0.0f, 1.0f, 0.0f}, {0, 1, 0}, {0, 0, 1}, 0.20f});
+  body.regions.push_back({"left_leg", {0.09f, 0.7f, 0.0f}, {0, 1, 0}, {0, 0, 1}, 0.09f});
+  // The tube's top 30 cm (anchor at its bottom, y = 0) lies above the leg's anchor height.
+  Pattern p = tube(60.0f, "left_leg");
+  for (Panel& pn : p.panels) pn.placement.anchor_y_cm = 0.0f;
+  auto mesh = meshPattern(p, *p.gradedPanels("S"), 4.0f);
+  ASSERT_TRUE(mesh.isOk());
+  const float clearance_cm = 3.0f;
+  auto placed = placePanels(p, "S", *mesh, body, clearance_cm);
+  ASSERT_TRUE(placed.isOk()) << placed.status().message();
+  int above_blend = 0;
+  for (std::size_t v = 0; v < placed->size(); ++v) {
+    if (mesh->points_cm[v].y < 4.0f) continue;  // within the blend above the crotch
+    ++above_blend;
+    const glm::vec3 x = (*placed)[v];
+    EXPECT_GE(std::hypot(x.x, x.z), 0.20f + clearance_cm * 0.01f - 1e-4f) << "vertex " << v;
+  }
+  EXPECT_GT(above_blend, 10);
+  // Without a pelvis region the leg's cylinder (radius 0.09 + 0.03 m around x = 0.09) is used.
+  body.regions.erase(body.regions.end() - 2);
+  auto leg_only = placePanels(p, "S", *mesh, body, clearance_cm);
+  ASSERT_TRUE(leg_only.isOk()) << leg_only.status().message();
+  float nearest = 1e9f;
+  for (const glm::vec3& x : *leg_only) nearest = std::min(nearest, std::hypot(x.x, x.z));
+  EXPECT_LT(nearest, 0.10f);
 }
 
 TEST(Drape, MissingRegionCannotBePlaced) {
