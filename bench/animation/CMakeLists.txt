@@ -6,21 +6,19 @@ target_compile_definitions(bench_animation PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_
   FIGURINE_SHARED_DATA="${FIGURINE_SHARED_DATA}")
 add_executable(anim_export anim_export.cpp)
 target_link_libraries(anim_export PRIVATE figurine::avatar)
-# bench_dressed_walk: per-frame stages of the dressed walk (the `figurine animate` frame loop).
+# motion_diag: which body parts garments penetrate or tunnel through during a clip (diagnosis; the
+# `figurine animate` frame loop, no engine needed).
+add_executable(motion_diag motion_diag.cpp
+  ${CMAKE_SOURCE_DIR}/apps/figurine/animate_sim.cpp ${CMAKE_SOURCE_DIR}/apps/figurine/garment_glue.cpp)
+target_include_directories(motion_diag PRIVATE ${CMAKE_SOURCE_DIR}/apps/figurine)
+target_link_libraries(motion_diag PRIVATE figurine::avatar figurine::garment nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(motion_diag PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# bench_dressed_walk: per-frame stages of the dressed walk (the `figurine animate` frame loop + render).
 if(FIGURINE_BUILD_ENGINE)
-  add_executable(bench_dressed_walk bench_dressed_walk.cpp
-    ${CMAKE_SOURCE_DIR}/apps/figurine/gpu/animate_sim.cpp ${CMAKE_SOURCE_DIR}/apps/figurine/garment_glue.cpp)
-  target_include_directories(bench_dressed_walk PRIVATE ${CMAKE_SOURCE_DIR}/apps/figurine/gpu ${CMAKE_SOURCE_DIR}/apps/figurine)
+  add_executable(bench_dressed_walk bench_dressed_walk.cpp ${CMAKE_SOURCE_DIR}/apps/figurine/animate_sim.cpp
+    ${CMAKE_SOURCE_DIR}/apps/figurine/gpu/animate_render.cpp ${CMAKE_SOURCE_DIR}/apps/figurine/garment_glue.cpp)
+  target_include_directories(bench_dressed_walk PRIVATE ${CMAKE_SOURCE_DIR}/apps/figurine)
   target_link_libraries(bench_dressed_walk PRIVATE figurine::avatar figurine::garment figurine::engine
     nlohmann_json::nlohmann_json benchmark::benchmark Threads::Threads)
   target_compile_definitions(bench_dressed_walk PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-endif()
-# motion_diag: which body parts garments penetrate or tunnel through during a clip (diagnosis).
-if(FIGURINE_BUILD_ENGINE)
-  add_executable(motion_diag motion_diag.cpp
-    ${CMAKE_SOURCE_DIR}/apps/figurine/gpu/animate_sim.cpp ${CMAKE_SOURCE_DIR}/apps/figurine/garment_glue.cpp)
-  target_include_directories(motion_diag PRIVATE ${CMAKE_SOURCE_DIR}/apps/figurine/gpu ${CMAKE_SOURCE_DIR}/apps/figurine)
-  target_link_libraries(motion_diag PRIVATE figurine::avatar figurine::garment figurine::engine
-    nlohmann_json::nlohmann_json Threads::Threads)
-  target_compile_definitions(motion_diag PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()

@@ -1,16 +1,19 @@
 // bench_dressed_walk: one frame of the dressed walk, stage by stage, for the default female
-// figurine (female pool base member) in the shipped T-shirt and skirt (size 38, 3 cm cloth edge):
-// clip sampling (+ blend + local-to-model + skinning matrices), CPU LBS of the body, body collider
-// update, cloth step (both garments, 60 Hz cloth steps, 10 substeps), render (lavapipe, 640 x 720,
-// 4x MSAA, readback). The figures are the frame loop of `figurine animate` itself
-// (apps/figurine/gpu/animate_sim.cpp); the worst penetration and tunnelling of the clip come from
-// garment::MotionCheck. Items are frames. Run:
-//   build-animd-bench/bench/animation/bench_dressed_walk --benchmark_counters_tabular=true
+// figurine (female pool base member) in the shipped T-shirt and skirt (size 38): clip sampling
+// (+ blend + local-to-model + skinning matrices), CPU LBS of the body, body collider update,
+// cloth step (both garments, 60 Hz cloth steps, 10 substeps, body-point contacts per substep as
+// `figurine animate` runs them), render (lavapipe, body skinned on the GPU, garment meshes
+// updated in place) at three settings: 640 x 360 at 1x MSAA (an avatar view in a game or chat
+// window), 1280 x 720 at 1x and 1280 x 720 at 4x; draw and readback apart. The figures are the
+// frame loop of `figurine animate` itself (apps/figurine/animate_sim.cpp); the worst penetration
+// and tunnelling of the clip come from garment::MotionCheck. Items are frames. Run:
+//   build-animd/bench/animation/bench_dressed_walk --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
 #include <filesystem>
 
+#include "animate_render.hpp"
 #include "animate_sim.hpp"
 
 namespace {
@@ -25,6 +28,7 @@ void DressedWalkFrame(benchmark::State& state) {
   rq.fps = 30.0f;
   rq.edge_cm = static_cast<float>(state.range(0));
   rq.threads = static_cast<int>(state.range(1));
+  rq.motion.body_point_contacts = state.range(2) != 0;
   for (const char* g : {"tshirt:38", "skirt:38"}) {
     auto r = app::resolveGarment(g);
     if (!r) {
@@ -33,28 +37,41 @@ void DressedWalkFrame(benchmark::State& state) {
     }
     rq.garments.push_back(std::move(*r));
   }
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "bench_dressed_walk_frames";
+  struct Setting {
+    const char* name;
+    int w, h, msaa;
+  };
+  const Setting settings[] = {{"r360p1x", 640, 360, 1}, {"r720p1x", 1280, 720, 1}, {"r720p4x", 1280, 720, 4}};
   for (auto _ : state) {
     auto an = app::simulateAnimation(rq);
     if (!an) {
       state.SkipWithError(an.status().message().c_str());
       return;
     }
-    app::FrameRenderOptions fo;
-    auto render = app::renderAnimationFrames(*an, dir, fo);
-    if (!render) {
-      state.SkipWithError(render.status().message().c_str());
-      return;
+    double game_render = 0.0;
+    for (const Setting& st : settings) {
+      app::FrameRenderOptions fo;
+      fo.width = st.w;
+      fo.height = st.h;
+      fo.msaa_samples = st.msaa;
+      fo.write_png = false;
+      auto render = app::renderAnimationFrames(*an, {}, fo);
+      if (!render) {
+        state.SkipWithError(render.status().message().c_str());
+        return;
+      }
+      state.counters[std::string(st.name) + "_draw_ms"] = render->draw_ms;
+      state.counters[std::string(st.name) + "_readback_ms"] = render->readback_ms;
+      if (&st == &settings[0]) game_render = render->draw_ms;
     }
-    const double frame = an->sampling.mean_ms + an->skinning_cpu.mean_ms + an->collider.mean_ms + an->cloth.mean_ms + *render;
+    const double sim = an->sampling.mean_ms + an->skinning_cpu.mean_ms + an->collider.mean_ms + an->cloth.mean_ms;
     state.counters["sample_ms"] = an->sampling.mean_ms;
     state.counters["skin_ms"] = an->skinning_cpu.mean_ms;
     state.counters["collider_ms"] = an->collider.mean_ms;
     state.counters["cloth_ms"] = an->cloth.mean_ms;
     state.counters["cloth_max_ms"] = an->cloth.max_ms;
-    state.counters["render_ms"] = *render;
-    state.counters["frame_ms"] = frame;
-    state.counters["vs_16ms"] = frame / 16.0;
+    state.counters["frame_ms"] = sim + game_render;  // with the 640 x 360 1x draw, no readback
+    state.counters["vs_16ms"] = (sim + game_render) / 16.0;
     state.counters["frames"] = an->frames;
     state.SetItemsProcessed(state.items_processed() + an->frames);
     for (const app::GarmentMotionFigures& f : an->figures) {
@@ -66,11 +83,9 @@ void DressedWalkFrame(benchmark::State& state) {
       state.counters[k + "_edge"] = f.max_edge_ratio;
     }
   }
-  std::error_code ec;
-  std::filesystem::remove_all(dir, ec);
 }
-// Args: cloth edge (cm), solver threads.
-BENCHMARK(DressedWalkFrame)->Args({3, 1})->Args({3, 2})->Args({5, 2})->Iterations(1)->Unit(benchmark::kSecond);
+// Args: cloth edge (cm), solver threads, body-point contacts (0 off, 1 per substep).
+BENCHMARK(DressedWalkFrame)->Args({3, 1, 1})->Args({3, 2, 1})->Args({3, 1, 0})->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 

@@ -137,23 +137,24 @@ void MotionContact::buildGrid(std::span<const glm::vec3> x0, std::span<const glm
   }
 }
 
-core::Result<MotionContactStats> MotionContact::resolve(Instance& cloth, std::span<const glm::vec3> cloth_start,
-                                                        std::span<const glm::vec3> body_start,
-                                                        std::span<const glm::vec3> body_end,
-                                                        std::span<const glm::vec3> body_normals, float dt_s) {
+Status MotionContact::checkInput(std::size_t particles, std::span<const glm::vec3> cloth_start,
+                                std::span<const glm::vec3> body_start, std::span<const glm::vec3> body_end,
+                                std::span<const glm::vec3> body_normals, float dt_s) const {
   if (!(dt_s > 0.0f && std::isfinite(dt_s)))
     return Status::invalidArgument("dt_s = " + std::to_string(dt_s) + " must be finite and > 0");
-  if (cloth.particleCount() != m_particles)
-    return Status::invalidArgument("cloth: " + std::to_string(cloth.particleCount()) + " particles, the fabric has " +
+  if (particles != m_particles)
+    return Status::invalidArgument("cloth: " + std::to_string(particles) + " particles, the fabric has " +
                                    std::to_string(m_particles));
   FIG_RETURN_IF_ERROR(checkSpan(cloth_start, m_particles, "cloth_start"));
   FIG_RETURN_IF_ERROR(checkSpan(body_start, body_start.size(), "body_start"));
   FIG_RETURN_IF_ERROR(checkSpan(body_end, body_start.size(), "body_end"));
   FIG_RETURN_IF_ERROR(checkSpan(body_normals, body_start.size(), "body_normals"));
+  return Status::ok();
+}
 
-  MotionContactStats st;
-  const std::span<const glm::vec3> x1 = cloth.positions();
-  const std::span<const float> w = cloth.inverseMasses();
+void MotionContact::detect(std::span<const glm::vec3> cloth_start, std::span<const glm::vec3> x1,
+                           std::span<const glm::vec3> body_start, std::span<const glm::vec3> body_end,
+                           std::span<const glm::vec3> body_normals, MotionContactStats& st) {
   buildGrid(cloth_start, x1);
   const float h = m_options.thickness_m;
   const std::size_t n_tris = m_tris.size() / 3;
@@ -217,24 +218,26 @@ core::Result<MotionContactStats> MotionContact::resolve(Instance& cloth, std::sp
           }
         }
   }
-  if (m_contacts.empty()) return st;
+}
 
+void MotionContact::project(std::span<glm::vec3> x, std::span<const float> w, std::span<const glm::vec3> body_end,
+                            MotionContactStats& st) const {
+  const float h = m_options.thickness_m;
   // Projection: C = side · n·(p − x(β)) − h ≥ 0 with x(β) the triangle point under p (barycentric
   // β) and the body point kinematic; the correction is shared by the three particles in
   // proportion to w_i β_i (Bridson, Fedkiw & Anderson 2002, §7.1 impulse distribution; the PBD
   // point-triangle constraint of Müller et al. 2007, §4.4, with p of infinite mass).
-  m_x.assign(x1.begin(), x1.end());
   for (int it = 0; it < m_options.iterations; ++it) {
     for (const Contact& ct : m_contacts) {
       const std::uint32_t i0 = m_tris[3 * ct.tri], i1 = m_tris[3 * ct.tri + 1], i2 = m_tris[3 * ct.tri + 2];
       const glm::vec3& p = body_end[ct.point];
       glm::vec3 n, bary;
-      if (!unitNormal(m_x[i0], m_x[i1], m_x[i2], n) || !barycentric(p, m_x[i0], m_x[i1], m_x[i2], bary)) continue;
+      if (!unitNormal(x[i0], x[i1], x[i2], n) || !barycentric(p, x[i0], x[i1], x[i2], bary)) continue;
       bary = glm::clamp(bary, glm::vec3(0.0f), glm::vec3(1.0f));
       const float bs = bary.x + bary.y + bary.z;
       if (!(bs > 0.0f)) continue;
       bary /= bs;
-      const glm::vec3 q = m_x[i0] * bary.x + m_x[i1] * bary.y + m_x[i2] * bary.z;
+      const glm::vec3 q = x[i0] * bary.x + x[i1] * bary.y + x[i2] * bary.z;
       const float c = h - ct.side * glm::dot(p - q, n);
       if (!(c > 0.0f) || c > m_options.max_push_m) continue;
       const float den = w[i0] * bary.x * bary.x + w[i1] * bary.y * bary.y + w[i2] * bary.z * bary.z;
@@ -243,11 +246,24 @@ core::Result<MotionContactStats> MotionContact::resolve(Instance& cloth, std::sp
       const std::uint32_t idx[3] = {i0, i1, i2};
       for (int k = 0; k < 3; ++k) {
         const glm::vec3 dx = dir * (w[idx[k]] * bary[k]);
-        m_x[idx[k]] += dx;
+        x[idx[k]] += dx;
         st.max_push_m = std::max(st.max_push_m, glm::length(dx));
       }
     }
   }
+}
+
+core::Result<MotionContactStats> MotionContact::resolve(Instance& cloth, std::span<const glm::vec3> cloth_start,
+                                                        std::span<const glm::vec3> body_start,
+                                                        std::span<const glm::vec3> body_end,
+                                                        std::span<const glm::vec3> body_normals, float dt_s) {
+  FIG_RETURN_IF_ERROR(checkInput(cloth.particleCount(), cloth_start, body_start, body_end, body_normals, dt_s));
+  MotionContactStats st;
+  const std::span<const glm::vec3> x1 = cloth.positions();
+  detect(cloth_start, x1, body_start, body_end, body_normals, st);
+  if (m_contacts.empty()) return st;
+  m_x.assign(x1.begin(), x1.end());
+  project(m_x, cloth.inverseMasses(), body_end, st);
   if (m_options.add_velocity) {
     m_v.assign(cloth.velocities().begin(), cloth.velocities().end());
     const float inv_dt = 1.0f / dt_s;
@@ -255,6 +271,23 @@ core::Result<MotionContactStats> MotionContact::resolve(Instance& cloth, std::sp
     FIG_RETURN_IF_ERROR(cloth.setVelocities(m_v));
   }
   FIG_RETURN_IF_ERROR(cloth.setPositions(m_x));
+  return st;
+}
+
+core::Result<MotionContactStats> MotionContact::resolveSubstep(std::span<const glm::vec3> cloth_start,
+                                                               std::span<glm::vec3> cloth_end,
+                                                               std::span<const float> inverse_masses,
+                                                               std::span<const glm::vec3> body_start,
+                                                               std::span<const glm::vec3> body_end,
+                                                               std::span<const glm::vec3> body_normals) {
+  FIG_RETURN_IF_ERROR(checkInput(cloth_end.size(), cloth_start, body_start, body_end, body_normals, 1.0f));
+  if (inverse_masses.size() != m_particles)
+    return Status::invalidArgument("inverse_masses: " + std::to_string(inverse_masses.size()) + " given, " +
+                                   std::to_string(m_particles) + " expected");
+  FIG_RETURN_IF_ERROR(checkSpan(cloth_end, m_particles, "cloth_end"));
+  MotionContactStats st;
+  detect(cloth_start, cloth_end, body_start, body_end, body_normals, st);
+  if (!m_contacts.empty()) project(cloth_end, inverse_masses, body_end, st);
   return st;
 }
 

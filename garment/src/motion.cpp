@@ -71,6 +71,8 @@ Status MotionOptions::validate() const {
 }
 
 struct GarmentMotion::State {
+  State(const MotionOptions& o, cloth::Instance i, cloth::Solver sv)
+      : options(o), instance(std::move(i)), solver(std::move(sv)) {}
   MotionOptions options;
   cloth::Instance instance;
   cloth::Solver solver;
@@ -79,7 +81,71 @@ struct GarmentMotion::State {
   std::optional<cloth::MotionContact> contact;
   std::vector<glm::vec3> cloth_start, body_step_start, body_normals;
   std::vector<std::uint32_t> body_triangles;
+  // Body vertex -> incident triangles (CSR), for the normals of the selected points only.
+  std::vector<std::uint32_t> vt_start, vt_tris;
+  // Per cloth step, the body points near the cloth: vertex ids, positions at the step's two ends,
+  // outward normals, and their positions at the current substep's two ends (per-substep pass).
+  std::vector<std::uint32_t> candidates;  // MotionOptions::body_point_vertices, or every vertex
+  std::vector<std::uint32_t> sel;
+  std::vector<glm::vec3> sel_start, sel_end, sel_normals, sub_start, sub_end;
+  Status hook_status;
+  void selectPoints(std::span<const glm::vec3> end);
+  void substepHook(cloth::Instance& inst, float t0, float t1);
 };
+
+// The body vertices that can meet the cloth during the coming step: those whose straight path
+// over the step comes within a margin of the cloth's box at the step's start (the margin covers
+// the cloth's own motion over one step: 5 cm, or 3 m/s over the step).
+void GarmentMotion::State::selectPoints(std::span<const glm::vec3> end) {
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (const glm::vec3& x : instance.positions()) {
+    lo = glm::min(lo, x);
+    hi = glm::max(hi, x);
+  }
+  const float margin = std::max(0.05f, 3.0f * options.max_step_s);
+  lo -= glm::vec3(margin);
+  hi += glm::vec3(margin);
+  sel.clear();
+  sel_start.clear();
+  sel_end.clear();
+  sel_normals.clear();
+  for (const std::uint32_t v : candidates) {
+    const glm::vec3 a = glm::min(body_step_start[v], end[v]), b = glm::max(body_step_start[v], end[v]);
+    if (b.x < lo.x || b.y < lo.y || b.z < lo.z || a.x > hi.x || a.y > hi.y || a.z > hi.z) continue;
+    sel.push_back(v);
+    sel_start.push_back(body_step_start[v]);
+    sel_end.push_back(end[v]);
+    // Outward vertex normal at the step's end: the area-weighted sum of the incident face normals
+    // (counter-clockwise triangles; unnormalised, MotionContact only needs its direction).
+    glm::vec3 n(0.0f);
+    for (std::uint32_t k = vt_start[v]; k < vt_start[v + 1]; ++k) {
+      const std::uint32_t t = 3 * vt_tris[k];
+      const glm::vec3& p0 = end[body_triangles[t]];
+      n += glm::cross(end[body_triangles[t + 1]] - p0, end[body_triangles[t + 2]] - p0);
+    }
+    sel_normals.push_back(n);
+  }
+  sub_start.resize(sel.size());
+  sub_end.resize(sel.size());
+}
+
+// Inside the solver's substep loop (cloth::SubstepHook), after its particle-triangle collider
+// pass: the selected body points, linear over the step, from the substep's start to its end.
+void GarmentMotion::State::substepHook(cloth::Instance& inst, float t0, float t1) {
+  if (!hook_status || sel.empty()) return;
+  for (std::size_t i = 0; i < sel.size(); ++i) {
+    sub_start[i] = sel_start[i] + (sel_end[i] - sel_start[i]) * t0;
+    sub_end[i] = sel_start[i] + (sel_end[i] - sel_start[i]) * t1;
+  }
+  auto r = contact->resolveSubstep(inst.substepStartPositions(), inst.substepPositions(), inst.inverseMasses(), sub_start,
+                                   sub_end, sel_normals);
+  if (!r) {
+    hook_status = r.status();
+    return;
+  }
+  timings.crossings += r->crossings;
+  timings.proximity += r->proximity;
+}
 
 GarmentMotion::GarmentMotion() = default;
 GarmentMotion::GarmentMotion(GarmentMotion&&) noexcept = default;
@@ -116,7 +182,7 @@ core::Result<GarmentMotion> GarmentMotion::create(const DrapedGarment& draped, c
   FIG_ASSIGN_OR_RETURN(cloth::Solver solver, cloth::Solver::create({options.threads}));
 
   GarmentMotion gm;
-  gm.m = std::unique_ptr<State>(new State{options, std::move(inst), std::move(solver), {}, {}, {}, {}, {}, {}, {}, {}, {}});
+  gm.m = std::make_unique<State>(options, std::move(inst), std::move(solver));
   gm.m->body_prev = rest_body.positions_m;
   gm.m->body_now = rest_body.positions_m;
   gm.m->body_step.resize(rest_body.positions_m.size());
@@ -124,10 +190,30 @@ core::Result<GarmentMotion> GarmentMotion::create(const DrapedGarment& draped, c
     cloth::MotionContactOptions co;
     co.thickness_m = options.body_point_thickness_m;
     FIG_ASSIGN_OR_RETURN(cloth::MotionContact contact, cloth::MotionContact::create(*draped.fabric, co));
-    gm.m->contact.emplace(std::move(contact));
-    gm.m->body_step_start.resize(rest_body.positions_m.size());
-    gm.m->body_normals.resize(rest_body.positions_m.size());
-    gm.m->body_triangles = rest_body.triangles;
+    State& s = *gm.m;
+    s.contact.emplace(std::move(contact));
+    for (std::uint32_t v : options.body_point_vertices)
+      if (v >= rest_body.positions_m.size())
+        return Status::invalidArgument("body_point_vertices: vertex " + std::to_string(v) + " is out of range (" +
+                                       std::to_string(rest_body.positions_m.size()) + " body vertices)");
+    s.candidates = options.body_point_vertices;
+    if (s.candidates.empty()) {
+      s.candidates.resize(rest_body.positions_m.size());
+      for (std::size_t v = 0; v < s.candidates.size(); ++v) s.candidates[v] = static_cast<std::uint32_t>(v);
+    }
+    s.body_step_start.resize(rest_body.positions_m.size());
+    s.body_normals.resize(rest_body.positions_m.size());
+    s.body_triangles = rest_body.triangles;
+    s.vt_start.assign(rest_body.positions_m.size() + 1, 0);
+    for (std::uint32_t i : s.body_triangles) ++s.vt_start[i + 1];
+    for (std::size_t v = 0; v < rest_body.positions_m.size(); ++v) s.vt_start[v + 1] += s.vt_start[v];
+    s.vt_tris.resize(s.body_triangles.size());
+    std::vector<std::uint32_t> cursor(s.vt_start.begin(), s.vt_start.end() - 1);
+    for (std::size_t k = 0; k < s.body_triangles.size(); ++k) s.vt_tris[cursor[s.body_triangles[k]]++] = static_cast<std::uint32_t>(k / 3);
+    if (options.body_point_contacts_per_substep) {
+      State* sp = gm.m.get();  // the State stays put when the GarmentMotion is moved
+      s.instance.setSubstepHook([sp](cloth::Instance& cloth_inst, int, int, float t0, float t1) { sp->substepHook(cloth_inst, t0, t1); });
+    }
   }
   return gm;
 }
@@ -153,14 +239,18 @@ Status GarmentMotion::advance(std::span<const glm::vec3> body_positions_m, float
     FIG_RETURN_IF_ERROR(s.instance.updateBodyPositions(target));
     s.timings.collider_ms += msSince(t0);
     if (s.contact) {
-      s.cloth_start.assign(s.instance.positions().begin(), s.instance.positions().end());
+      const auto t2 = std::chrono::steady_clock::now();
       if (k == 1) std::copy(s.body_prev.begin(), s.body_prev.end(), s.body_step_start.begin());
+      if (s.options.body_point_contacts_per_substep) s.selectPoints(target);
+      else s.cloth_start.assign(s.instance.positions().begin(), s.instance.positions().end());
+      s.timings.contact_ms += msSince(t2);
     }
     const auto t1 = std::chrono::steady_clock::now();
     const Status st = s.solver.step(s.instance, h);
     s.timings.cloth_ms += msSince(t1);
     if (!st) return st;
-    if (s.contact) {
+    if (!s.hook_status) return s.hook_status.withContext("body points against the cloth");
+    if (s.contact && !s.options.body_point_contacts_per_substep) {
       // Body vertices against the cloth's triangles over the same step (the solver has kept the
       // particles out of the body's triangles; this keeps the body's vertices out of the cloth's).
       const auto t2 = std::chrono::steady_clock::now();
@@ -178,9 +268,9 @@ Status GarmentMotion::advance(std::span<const glm::vec3> body_positions_m, float
                            s.contact->resolve(s.instance, s.cloth_start, s.body_step_start, target, s.body_normals, h));
       s.timings.crossings += cs.crossings;
       s.timings.proximity += cs.proximity;
-      std::copy(target.begin(), target.end(), s.body_step_start.begin());
       s.timings.contact_ms += msSince(t2);
     }
+    if (s.contact) std::copy(target.begin(), target.end(), s.body_step_start.begin());
     ++s.timings.steps;
   }
   return Status::ok();

@@ -2,7 +2,8 @@
 // output; the shipped T-shirt and skirt on the default female figurine stay on through the walk,
 // the turn and arms_raised (the command's frame checks: no vertex deeper inside the skinned body
 // than the skin offset, none through a limb, no explosion); the animated glTF has the documented
-// shape and passes the Khronos validator.
+// shape and passes the Khronos validator. The bad-input test and a short dressed walk also run
+// without the engine (the ASan configuration), where the command exists but renders nothing.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -20,7 +21,6 @@ namespace {
 namespace fs = std::filesystem;
 using namespace figurine::test;
 
-#ifdef FIGURINE_HAVE_ENGINE
 
 // The default female figurine: the female pool's base member (the average woman the pool is
 // calibrated to; a pool file is a figurine file).
@@ -45,7 +45,11 @@ void expectUsageError(const std::vector<std::string>& args, const std::string& f
   EXPECT_FALSE(fs::exists(out)) << out;
 }
 
+// Whether this build's figurine has the animate command (apps/figurine/main.cpp registers it).
+bool animateAvailable() { return runFigurine({"animate", "--help"}).exit_code == 0; }
+
 TEST(AnimateCli, RejectsBadInput) {
+  if (!animateAvailable()) GTEST_SKIP() << "this build's figurine does not register `animate` (apps/figurine/main.cpp)";
   const fs::path dir = scratchDir("animate_bad");
   const fs::path out = dir / "a.glb";
   const std::string fig = defaultFemale();
@@ -75,7 +79,37 @@ TEST(AnimateCli, RejectsBadInput) {
   expectUsageError({"animate", fig, "--clip", "walk", "--seconds", "1", "--out", (dir / "no" / "a.glb").string()},
                    "does not exist", dir / "no");
   expectUsageError({"animate", fig, "--clip", "walk", "--seconds", "1", "--out", o, "--bogus"}, "bogus", out);
+#ifndef FIGURINE_HAVE_ENGINE
+  expectUsageError({"animate", fig, "--clip", "walk", "--seconds", "1", "--frames", (dir / "f").string()}, "no renderer",
+                   dir / "f");
+#endif
 }
+
+// A short, coarse dressed walk (cheap enough for the sanitizer build): exit 0, a report with
+// both garments, finite figures, no explosion.
+TEST(AnimateCli, ShortDressedWalkReports) {
+  if (!animateAvailable()) GTEST_SKIP() << "this build's figurine does not register `animate` (apps/figurine/main.cpp)";
+  const fs::path dir = scratchDir("animate_short");
+  const fs::path rep = dir / "report.json";
+  const CliResult r = runFigurine({"animate", defaultFemale(), "--clip", "walk", "--garment", "tshirt:38", "--garment",
+                                   "skirt:38", "--seconds", "0.3", "--fps", "10", "--edge-cm", "8", "--threads", "1",
+                                   "--report", rep.string(), "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(readText(rep));
+  EXPECT_EQ(j["frames"].get<int>(), 4);  // round(0.3 * 10) + 1
+  ASSERT_EQ(j["garments"].size(), 2u);
+  for (const auto& g : j["garments"]) {
+    EXPECT_FALSE(g["exploded"].get<bool>()) << g.dump();
+    EXPECT_GT(g["vertex_frames"].get<int>(), 0) << g.dump();
+    EXPECT_GE(g["max_penetration_mm"].get<double>(), 0.0) << g.dump();
+  }
+}
+
+#ifdef FIGURINE_HAVE_ENGINE
+
+
 
 struct Played {
   nlohmann::json report;
@@ -197,7 +231,8 @@ TEST(AnimateCli, RendersFrames) {
 #else
 
 TEST(AnimateCli, NeedsTheEngine) {
-  GTEST_SKIP() << "figurine animate is built with the engine only (FIGURINE_BUILD_ENGINE=ON)";
+  GTEST_SKIP() << "the dressed walk/turn/arms_raised contract tests and --frames need the engine build "
+                  "(FIGURINE_BUILD_ENGINE=ON); too slow under the sanitizers";
 }
 
 #endif

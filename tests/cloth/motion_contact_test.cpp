@@ -3,7 +3,8 @@
 // sheet ahead of it (hand-computed cases on one horizontal sheet); points beside the sheet, far
 // from it or moving parallel to it change nothing; pinned particles stay put; and with the solver,
 // a thin "finger" of points swept fast through a pinned sheet coarser than the finger stays on
-// its side of the sheet at every step, while without the pass it goes through.
+// its side of the sheet at every step, while without the pass it goes through; run inside the
+// solver's substep loop (resolveSubstep from a SubstepHook) it also stops a 3 m/s finger.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -256,6 +257,88 @@ TEST(MotionContact, AFastFingerDoesNotPassThroughACoarseSheet) {
   // of a pass that runs between steps instead of inside the substeps.)
   EXPECT_GT(fingerThroughSheet(false, 1.0f), 0) << "without the pass the finger must go through (test premise)";
   EXPECT_EQ(fingerThroughSheet(true, 1.0f), 0);
+}
+
+// The same finger, with the pass inside the solver's substep loop (a SubstepHook calling
+// resolveSubstep with the points interpolated to the substep's two ends).
+int fingerThroughSheetPerSubstep(float speed) {
+  auto f = sheet(6, 0.4f);
+  Instance inst = instanceOf(f);
+  SimParams prm;
+  prm.gravity_m_s2 = glm::vec3(0.0f);
+  prm.self_collision = false;
+  EXPECT_TRUE(inst.setParams(prm).isOk());
+  auto solver = Solver::create({1});
+  EXPECT_TRUE(solver.isOk());
+  MotionContact mc = contactFor(*f);
+  const float dt = 1.0f / 60.0f;
+  std::vector<glm::vec3> p0, p1, q0, q1;
+  for (int i = 0; i < 3; ++i) p1.push_back({0.03f, 0.05f + 0.01f * static_cast<float>(i), 0.05f});
+  q0 = q1 = p1;
+  int failures = 0;
+  inst.setSubstepHook([&](Instance& in, int, int, float t0, float t1) {
+    for (std::size_t i = 0; i < p1.size(); ++i) {
+      q0[i] = p0[i] + (p1[i] - p0[i]) * t0;
+      q1[i] = p0[i] + (p1[i] - p0[i]) * t1;
+    }
+    if (!mc.resolveSubstep(in.substepStartPositions(), in.substepPositions(), in.inverseMasses(), q0, q1, facing(q1)))
+      ++failures;
+  });
+  int below = 0;
+  for (int step = 0; step < 12; ++step) {
+    p0 = p1;
+    for (glm::vec3& p : p1) p.y -= speed * dt;
+    inst.wake();  // the points moved: the hook acts on them
+    EXPECT_TRUE(solver->step(inst, dt).isOk());
+    for (const glm::vec3& p : p1) {
+      const float y = sheetHeightAt(inst, p.x, p.z);
+      if (std::isfinite(y) && p.y < y) ++below;
+    }
+  }
+  EXPECT_EQ(failures, 0);
+  return below;
+}
+
+TEST(MotionContact, PerSubstepAFastFingerDoesNotPassThroughACoarseSheet) {
+  EXPECT_GT(fingerThroughSheet(false, 3.0f), 0) << "without the pass the finger must go through (test premise)";
+  EXPECT_EQ(fingerThroughSheetPerSubstep(1.0f), 0);
+  EXPECT_EQ(fingerThroughSheetPerSubstep(3.0f), 0);
+}
+
+TEST(MotionContact, ResolveSubstepMovesTheGivenPositionsInPlace) {
+  auto f = sheet(3, 0.2f);
+  MotionContactOptions o;
+  o.thickness_m = 0.002f;
+  o.iterations = 8;
+  MotionContact mc = contactFor(*f, o);
+  const std::vector<glm::vec3> start(f->restPositions().begin(), f->restPositions().end());
+  std::vector<glm::vec3> end = start;
+  const std::vector<float> w(start.size(), 1.0f);
+  const std::vector<glm::vec3> p0 = {{0.03f, 0.02f, 0.06f}}, p1 = {{0.03f, -0.03f, 0.06f}};
+  auto r = mc.resolveSubstep(start, end, w, p0, p1, facing(p1));
+  ASSERT_TRUE(r.isOk()) << r.status().message();
+  EXPECT_EQ(r->crossings, 1);
+  int moved = 0;
+  for (std::size_t i = 0; i < end.size(); ++i)
+    if (std::fabs(end[i].y - start[i].y) > kTol) {
+      ++moved;
+      EXPECT_LT(end[i].y, 0.0f);  // pushed ahead of the point, downwards
+    }
+  EXPECT_EQ(moved, 3);  // one triangle's three particles
+  // The sheet under the point is now below it by the thickness, as resolve() leaves it.
+  Instance moved_sheet = instanceOf(f);
+  ASSERT_TRUE(moved_sheet.setPositions(end).isOk());
+  EXPECT_NEAR(sheetHeightAt(moved_sheet, 0.03f, 0.06f), -0.03f - o.thickness_m, 1e-4f);
+  // Pinned (w = 0) particles stay; wrong sizes and non-finite points fail and change nothing.
+  std::vector<glm::vec3> end2 = start;
+  const std::vector<float> pinned(start.size(), 0.0f);
+  ASSERT_TRUE(mc.resolveSubstep(start, end2, pinned, p0, p1, facing(p1)).isOk());
+  EXPECT_EQ(end2, start);
+  EXPECT_FALSE(mc.resolveSubstep(start, end2, std::vector<float>(2, 1.0f), p0, p1, facing(p1)).isOk());
+  EXPECT_FALSE(mc.resolveSubstep(std::vector<glm::vec3>(2), end2, w, p0, p1, facing(p1)).isOk());
+  const std::vector<glm::vec3> bad = {{0.03f, std::nanf(""), 0.06f}};
+  EXPECT_FALSE(mc.resolveSubstep(start, end2, w, p0, bad, facing(p1)).isOk());
+  EXPECT_EQ(end2, start);
 }
 
 }  // namespace

@@ -7,8 +7,9 @@
 // thickness, and pushes the triangle's particles along the triangle normal so the point stays on
 // the side of the cloth it started on (one-way coupling: the body is kinematic).
 //
-// It works on the public Instance API only (positions, velocities, inverse masses), so it runs
-// between Solver::step calls. Cloth knows nothing of avatars: the body is a span of points.
+// resolve() works on the public Instance API only (positions, velocities, inverse masses), so it
+// runs between Solver::step calls; resolveSubstep() runs inside the solver's substep loop from a
+// cloth::SubstepHook. Cloth knows nothing of avatars: the body is a span of points.
 #pragma once
 
 #include <cstdint>
@@ -70,11 +71,34 @@ class MotionContact {
                                            std::span<const glm::vec3> body_end,
                                            std::span<const glm::vec3> body_normals, float dt_s);
 
+  /// The same for one solver substep, on plain spans, for a cloth::SubstepHook: the cloth went
+  /// from `cloth_start` (Instance::substepStartPositions()) to `cloth_end`
+  /// (Instance::substepPositions(), moved in place; the solver then takes the velocities from the
+  /// positions, so add_velocity does not apply) while the points went from `body_start` to
+  /// `body_end`. Run inside the substep loop, right after the solver's particle-triangle collider
+  /// pass, the two contact kinds are resolved together at the substep's resolution. Particles of
+  /// inverse mass 0 are not moved. Fails (nothing changed) on mismatched sizes or non-finite input.
+  core::Result<MotionContactStats> resolveSubstep(std::span<const glm::vec3> cloth_start,
+                                                  std::span<glm::vec3> cloth_end,
+                                                  std::span<const float> inverse_masses,
+                                                  std::span<const glm::vec3> body_start,
+                                                  std::span<const glm::vec3> body_end,
+                                                  std::span<const glm::vec3> body_normals);
+
   const MotionContactOptions& options() const { return m_options; }
 
  private:
   MotionContact() = default;
+  core::Status checkInput(std::size_t particles, std::span<const glm::vec3> cloth_start,
+                          std::span<const glm::vec3> body_start, std::span<const glm::vec3> body_end,
+                          std::span<const glm::vec3> body_normals, float dt_s) const;
   void buildGrid(std::span<const glm::vec3> x0, std::span<const glm::vec3> x1);
+  // Finds the (point, triangle) contacts of the motion x0 -> x1 into m_contacts.
+  void detect(std::span<const glm::vec3> x0, std::span<const glm::vec3> x1, std::span<const glm::vec3> body_start,
+              std::span<const glm::vec3> body_end, std::span<const glm::vec3> body_normals, MotionContactStats& st);
+  // Projects m_contacts on x (in place).
+  void project(std::span<glm::vec3> x, std::span<const float> w, std::span<const glm::vec3> body_end,
+               MotionContactStats& st) const;
 
   MotionContactOptions m_options;
   std::vector<std::uint32_t> m_tris;

@@ -32,12 +32,21 @@ struct MotionOptions {
   int threads = 1;                ///< solver threads (1..16)
   /// Velocity damping (1/s, 0..100). Lower than the drape's 6/s so garments swing with the body.
   float damping_per_s = 4.0f;
-  /// Body vertices push cloth triangles after every cloth step (cloth::MotionContact): a hand or
-  /// a forearm smaller than the particle spacing cannot slip through the cloth between particles.
-  /// Off by default: on the dressed walk it lowers tunnelling but pushes cloth caught between a
-  /// swinging hand and the hip into the hip (bench/README.md, animation), which needs the
-  /// solver's particle-triangle contacts in the same substep to resolve (a per-substep hook).
+  /// Body vertices push cloth triangles (cloth::MotionContact): a hand or a forearm smaller than
+  /// the particle spacing cannot slip through the cloth between particles.
   bool body_point_contacts = false;
+  /// Where that pass runs: inside the solver's substep loop (a cloth::SubstepHook, right after
+  /// the particle-triangle collider pass, with the body interpolated to each substep's time), so
+  /// both contact kinds are resolved together; or, with false, once after each cloth step (the
+  /// first version: it pushed cloth caught between a swinging hand and the hip into the hip,
+  /// which the solver only got back one step later).
+  bool body_point_contacts_per_substep = true;
+  /// The body vertices that take part in that pass (each below the body's vertex count; empty =
+  /// every vertex). Thin, fast parts (hands, fingers, forearms) are what slips between particles;
+  /// big convex parts (thighs, hips) are kept out by the particle-triangle contacts, and pushing
+  /// the cloth with their vertices as well drives it into the neighbouring part (bench/README.md,
+  /// animation).
+  std::vector<std::uint32_t> body_point_vertices;
   /// Contact thickness of that pass (metres, 0..0.02; see cloth::MotionContactOptions).
   float body_point_thickness_m = 0.0015f;
 
@@ -49,7 +58,9 @@ struct MotionOptions {
 struct MotionTimings {
   double collider_ms = 0.0;  ///< interpolating the body and Instance::updateBodyPositions
   double cloth_ms = 0.0;     ///< Solver::step (includes the solver's per-step body hash rebuild)
-  double contact_ms = 0.0;   ///< body vertices against cloth triangles (cloth::MotionContact)
+  double contact_ms = 0.0;   ///< body vertices against cloth triangles (cloth::MotionContact; per
+                             ///< substep: the points' selection and normals, the pass itself runs
+                             ///< inside cloth_ms)
   int crossings = 0;         ///< body vertices that passed through a cloth triangle (then pushed)
   int proximity = 0;         ///< body vertices that ended within the contact thickness
   int steps = 0;             ///< cloth steps taken

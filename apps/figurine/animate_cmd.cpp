@@ -1,18 +1,19 @@
 // figurine animate: a (dressed) figurine plays a clip; garments draped in the rest pose are
 // simulated on the moving body; the result is an animated glTF, rendered PNG frames and/or a
-// report of the frame checks and timings.
+// report of the frame checks and timings. Built with and without the engine (the ASan
+// configuration has none): without it --frames is refused, everything else works.
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "../args.hpp"
-#include "../commands.hpp"
-#include "../garment_glue.hpp"
-#include "../progress.hpp"
+#include "animate_render.hpp"
 #include "animate_sim.hpp"
+#include "args.hpp"
+#include "commands.hpp"
 #include "core/file_io.hpp"
-#include "engine/camera.hpp"
+#include "garment_glue.hpp"
+#include "progress.hpp"
 
 namespace figurine::app {
 namespace {
@@ -98,15 +99,17 @@ int cmdAnimate(int argc, const char* const* argv) {
   fro.width = static_cast<int>(width->value_or(640));
   fro.height = static_cast<int>(height->value_or(720));
   if (auto v = args->value("view")) {
-    const auto view = engine::parseView(*v);
-    if (!view)
+    if (*v != "front" && *v != "side" && *v != "back" && *v != "three-quarter")
       return failUsage(kCommand, core::Status::invalidArgument("--view " + *v + ": not one of front, side, back, three-quarter"));
-    fro.view = *view;
+    fro.view = *v;
   }
   if (auto d = args->value("frames")) {
     std::error_code ec;
     if (std::filesystem::exists(*d, ec) && !std::filesystem::is_directory(*d, ec))
       return failUsage(kCommand, core::Status::invalidArgument("--frames " + *d + ": exists and is not a folder"));
+#ifndef FIGURINE_HAVE_ENGINE
+    return failUsage(kCommand, core::Status::unsupported("--frames " + *d + ": this build has no renderer (FIGURINE_BUILD_ENGINE=OFF)"));
+#endif
   }
   for (const char* o : {"out", "report"})
     if (auto p = args->value(o)) {
@@ -142,6 +145,7 @@ int cmdAnimate(int argc, const char* const* argv) {
     return 1;
   }
   double render_ms = 0.0;
+#ifdef FIGURINE_HAVE_ENGINE
   if (auto d = args->value("frames")) {
     if (!quiet) fro.progress = [&bar](int done, int total) { bar.update("render frames", done, total); };
     auto r = renderAnimationFrames(*an, *d, fro);
@@ -150,8 +154,9 @@ int cmdAnimate(int argc, const char* const* argv) {
       std::fprintf(stderr, "figurine %s: %s\n", kCommand, r.status().message().c_str());
       return 1;
     }
-    render_ms = *r;
+    render_ms = r->total();
   }
+#endif
   if (auto o = args->value("out")) {
     const core::Status s = writeAnimatedGltf(*an, *o);
     if (!s) {

@@ -19,8 +19,6 @@
 #include "avatar/skinning.hpp"
 #include "core/file_io.hpp"
 #include "core/gltf.hpp"
-#include "engine/image.hpp"
-#include "engine/renderer.hpp"
 
 namespace figurine::app {
 
@@ -113,24 +111,6 @@ struct Poser {
   }
 };
 
-// The welded garment mesh (as writeDressedGltf builds it) at `particles` positions.
-core::Mesh weldedMesh(const garment::DrapedGarment& g, const std::vector<std::uint32_t>& order,
-                      std::span<const glm::vec3> particles) {
-  std::vector<std::int64_t> remap(g.positions_m.size(), -1);
-  for (std::size_t o = 0; o < order.size(); ++o) remap[order[o]] = static_cast<std::int64_t>(o);
-  core::Mesh m;
-  m.positions.reserve(order.size());
-  for (std::uint32_t r : order) m.positions.push_back(particles[r]);
-  for (std::size_t t = 0; t + 2 < g.mesh.triangles.size(); t += 3) {
-    const auto a = static_cast<std::uint32_t>(remap[g.weld[g.mesh.triangles[t]]]);
-    const auto b = static_cast<std::uint32_t>(remap[g.weld[g.mesh.triangles[t + 1]]]);
-    const auto c = static_cast<std::uint32_t>(remap[g.weld[g.mesh.triangles[t + 2]]]);
-    if (a != b && b != c && a != c) m.indices.insert(m.indices.end(), {a, b, c});
-  }
-  core::computeVertexNormals(m);
-  return m;
-}
-
 }  // namespace
 
 void StageTime::add(double ms, int frames) {
@@ -194,6 +174,26 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
   for (std::size_t v = 0; v < rest_x.size(); ++v) first_move = std::max(first_move, glm::length(body_x[v] - rest_x[v]));
   an.blended_in = first_move > 0.01f && rq.blend_in_s > 0.0f;
 
+  // Body-point contacts (cloth::MotionContact) for the thin, fast parts only: the vertices mostly
+  // skinned to a hand, a finger or a forearm (what slips between cloth particles).
+  garment::MotionOptions motion = rq.motion;
+  motion.threads = rq.threads;
+  if (motion.body_point_contacts && motion.body_point_vertices.empty()) {
+    std::vector<char> thin(bones, 0);
+    for (std::size_t b = 0; b < bones; ++b) {
+      const std::string& n = an.pool.skeleton.bones[b].name;
+      thin[b] = n.rfind("hand", 0) == 0 || n.rfind("lowerarm", 0) == 0 || n.rfind("thumb", 0) == 0 ||
+                n.rfind("index", 0) == 0 || n.rfind("middle", 0) == 0 || n.rfind("ring", 0) == 0 ||
+                n.rfind("pinky", 0) == 0;
+    }
+    for (std::size_t v = 0; v < an.pool.mesh.joints.size(); ++v) {
+      float w = 0.0f;
+      for (int i = 0; i < 4; ++i)
+        if (an.pool.mesh.joints[v][i] < bones && thin[an.pool.mesh.joints[v][i]]) w += an.pool.mesh.weights[v][i];
+      if (w >= 0.5f) motion.body_point_vertices.push_back(static_cast<std::uint32_t>(v));
+    }
+  }
+
   // Drape every garment at rest.
   std::vector<garment::GarmentMotion> motions;
   std::vector<garment::MotionCheck> checks;
@@ -206,9 +206,7 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     auto draped = garment::drape(g.pattern, g.size, an.rest_body, dopt);
     if (!draped) return draped.status().withContext(label);
     garment::DrapedGarment d = std::move(*draped);
-    garment::MotionOptions mo = rq.motion;
-    mo.threads = rq.threads;
-    auto gm = garment::GarmentMotion::create(d, g.pattern, an.rest_body, mo);
+    auto gm = garment::GarmentMotion::create(d, g.pattern, an.rest_body, motion);
     if (!gm) return gm.status().withContext(label);
     garment::MotionCheckOptions co;
     co.allowed_depth_m = gm->skinOffsetM();
@@ -269,7 +267,10 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     an.skinning_cpu.add(msSince(t0), an.frames);
     an.poses.push_back(poser.local);
     an.skinning.push_back(poser.skin);
-    for (const glm::vec3& p : body_x) an.body_bounds.add(p);
+    for (const glm::vec3& p : body_x) {
+      an.body_min = glm::min(an.body_min, p);
+      an.body_max = glm::max(an.body_max, p);
+    }
     if (k > 0) {
       double coll = 0.0, cl = 0.0;
       FIG_RETURN_IF_ERROR(advanceGarments(k, t));
@@ -395,87 +396,6 @@ Status writeAnimatedGltf(const AnimatedFigurine& an, const std::filesystem::path
                     "\", \"fps\": " + std::to_string(an.fps) + ", \"frames\": " + std::to_string(an.frames) +
                     ", \"garments\": \"one morph target per frame, step-animated weights\"}}";
   return core::gltf::save(doc, out);
-}
-
-core::Result<double> renderAnimationFrames(const AnimatedFigurine& an, const std::filesystem::path& dir,
-                                           const FrameRenderOptions& opt) {
-  engine::RendererDesc rd;
-  rd.width = opt.width;
-  rd.height = opt.height;
-  rd.device_name = opt.device;
-  FIG_ASSIGN_OR_RETURN(std::unique_ptr<engine::Renderer> renderer, engine::Renderer::create(rd));
-  const core::Mesh& bm = an.pool.mesh;
-  const avatar::PoolMember& member = an.pool.members[static_cast<std::size_t>(an.pool.base_member)];
-  engine::MeshDesc body;
-  body.positions = member.positions;
-  body.normals = member.normals;
-  body.uvs = bm.uvs;
-  body.joints = bm.joints;
-  body.weights = bm.weights;
-  body.indices = bm.indices;
-  body.joint_count = static_cast<int>(an.pool.skeleton.bones.size());
-  body.material.base_color = {0.80f, 0.62f, 0.52f, 1.0f};
-  body.material.roughness = 0.6f;
-  body.material.shading = engine::ShadingModel::kSkin;
-  FIG_ASSIGN_OR_RETURN(const engine::MeshHandle body_handle, renderer->createMesh(body));
-
-  const float aspect = static_cast<float>(opt.width) / static_cast<float>(opt.height);
-  engine::OrbitCamera cam;
-  cam.setView(opt.view);
-  cam.frame(an.body_bounds, aspect);
-  engine::FrameDesc f;
-  const engine::Bounds& box = an.body_bounds;
-  const float radius = std::max(0.5f * glm::length(box.size()), 0.05f);
-  f.ground_height_m = box.min.y;
-  f.ground_center = box.center();
-  f.ground_radius_m = std::max(2.5f, 3.0f * radius);
-  f.view = cam.view();
-  f.projection = cam.projection(aspect, std::max(0.01f, cam.distance_m - 2.0f * radius) * 0.5f,
-                                cam.distance_m + 2.0f * f.ground_radius_m + 2.0f * radius);
-  f.eye = cam.eye();
-  f.shadow_center = box.center();
-  f.shadow_radius_m = radius * 1.6f;
-  f.lines = false;
-
-  static const glm::vec4 kFabric[] = {{0.30f, 0.42f, 0.70f, 1.0f}, {0.62f, 0.20f, 0.22f, 1.0f},
-                                      {0.25f, 0.55f, 0.35f, 1.0f}, {0.70f, 0.62f, 0.30f, 1.0f}};
-  std::vector<std::vector<std::uint32_t>> orders;
-  for (const garment::DrapedGarment& g : an.draped) orders.push_back(weldedOutputParticles(g));
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) return Status::ioError(dir.string() + ": cannot create the frames folder: " + ec.message());
-  double total_ms = 0.0;
-  for (int k = 0; k < an.frames; ++k) {
-    const auto t0 = Clock::now();
-    std::vector<engine::DrawItem> draws;
-    engine::DrawItem bd;
-    bd.mesh = body_handle;
-    bd.joint_matrices = an.skinning[static_cast<std::size_t>(k)];
-    draws.push_back(bd);
-    for (std::size_t g = 0; g < an.draped.size(); ++g) {
-      const core::Mesh m = weldedMesh(an.draped[g], orders[g], an.garment_frames[g][static_cast<std::size_t>(k)]);
-      engine::MeshDesc gd;
-      gd.positions = m.positions;
-      gd.normals = m.normals;
-      gd.indices = m.indices;
-      gd.material.base_color = kFabric[g % 4];
-      gd.material.roughness = 0.9f;
-      gd.material.double_sided = true;
-      gd.material.shading = engine::ShadingModel::kFabric;
-      FIG_ASSIGN_OR_RETURN(const engine::MeshHandle h, renderer->createMesh(gd));
-      engine::DrawItem di;
-      di.mesh = h;
-      draws.push_back(di);
-    }
-    FIG_RETURN_IF_ERROR(renderer->drawFrame(f, draws));
-    FIG_ASSIGN_OR_RETURN(const engine::Rgba8Image img, renderer->readback());
-    total_ms += msSince(t0);
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%04d.png", k);
-    FIG_RETURN_IF_ERROR(engine::writePng(img, dir / name));
-    if (opt.progress) opt.progress(k + 1, an.frames);
-  }
-  return total_ms / an.frames;
 }
 
 std::string animationReportJson(const AnimatedFigurine& an, double render_ms) {

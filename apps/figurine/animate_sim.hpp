@@ -2,8 +2,9 @@
 // garments, draped in the rest pose, are simulated on the moving body. Per frame: sample the clip
 // (blended in from the rest pose when its first frame is far from it), local-to-model, skinning
 // matrices, CPU linear blend skinning of the body, body collider update + cloth step per garment,
-// and the solver-independent check (garment::MotionCheck). Then the result as an animated glTF
-// and rendered PNG frames.
+// and the solver-independent check (garment::MotionCheck). Then the result as an animated glTF.
+// No engine dependency (so the ASan configuration, built without the engine, covers it); the
+// rendered PNG frames are in animate_render.hpp.
 #pragma once
 
 #include <filesystem>
@@ -12,11 +13,11 @@
 #include <vector>
 
 #include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
 
 #include "avatar/animation.hpp"
 #include "avatar/pool.hpp"
 #include "core/status.hpp"
-#include "engine/camera.hpp"
 #include "garment/drape.hpp"
 #include "garment/motion.hpp"
 #include "garment_glue.hpp"
@@ -72,7 +73,7 @@ struct AnimatedFigurine {
   std::vector<avatar::Transform> rest_pose;
   std::vector<std::vector<avatar::Transform>> poses;   ///< [frame][bone] local transforms
   std::vector<std::vector<glm::mat4>> skinning;        ///< [frame][joint] skinning matrices K_j
-  engine::Bounds body_bounds;                          ///< union of the skinned body over frames
+  glm::vec3 body_min{1e30f}, body_max{-1e30f};         ///< box of the skinned body over all frames
   std::vector<garment::DrapedGarment> draped;          ///< at rest
   std::vector<std::vector<std::vector<glm::vec3>>> garment_frames;  ///< [garment][frame][particle]
   std::vector<GarmentMotionFigures> figures;
@@ -88,20 +89,6 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& request);
 /// per garment, one morph target per frame holding the simulated cloth in bind space (inverse of
 /// the vertex's blended skinning matrix), switched by a STEP-interpolated weights channel.
 core::Status writeAnimatedGltf(const AnimatedFigurine& anim, const std::filesystem::path& out);
-
-/// How frames are rendered.
-struct FrameRenderOptions {
-  int width = 640, height = 720;
-  engine::View view = engine::View::kFront;
-  std::string device;
-  std::function<void(int, int)> progress;  ///< (done, total), may be empty
-};
-
-/// Renders every frame offscreen (body skinned on the GPU, garments as simulated) to
-/// DIR/frame_0000.png ...; the camera frames the whole motion and stays put. Returns the mean
-/// render time per frame in milliseconds.
-core::Result<double> renderAnimationFrames(const AnimatedFigurine& anim, const std::filesystem::path& dir,
-                                           const FrameRenderOptions& options);
 
 /// The animation report as JSON text: {clip, fps, frames, seconds, blended_in, garments: [...],
 /// timings_ms: {...}}.
