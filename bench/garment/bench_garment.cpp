@@ -20,13 +20,14 @@ namespace {
 
 const char* kUsage =
     "usage: bench_garment [FIGURINE.glb] [--threads N] [--edge-cm CM] [--size LABEL]\n"
-    "                     [--garment NAME]... [--max-settle-frames N]\n"
+    "                     [--garment NAME]... [--max-settle-frames N] [--sew-frames N]\n"
     "Drapes shipped garments (default: tshirt, skirt, shorts, dress) in one size (default 38) on\n"
     "the figurine (default assets/pools/female.glb, its base member) and prints, per garment:\n"
     "particles, frames, whether it came to rest, wall and CPU seconds, ms per frame of the\n"
     "settle phase, particles/s, collider triangles, worst penetration (mm), % of vertices inside,\n"
     "and the end motion (m/s): drift over the last 10 frames (the rest check), frame-to-frame\n"
-    "flicker, the solver's last-substep velocity.\n";
+    "flicker, the solver's last-substep velocity. --sew-frames: frames of the sewing phase\n"
+    "(default: garment::DrapeOptions::sew_frames).\n";
 
 // Parses a number; false (and a message) when `text` is not entirely one.
 bool parseNumber(const std::string& flag, const char* text, double lo, double hi, double& out) {
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
   int threads = 2;
   float edge = 2.0f;
   int max_settle = -1;
+  int sew_frames = -1;
   std::string size = "38";
   std::vector<std::string> names;
   bool fig_given = false;
@@ -57,7 +59,7 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       return 0;
     } else if ((a == "--threads" || a == "--edge-cm" || a == "--size" || a == "--garment" ||
-                a == "--max-settle-frames") && !has_value) {
+                a == "--max-settle-frames" || a == "--sew-frames") && !has_value) {
       std::fprintf(stderr, "bench_garment: %s needs a value\n%s", a.c_str(), kUsage);
       return 2;
     } else if (a == "--threads") {
@@ -69,6 +71,9 @@ int main(int argc, char** argv) {
     } else if (a == "--max-settle-frames") {
       if (!parseNumber(a, argv[++i], 0, 100000, v)) return 2;
       max_settle = static_cast<int>(v);
+    } else if (a == "--sew-frames") {
+      if (!parseNumber(a, argv[++i], 1, 10000, v)) return 2;
+      sew_frames = static_cast<int>(v);
     } else if (a == "--size") {
       size = argv[++i];
     } else if (a == "--garment") {
@@ -98,6 +103,7 @@ int main(int argc, char** argv) {
     o.edge_cm = edge;
     o.threads = threads;
     if (max_settle >= 0) o.max_settle_frames = max_settle;
+    if (sew_frames > 0) o.sew_frames = sew_frames;
     const std::clock_t c0 = std::clock();
     auto g = garment::drape(rq->pattern, rq->size, *body, o);
     const double cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
