@@ -40,7 +40,7 @@ def tshirt():
     # Front/back: 0 hem L, 1 hem R, 2 armpit R, 3 shoulder tip R, 4 neck R, 5 centre neck,
     # 6 neck L, 7 shoulder tip L, 8 armpit L ("R" = +x; seen from outside).
     def body(neck_drop):
-        pts = [[-25.5, 0], [25.5, 0], [24, 42], [19, 60], [8, 62], [0, 62 - neck_drop], [-8, 62],
+        pts = [[-25.5, 0], [25.5, 0], [24, 42], [19, 60], [10, 62], [0, 62 - neck_drop], [-10, 62],
                [-19, 60], [-24, 42]]
         g = [[-1, 0], [1, 0], [1, 0], [0.5, 0.7], [0.25, 0.7], [0, 0.7], [-0.25, 0.7],
              [-0.5, 0.7], [-1, 0]]
@@ -133,13 +133,13 @@ def dress():
     # 4 armpit R, 5 shoulder R, 6 neck R, 7 centre neck, 8 neck L, 9 shoulder L, 10 armpit L,
     # 11 waist L, 12 hip L.
     def body(neck_drop):
-        pts = [[-29, 0], [29, 0], [26.5, 42], [22.5, 62], [24, 80], [17, 98], [8, 100],
-               [0, 100 - neck_drop], [-8, 100], [-17, 98], [-24, 80], [-22.5, 62], [-26.5, 42]]
+        pts = [[-29, 0], [29, 0], [26.5, 42], [22.5, 62], [24, 78], [17, 98], [10, 100],
+               [0, 100 - neck_drop], [-10, 100], [-17, 98], [-24, 78], [-22.5, 62], [-26.5, 42]]
         g = [[-0.7, 0], [0.7, 0], [0.625, 0], [1, 0.3], [1, 0.5], [0.5, 0.7], [0.25, 0.7],
              [0, 0.7], [-0.25, 0.7], [-0.5, 0.7], [-1, 0.5], [-1, 0.3], [-0.625, 0]]
         return pts, g
     fp, fg = body(8)
-    bp, bg = body(2)
+    bp, bg = body(3)
     panels = [panel("front", fp, fg, "torso", "front", 98), panel("back", bp, bg, "torso", "back", 98)]
     seams = [
         {"name": "left_side", "a": side("front", 1, 4), "b": side("back", 0, 10, True)},

@@ -23,6 +23,8 @@ constexpr float kPi = 3.14159265358979f;
 // Height above the crotch over which a leg panel's placement moves from the leg's cylinder onto
 // the pelvis's (placePanels).
 constexpr float kSeatBlend_m = 0.04f;
+// Length of the shoulder seam's inner (neck) end that is not pinned (planAnchors), cm.
+constexpr float kNeckFree_cm = 3.0f;
 
 const BodyRegion* findRegion(const Body& body, const std::string& name) {
   for (const BodyRegion& r : body.regions)
@@ -162,9 +164,17 @@ AnchorPlan planAnchors(const Pattern& pattern, const std::string& size, const st
 
   // Shoulder seams of torso panels: onto the body surface below them (the top-most hit of a
   // vertical ray from 10 cm above, within 15 cm below the seam).
+  // The inner kNeckFree_cm of each shoulder seam stays free: pinned there, the side neck point
+  // landed high on the neck's slope and the back neckline between the two pins was stretched
+  // round the back of the neck (T-shirt 38: 81 %, skin through the band); free, the neckline
+  // settles on the neck base under its own tension.
+  std::vector<float> inner_x(panels.size(), 1e30f);
+  for (std::size_t v = 0; v < n; ++v)
+    if (shoulder[v]) inner_x[mesh.panel[v]] = std::min(inner_x[mesh.panel[v]], std::abs(mesh.points_cm[v].x));
   const glm::vec3 up(0.0f, 1.0f, 0.0f);
   for (std::size_t v = 0; v < n; ++v) {
     if (!shoulder[v] || panels[mesh.panel[v]].placement.region != "torso") continue;
+    if (std::abs(mesh.points_cm[v].x) < inner_x[mesh.panel[v]] + kNeckFree_cm) continue;
     const std::uint32_t r = weld[v];
     if (rep_target[r] < 0) {
       const glm::vec3 o = rep_pos[r] + up * 0.10f;
