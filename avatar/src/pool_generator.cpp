@@ -316,14 +316,17 @@ Skeleton makeSkeleton(const Dims& d) {
     const glm::dvec3 elbow = shoulder + dir * d.upper_arm_len;
     const glm::dvec3 wrist = elbow + dir * d.forearm_len;
     const glm::dvec3 hand_tip = wrist + dir * (0.55 * d.hand_len);
+    // Thumb: from the carpometacarpal joint at the front of the palm, forward and down along
+    // the hand and a little towards the palm; its tube reaches about 0.4 hand lengths.
     const glm::dvec3 thumb0 = wrist + dir * 0.03 + glm::dvec3(0, 0, 0.02);
-    const glm::dvec3 thumb_dir = glm::normalize(dir * 0.6 + glm::dvec3(0, 0, 0.8));
+    const glm::dvec3 top(sx * std::sin(a), std::cos(a), 0.0);
+    const glm::dvec3 thumb_dir = glm::normalize(dir * 0.80 + glm::dvec3(0, 0, 0.52) - top * 0.22);
     set(side(kClavicleL, right), kSpine3, glm::dvec3(sx * 0.02, d.suprasternale_y + 0.01, 0.03),
         shoulder);
     set(side(kUpperArmL, right), side(kClavicleL, right), shoulder, elbow);
     set(side(kLowerArmL, right), side(kUpperArmL, right), elbow, wrist);
     set(side(kHandL, right), side(kLowerArmL, right), wrist, hand_tip);
-    set(side(kThumbL, right), side(kHandL, right), thumb0, thumb0 + thumb_dir * 0.06);
+    set(side(kThumbL, right), side(kHandL, right), thumb0, thumb0 + thumb_dir * (0.44 * d.hand_len));
     const glm::dvec3 hip(sx * 0.25 * d.hip_w, d.hip_joint_y, 0.0);
     const glm::dvec3 knee(sx * (0.25 * d.hip_w + 0.018), d.knee_y - 0.01, 0.005);
     const glm::dvec3 ankle(sx * (0.25 * d.hip_w + 0.035), d.ankle_y, -0.005);
@@ -414,34 +417,36 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
   struct TorsoRing {
     double y, hw, df, db, zc, exponent;
     std::vector<Section::Bump> bumps;
+    double tilt = 0.0;   ///< the ring's height at angle phi is y + tilt cos(phi) (m)
+    double head = -1.0;  ///< head weight of a neck/head ring (the rest on the neck); < 0: by height
   };
   auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
   std::vector<TorsoRing> tr;
   const double y_hip = d.hip_joint_y, y_waist = d.waist_y, y_chest = d.chest_y;
   const double y_arm = d.axilla_y - 0.015, y_acr = d.acromion_y;
-  const double glute = female ? 0.016 : 0.010;
-  tr.push_back({d.crotch_y + 0.025, (female ? 0.47 : 0.45) * d.hip_w, 0.40 * d.hip_d, 0.52 * d.hip_d, 0.0, 2.0,
+  const double glute = female ? 0.019 : 0.011;
+  tr.push_back({d.crotch_y + 0.025, (female ? 0.50 : 0.47) * d.hip_w, 0.40 * d.hip_d, 0.52 * d.hip_d, 0.0, 2.0,
                 {{145, 22, glute}, {215, 22, glute}}});
   tr.push_back({y_hip, 0.5 * d.hip_w, 0.42 * d.hip_d, 0.58 * d.hip_d, 0.0, female ? 2.3 : 2.1,
                 {{140, 25, glute}, {220, 25, glute}}});
-  tr.push_back({lerp(y_hip, y_waist, 0.5), 0.5 * lerp(d.hip_w, d.waist_w, 0.55),
+  tr.push_back({lerp(y_hip, y_waist, 0.5), 0.5 * lerp(d.hip_w, d.waist_w, female ? 0.40 : 0.55),
                 lerp(0.42 * d.hip_d, 0.55 * d.waist_d, 0.5), lerp(0.55 * d.hip_d, 0.45 * d.waist_d, 0.6),
                 0.0, 2.2, {{145, 30, 0.4 * glute}, {215, 30, 0.4 * glute}}});
   // The male trunk tapers from the latissimus at the armpit to a rounder, narrower waist (the
   // V of a men's mannequin); calibration keeps every girth, so only the shape changes.
   const double waist_w = female ? 0.5 : 0.43, waist_df = female ? 0.55 : 0.60, waist_db = female ? 0.45 : 0.50;
   tr.push_back({y_waist, waist_w * d.waist_w, waist_df * d.waist_d, waist_db * d.waist_d, 0.0, 2.1, {{180, 10, -0.004}}});
-  const double nat_w = female ? 0.44 : 0.42;
+  const double nat_w = female ? 0.39 : 0.42;
   tr.push_back({lerp(y_waist, y_chest, 0.4), nat_w * d.waist_w, (female ? 0.50 : 0.53) * d.waist_d,
                 (female ? 0.45 : 0.47) * d.waist_d, 0.0, 2.1, {{180, 10, -0.005}}});
   std::vector<Section::Bump> under_chest = {{180, 10, -0.004}};
   if (!female) under_chest = {{180, 10, -0.004}, {118, 22, 0.006}, {242, 22, 0.006}};
-  tr.push_back({y_chest - 0.06, (female ? 0.47 : 0.50) * d.chest_w, female ? 0.40 * d.chest_d : 0.47 * d.chest_d,
+  tr.push_back({y_chest - 0.06, (female ? 0.47 : 0.50) * d.chest_w, female ? 0.38 * d.chest_d : 0.47 * d.chest_d,
                 0.46 * d.chest_d, 0.0, 2.2, under_chest});
   // Female: the bust. Male: pectorals either side of a flat sternum, latissimus at the back.
   std::vector<Section::Bump> chest_bumps;
-  if (female) chest_bumps = {{32, 20, 0.034}, {-32, 20, 0.034}};
-  else chest_bumps = {{30, 20, 0.010}, {-30, 20, 0.010}, {0, 8, -0.004}, {118, 24, 0.012}, {242, 24, 0.012}};
+  if (female) chest_bumps = {{32, 20, 0.040}, {-32, 20, 0.040}};
+  else chest_bumps = {{30, 20, 0.014}, {-30, 20, 0.014}, {0, 8, -0.004}, {118, 24, 0.012}, {242, 24, 0.012}};
   tr.push_back({y_chest, (female ? 0.5 : 0.54) * d.chest_w, female ? 0.42 * d.chest_d : 0.48 * d.chest_d,
                 0.44 * d.chest_d, 0.0, 2.3, chest_bumps});
   // Arm openings between rings 7 (armpit) and 11 (acromion).
@@ -462,21 +467,47 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
                 0.26 * d.chest_d, 0.30 * d.chest_d, -0.018, 2.4, {}});
   tr.push_back({d.cervicale_y - 0.012, 1.02 * d.neck_r, 0.98 * d.neck_r, 1.02 * d.neck_r, -0.022, 2.0, {}});
   const int kNeckRing = static_cast<int>(tr.size()) - 1;
-  // Neck and head continue the torso tube (same 24 columns); the face points to +Z.
+  // Neck and head continue the torso tube (same 24 columns); the face points to +Z. The rings
+  // above the neck base are tilted (front lower than back, y + tilt cos(phi)) so that the neck
+  // runs into the head under the jaw in front and under the occiput behind, and the chin hangs
+  // below the ear as it does: ANSUR II puts the tragion 127 / 131 mm (women / men, medians)
+  // below the top of the head and the menton 113 / 123 mm below the sellion; the sellion is
+  // taken 20 mm above the tragion (the Frankfurt plane through tragion and orbitale, the nasal
+  // bridge about 2 cm above the orbitale; a design value). Figures below are the women's median
+  // head in metres, scaled by the member's head breadth (x), length (z) and face height (y).
   const double hw = d.head_w, hl = d.head_l;
-  tr.push_back({S - 0.212, 0.90 * d.neck_r, 0.90 * d.neck_r, 0.92 * d.neck_r, -0.018, 2.0, {}});
-  tr.push_back({S - 0.192, 0.95 * d.neck_r, 0.95 * d.neck_r + 0.022, 0.92 * d.neck_r, -0.016, 2.0, {}});
-  const int kFirstHead = static_cast<int>(tr.size());
-  tr.push_back({S - 0.176, 0.40 * hw, 0.53 * hl, 0.34 * hl, -0.012, 2.0, {{0, 14, 0.006}}});
-  tr.push_back({S - 0.150, 0.44 * hw, 0.50 * hl, 0.42 * hl, -0.006, 2.0, {{0, 10, 0.004}}});
-  tr.push_back({S - 0.126, 0.48 * hw, 0.49 * hl, 0.47 * hl, 0.0, 2.1, {{0, 7, 0.016}}});
-  tr.push_back({S - 0.106, 0.50 * hw, 0.48 * hl, 0.50 * hl, 0.0, 2.1, {{0, 7, 0.017}, {36, 10, 0.004}, {-36, 10, 0.004}}});
-  tr.push_back({S - 0.086, 0.50 * hw, 0.47 * hl, 0.52 * hl, 0.0, 2.1,
-                {{0, 6, 0.008}, {26, 8, -0.007}, {-26, 8, -0.007}}});
-  tr.push_back({S - 0.066, 0.50 * hw, 0.50 * hl, 0.50 * hl, 0.0, 2.1, {}});
-  const int kHeadGirthRing = static_cast<int>(tr.size()) - 1;
-  tr.push_back({S - 0.040, 0.48 * hw, 0.46 * hl, 0.48 * hl, -0.004, 2.1, {}});
-  tr.push_back({S - 0.017, 0.38 * hw, 0.34 * hl, 0.38 * hl, -0.006, 2.0, {}});
+  const double y_sellion = S - ansur(d.sex, "tragiontopofhead") + 0.020;
+  const double face_h = S - (y_sellion - ansur(d.sex, "mentonsellionlength"));  // top to menton
+  const double kx = hw / 0.147, kz = hl / 0.190, kv = face_h / 0.220;
+  struct HeadRing { double depth, tilt, side, front, back, zc, exponent, head; std::vector<Section::Bump> bumps; };
+  const std::vector<HeadRing> head_rings = {
+      // Throat and nape: the front stops just below the chin, the back rises to the skull.
+      {0.211, -0.011, 0.050, 0.060, 0.052, -0.015, 2.0, 0.10, {}},
+      // Under the jaw: forward under the chin, the jaw angles at the sides, the nape behind.
+      {0.202, -0.024, 0.054, 0.086, 0.058, -0.010, 2.0, 0.45, {{90, 28, 0.003}, {270, 28, 0.003}, {50, 16, -0.006}, {-50, 16, -0.006}}},
+      // Chin and jaw line (gonion at the sides), the underside of the occiput behind.
+      {0.186, -0.026, 0.061, 0.094, 0.074, -0.005, 2.1, 0.85, {{0, 14, 0.004}, {50, 16, -0.007}, {-50, 16, -0.007}}},
+      // Mouth.
+      {0.165, -0.020, 0.066, 0.096, 0.086, 0.0, 2.1, 1.0, {}},
+      // Base of the nose and the cheek bones (bizygomatic breadth 134 / 143 mm).
+      {0.146, -0.014, 0.071, 0.097, 0.092, 0.0, 2.2, 1.0, {{38, 14, 0.003}, {-38, 14, 0.003}}},
+      // Eyes.
+      {0.1185, -0.0065, 0.073, 0.094, 0.095, 0.0, 2.2, 1.0, {}},
+      // Brow.
+      {0.095, -0.002, 0.073, 0.097, 0.095, 0.0, 2.2, 1.0, {}},
+      // Forehead: the head girth (ANSUR: just above the brow ridges).
+      {0.066, 0.0, 0.072, 0.093, 0.093, 0.0, 2.1, 1.0, {}},
+      {0.040, 0.0, 0.066, 0.084, 0.082, -0.002, 2.1, 1.0, {}},
+      {0.017, 0.0, 0.049, 0.056, 0.055, -0.004, 2.0, 1.0, {}},
+  };
+  const int kFirstHead = static_cast<int>(tr.size()) + 2;  // the throat rings scale with the neck
+  for (const HeadRing& h : head_rings) {
+    TorsoRing t{S - kv * h.depth, kx * h.side, kz * h.front, kz * h.back, kz * h.zc, h.exponent, h.bumps};
+    t.tilt = kv * h.tilt;
+    t.head = h.head;
+    tr.push_back(t);
+  }
+  const int kHeadGirthRing = kFirstHead + 5;
 
   // Calibration scales along the torso (by height) and for the head.
   const std::vector<std::pair<double, double>> torso_anchors = {
@@ -515,14 +546,14 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
         }
       }
     }
-    Weights tw = torsoWeights(skel, t.y);
+    Weights tw = t.head >= 0.0 ? mix(kNeck, kHead, float(t.head)) : torsoWeights(skel, t.y);
     if (!female && static_cast<int>(r) < kNeckRing) sec.exponent = std::min(sec.exponent, 2.2);
     for (int k = 0; k < kTorsoN; ++k) {
       const double phi = 2.0 * kPi * k / kTorsoN;
       glm::dvec2 o = sec.at(phi) * s;
       // The bottom ring rises towards the front and back so that the groin and gluteal folds
       // run diagonally into the crotch instead of a horizontal "shorts" line.
-      const double y = r == 0 ? t.y - 0.015 + 0.035 * std::abs(std::cos(phi)) : t.y;
+      const double y = r == 0 ? t.y - 0.015 + 0.035 * std::abs(std::cos(phi)) : t.y + t.tilt * std::cos(phi);
       Weights w = tw;
       const int col = k <= 12 ? k : 24 - k;  // mirrored column: 6 = side
       const bool right = k > 12;
@@ -590,7 +621,7 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
     const double y_thigh = d.crotch_y - 0.025, y_lthigh = d.knee_y + 0.075, y_calf = d.knee_y - 0.13,
                  y_ankle = d.ankle_y + 0.045;
     std::vector<LegRing> lr = {
-        {y_thigh, 1.0, 1.0, 1.22, 1.1, 0.90, 2.1, {}, mix(kPelvis, th, 0.8f), "thigh"},
+        {y_thigh, 1.0, 1.04, 1.22, 1.02, 0.90, 2.1, {}, mix(kPelvis, th, 0.8f), "thigh"},
         {lerp(y_thigh, y_lthigh, 0.45), 1.0, 1.02, 1.0, 1.0, 0.95, 2.0, {}, one(th), nullptr},
         {y_lthigh, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, {}, one(th), "lower_thigh"},
         {d.knee_y, 1.0, 1.0, 0.95, 1.0, 1.0, 2.1, {{0, 25, 0.006}}, mix(th, ca, 0.5f), nullptr},
@@ -598,7 +629,7 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
         {y_calf, 1.0, 0.88, 1.16, 1.0, 1.0, 2.0, {{200, 30, 0.004}}, one(ca), "calf"},
         {lerp(y_calf, y_ankle, 0.55), 1.0, 0.9, 1.1, 1.0, 1.0, 2.0, {}, one(ca), nullptr},
         {y_ankle, 1.0, 0.95, 1.05, 1.0, 1.0, 2.0, {}, one(ca), "ankle"},
-        {d.ankle_y, 1.0, 1.0, 1.05, 1.08, 1.05, 2.2, {{90, 20, 0.004}, {270, 20, 0.003}}, mix(ca, fo, 0.4f), nullptr},
+        {d.ankle_y, 1.0, 1.0, 1.05, 1.08, 1.05, 2.2, {{100, 18, 0.007}, {262, 18, 0.006}}, mix(ca, fo, 0.4f), nullptr},
     };
     const double r_lthigh = ansur(d.sex, "lowerthighcircumference", d.build) / (2 * kPi);
     const double radius[] = {d.thigh_r, lerp(d.thigh_r, r_lthigh, 0.5), r_lthigh,
@@ -626,28 +657,32 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
     const glm::dvec3 ank = d3(calf.tail_m);
     const double fl = d.foot_len / 0.246, fw = d.foot_w / 0.093;
     const double s_ankle = sc.get("ankle");
-    struct FootRing { double beta_deg, dy, dz, dx, top, bottom, lat, med, exponent; Weights w; double s; };
+    // Ring angles (beta = 90): 0 = the instep, 90 = lateral, 180 = the sole, 270 = medial. The
+    // heel ring bulges back beyond the Achilles tendon, the mid-foot rings lift the sole on the
+    // medial side (the arch), and the rings of the ball and toes turn about the vertical
+    // (gamma) so that the big toe reaches furthest forward and the little toe side falls back.
+    struct FootRing { double beta_deg, dy, dz, dx, top, bottom, lat, med, exponent, gamma_deg; std::vector<Section::Bump> bumps; Weights w; double s; };
     const double fs = std::sqrt(s_ankle);
-    std::vector<FootRing> fr = {
-        {35, -0.024, -0.002, 0.0, 0.050, 0.068, 0.035, 0.035, 2.2, mix(ca, fo, 0.75f), fs},
-        {68, -0.036, 0.040, 0.002, 0.030, 0.040, 0.039, 0.041, 2.4, one(fo), 1.0},
-        {90, -0.042, 0.090, 0.004, 0.027, 0.034, 0.042, 0.044, 2.6, one(fo), 1.0},
-        {90, -0.050, 0.150, 0.006, 0.019, 0.026, 0.047, 0.046, 2.8, mix(fo, ba, 0.5f), 1.0},
-        {90, -0.056, 0.192, 0.008, 0.012, 0.018, 0.042, 0.043, 2.6, one(ba), 1.0},
+    const std::vector<FootRing> fr = {
+        {35, -0.024, -0.006, 0.0, 0.050, 0.078, 0.034, 0.034, 2.2, 0.0, {}, mix(ca, fo, 0.75f), fs},
+        {68, -0.036, 0.040, 0.002, 0.031, 0.040, 0.039, 0.040, 2.4, 0.0, {{220, 22, -0.009}}, one(fo), 1.0},
+        {90, -0.042, 0.092, 0.004, 0.027, 0.034, 0.042, 0.044, 2.6, 0.0, {{215, 22, -0.012}}, one(fo), 1.0},
+        {90, -0.051, 0.150, 0.006, 0.017, 0.025, 0.047, 0.046, 2.8, 6.0, {{220, 20, -0.004}}, mix(fo, ba, 0.5f), 1.0},
+        {90, -0.059, 0.194, 0.008, 0.010, 0.013, 0.040, 0.044, 2.3, 14.0, {}, one(ba), 1.0},
     };
     for (std::size_t i = 0; i < fr.size(); ++i) {
       const FootRing& F = fr[i];
-      const double beta = F.beta_deg * kPi / 180.0;
+      const double beta = F.beta_deg * kPi / 180.0, gamma = F.gamma_deg * kPi / 180.0;
       Frame f;
       f.center = ank + glm::dvec3(sx * F.dx * fw, F.dy, F.dz * fl);
       f.a = {0, std::sin(beta), std::cos(beta)};
-      f.b = {sx, 0, 0};
-      Section sec{F.top, F.bottom, F.lat * fw, F.med * fw, F.exponent, {}};
+      f.b = {sx * std::cos(gamma), 0, -std::sin(gamma)};
+      Section sec{F.top, F.bottom, F.lat * fw, F.med * fw, F.exponent, F.bumps};
       ring = leg.grow(cage, f, sec, F.s, F.w, 1);
       if (i == 0) marks.heel[ri] = ring[leg.nearest(180.0)];
     }
     const std::size_t lat = leg.nearest(90.0);
-    cage.cap(rotated(ring, (lat + 14 - 6) % 14), 2, 5, glm::dvec3(0, 0, 0.012), one(ba));
+    cage.cap(rotated(ring, (lat + 14 - 6) % 14), 2, 5, glm::dvec3(-sx * 0.003, 0.002, 0.013), one(ba));
     marks.toe[ri] = ring[leg.nearest(0.0 + step14 * 0.5)];
 
     // ---------------- arm ----------------
@@ -697,21 +732,38 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
       if (i == 3) marks.elbow[ri] = ring[arm.nearest(180.0 + 15.0)];
       if (i == 6) marks.wrist[ri] = ring[arm.nearest(180.0 + 15.0)];
     }
-    // Hand: a flat mitten (fingers joined), palm facing the thigh, thumb forward.
+    // Hand: a mitten (fingers joined), palm facing the thigh, thumb forward. The palm runs
+    // straight to the knuckles (ANSUR II palm length, 108 / 116 mm), which ride as a ridge over
+    // the back of the hand; the finger mass narrows and thins towards the tips and curls
+    // towards the palm (a relaxed hand, 30 degrees over the fingers), so it reads as a hand at
+    // rest and not as a paddle. Ring axes: a = +Z (the thumb side), b = the back of the hand.
     const glm::dvec3 W = d3(fa.tail_m);
     const double hwid = 0.5 * d.hand_w, hs = sc.get("hand"), hand_len = d.hand_len;
-    struct HandRing { double t, width, thick, exponent; Weights w; double s; };
-    std::vector<HandRing> hr = {
-        {0.028, 0.92 * hwid, 0.0145, 2.6, one(hab), hs},
-        {0.085, 1.0 * hwid, 0.0135, 2.8, one(hab), hs},
-        {0.135, 0.90 * hwid, 0.0110, 2.6, one(hab), hs},
-        {hand_len - 0.022, 0.80 * hwid, 0.0090, 2.4, one(hab), 1.0},
+    const double palm = ansur(d.sex, "palmlength"), fingers = hand_len - palm;
+    struct HandRing { double t, width, thick, exponent, curl_deg; std::vector<Section::Bump> bumps; Weights w; double s; };
+    const double fs_ = std::sqrt(hs);
+    const std::vector<HandRing> hand_rings = {
+        {0.025, 0.90 * hwid, 0.0165, 2.5, 0.0, {}, one(hab), hs},
+        {0.070, 1.00 * hwid, 0.0155, 2.7, 0.0, {}, one(hab), hs},
+        {palm - 0.004, 0.98 * hwid, 0.0140, 2.6, 0.0, {{90, 25, 0.0030}}, one(hab), hs},
+        {palm + 0.35 * fingers, 0.90 * hwid, 0.0118, 2.5, 14.0, {}, one(hab), fs_},
+        {palm + 0.70 * fingers, 0.80 * hwid, 0.0100, 2.4, 30.0, {}, one(hab), fs_},
     };
-    for (std::size_t i = 0; i < hr.size(); ++i) {
-      const HandRing& H = hr[i];
+    glm::dvec3 centre = W, tangent = dir, back = af.b;
+    double t_prev = 0.0;
+    for (std::size_t i = 0; i < hand_rings.size(); ++i) {
+      const HandRing& H = hand_rings[i];
+      // Curl about the ring's a axis: the path turns from the hand's axis towards the palm (-b).
+      const double curl = H.curl_deg * kPi / 180.0;
+      const glm::dvec3 t_now = dir * std::cos(curl) - af.b * std::sin(curl);
+      centre += (H.t - t_prev) * glm::normalize(tangent + t_now);
+      tangent = t_now;
+      back = af.b * std::cos(curl) + dir * std::sin(curl);
+      t_prev = H.t;
       Frame f = af;
-      f.center = W + dir * H.t;
-      Section sec{H.width, H.width, H.thick, H.thick, H.exponent, {}};
+      f.center = centre;
+      f.b = back;
+      Section sec{H.width, H.width, H.thick, H.thick, H.exponent, H.bumps};
       if (i == 1) {
         // The quad facing forward between the palm rings stays open for the thumb.
         std::vector<std::uint32_t> prev = arm.last;
@@ -728,7 +780,8 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
           const std::size_t k = (j + 1) % prev.size();
           cage.quad(prev[j], prev[k], next[k], next[j]);
         }
-        // Thumb tube of 4 from the opening, along the thumb bone.
+        // Thumb tube of 4 from the opening, along the thumb bone: about 0.4 of the hand long
+        // beyond the palm's edge, standing clear of the fingers, thinning to a rounded tip.
         const Bone& tb = skel.bones[thb];
         std::vector<std::uint32_t> tloop = {prev[a0], prev[a1], next[a1], next[a0]};
         glm::dvec3 tc(0.0);
@@ -740,13 +793,14 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
         tf.b = glm::normalize(glm::cross(tdir, tf.a));
         Tube thumb(cage, tloop, tf, 0.0, 0.0);
         const double tlen = glm::length(d3(tb.direction()));
-        const double tr_[] = {0.0115, 0.0105, 0.0085};
+        const double t_r[] = {0.0150, 0.0145, 0.0132, 0.0115};
+        const double t_at[] = {0.32, 0.54, 0.74, 0.93};
         std::vector<std::uint32_t> tring;
-        for (int k = 0; k < 3; ++k) {
+        for (int k = 0; k < 4; ++k) {
           Frame g = tf;
-          g.center = tc + tdir * (tlen * (0.30 + 0.30 * k));
-          Section ts{tr_[k], tr_[k], tr_[k] * 0.9, tr_[k] * 0.9, 2.0, {}};
-          tring = thumb.grow(cage, g, ts, 1.0, k == 0 ? mix(hab, thb, 0.6f) : one(thb), 1);
+          g.center = tc + tdir * (tlen * t_at[k]);
+          Section ts{t_r[k], t_r[k], t_r[k] * 0.85, t_r[k] * 0.85, 2.0, {}};
+          tring = thumb.grow(cage, g, ts, fs_, k == 0 ? mix(hab, thb, 0.6f) : one(thb), 1);
         }
         cage.cap(tring, 1, 1, glm::dvec3(0.0), one(thb));
         arm.last = next;
@@ -756,7 +810,7 @@ Cage buildCage(const Dims& d, const Skeleton& skel, const RingScales& sc, CageMa
     }
     marks.hand_tip[ri] = ring[arm.nearest(90.0)];
     const std::size_t g15 = arm.nearest(15.0 * arm.dir);
-    cage.cap(rotated(ring, (g15 + 12 - 6) % 12), 1, 5, dir * 0.014, one(hab));
+    cage.cap(rotated(ring, (g15 + 12 - 6) % 12), 1, 5, tangent * (0.30 * fingers) - back * 0.002, one(hab));
     (void)hb;
   }
   return cage;
@@ -1053,6 +1107,109 @@ struct MemberBuild {
   std::vector<std::uint32_t> remap;
 };
 
+/// Area-weighted vertex normals of a quad mesh (sum of the quads' diagonal cross products).
+std::vector<glm::dvec3> quadNormals(const QuadMesh& m) {
+  std::vector<glm::dvec3> n(m.vertexCount(), glm::dvec3(0.0));
+  auto P = [&](std::uint32_t v) {
+    return glm::dvec3(m.attributes[v * kStride], m.attributes[v * kStride + 1], m.attributes[v * kStride + 2]);
+  };
+  for (const auto& q : m.quads) {
+    const glm::dvec3 c = glm::cross(P(q[2]) - P(q[0]), P(q[3]) - P(q[1]));
+    for (std::uint32_t v : q) n[v] += c;
+  }
+  for (glm::dvec3& v : n) {
+    const double l = glm::length(v);
+    if (l > 0) v /= l;
+  }
+  return n;
+}
+
+/// An elliptical Gaussian exp(-(dx^2 / 2 sx^2 + dy^2 / 2 sy^2)).
+double gauss2(double dx, double dy, double sx, double sy) {
+  return std::exp(-0.5 * (dx * dx / (sx * sx) + dy * dy / (sy * sy)));
+}
+
+/// Relief of the face in front of the subdivided head (metres along +Z, the face direction), as
+/// a function of the lateral offset x and the height ys above the sellion, for the women's
+/// median face (callers scale x and ys). The features a store mannequin carries, soft: brow
+/// ridge over two eye sockets, a nose from the bridge to a rounded tip with its wings, lips,
+/// the hollow under the lower lip and the chin. Proportions after ANSUR II medians (menton-
+/// sellion 113 mm, interpupillary breadth 61.5 mm for women) and the usual facial thirds (tip
+/// of the nose ~40 %, mouth ~62 % of the sellion-menton distance down); a design, not data.
+double faceRelief(double x, double ys) {
+  const double ax = std::abs(x);
+  double h = 0.0;
+  // Brow ridge and glabella: a band over the eyes, strongest between them.
+  h += 0.0035 * gauss2(x, ys - 0.008, 0.030, 0.006);
+  // Eye sockets, centred on the pupils (half the interpupillary breadth out).
+  h -= 0.0075 * gauss2(ax - 0.031, ys + 0.012, 0.012, 0.009);
+  // Nose: a ridge growing from the bridge (3 mm) to the tip (21 mm at ys = -0.045), widening
+  // towards the tip, rounded under the tip to the subnasale.
+  {
+    const double tip = -0.045;
+    double height, width;
+    if (ys >= tip) {
+      const double t = std::clamp(-ys / -tip, 0.0, 1.0);
+      height = (0.003 + 0.018 * std::pow(t, 1.6)) * smooth01((0.016 - ys) / 0.014);
+      width = 0.0055 + 0.0045 * t;
+    } else {
+      height = 0.021 * std::exp(-0.5 * std::pow((ys - tip) / 0.0055, 2.0));
+      width = 0.010;
+    }
+    h += height * std::exp(-0.5 * x * x / (width * width));
+    // The wings of the nose either side of the tip.
+    h += 0.0050 * gauss2(ax - 0.013, ys - (tip - 0.003), 0.0055, 0.0060);
+  }
+  // Lips (upper and lower) and the hollow between the lower lip and the chin.
+  h += 0.0035 * gauss2(x, ys + 0.063, 0.015, 0.0045);
+  h += 0.0035 * gauss2(x, ys + 0.075, 0.013, 0.0050);
+  h -= 0.0025 * gauss2(x, ys + 0.087, 0.014, 0.0045);
+  // Chin.
+  h += 0.0040 * gauss2(x, ys + 0.101, 0.013, 0.0070);
+  return h;
+}
+
+/// Applies the face relief to the head of a subdivided member: every vertex that faces forward
+/// (normal z >= 0.3, blended in to 0.7) and belongs to the head moves along +Z by the relief at
+/// its place. A height field over the face, so it cannot fold the surface.
+void sculptFace(QuadMesh& m, const Dims& d) {
+  const double S = d.stature;
+  const double y_sellion = S - ansur(d.sex, "tragiontopofhead") + 0.020;
+  const double face_h = S - (y_sellion - ansur(d.sex, "mentonsellionlength"));
+  const double kx = d.head_w / 0.147, kv = face_h / 0.220;
+  const std::vector<glm::dvec3> n = quadNormals(m);
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    float* a = &m.attributes[i * kStride];
+    const double head = a[3 + kHead] + 0.5 * a[3 + kNeck];
+    if (head <= 0.05 || a[2] <= 0.0f) continue;
+    const double mask = smooth01((n[i].z - 0.3) / 0.4) * std::min(1.0, head);
+    if (mask <= 0.0) continue;
+    a[2] += float(mask * kx * faceRelief(a[0] / kx, (a[1] - y_sellion) / kv));
+  }
+}
+
+/// The medial longitudinal arch: lifts the sole under the middle of each foot on its inner side,
+/// up to 11 mm at 45 % of the foot length from the heel (a Gaussian of 15 % of the length)
+/// fading out towards the outer edge, where the foot rests on the floor. Only vertices that
+/// face down move, and only upwards along Y: a height field over the sole, so it cannot fold.
+void sculptArches(QuadMesh& m, const Dims& d, const Skeleton& s) {
+  const std::vector<glm::dvec3> n = quadNormals(m);
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    float* a = &m.attributes[i * kStride];
+    for (const bool right : {false, true}) {
+      const double w = a[3 + side(kFootL, right)] + a[3 + side(kBallL, right)];
+      if (w < 0.5 || n[i].y > -0.3) continue;
+      const double sx = right ? -1.0 : 1.0;
+      const glm::dvec3 ank = d3(s.bones[side(kCalfL, right)].tail_m);
+      const double u = (a[2] - (ank.z - 0.035)) / d.foot_len;
+      const double along = std::exp(-0.5 * std::pow((u - 0.45) / 0.15, 2.0));
+      const double medial = smooth01((sx * (ank.x - a[0]) + 0.005) / 0.030);
+      const double mask = smooth01((-n[i].y - 0.3) / 0.4) * std::min(1.0, 2.0 * (w - 0.5));
+      a[1] += float(0.011 * along * medial * mask);
+    }
+  }
+}
+
 /// Calibrates one member. With `fixed_near` (one set per plane spec, from the average member)
 /// the girths are measured exactly as the finished pool measures them.
 core::Result<MemberBuild> buildMember(const Dims& d, const Skeleton& s, int levels, int iterations,
@@ -1065,6 +1222,8 @@ core::Result<MemberBuild> buildMember(const Dims& d, const Skeleton& s, int leve
     Cage cage = buildCage(d, s, sc, marks);
     finishCage(cage, out.remap);
     FIG_ASSIGN_OR_RETURN(QuadMesh m, subdivide(cage, levels));
+    sculptFace(m, d);
+    sculptArches(m, d, s);
     out.mesh = std::move(m);
     out.marks = marks;
     if (it == iterations) break;

@@ -59,6 +59,14 @@ constexpr AnsurRow kAnsur[] = {
     {"handcircumference", {169.0, 187.0, 205.0}, {192.0, 212.0, 234.0}},
     {"shoulderelbowlength", {298.0, 333.0, 369.0}, {327.0, 363.0, 402.0}},
     {"sleeveoutseam", {485.0, 542.0, 605.0}, {532.0, 592.0, 660.0}},
+    // Face and extremity detail of the generated pools' shape (not calibrated girths).
+    {"tragiontopofhead", {112.0, 127.0, 140.0}, {118.0, 131.0, 143.0}},
+    {"mentonsellionlength", {101.0, 113.0, 126.0}, {109.0, 123.0, 137.0}},
+    {"bizygomaticbreadth", {123.0, 134.0, 145.7}, {130.0, 143.0, 156.0}},
+    {"palmlength", {98.0, 108.0, 123.0}, {104.0, 116.0, 131.0}},
+    {"balloffootlength", {163.0, 182.0, 202.7}, {180.0, 200.0, 223.0}},
+    {"heelbreadth", {58.0, 67.0, 79.0}, {63.0, 72.0, 85.0}},
+    {"bimalleolarbreadth", {60.0, 67.0, 75.0}, {67.0, 75.0, 84.0}},
 };
 
 }  // namespace
