@@ -5,6 +5,7 @@
 //   bench_render_probe [--frames N] [--msaa 1|4] [--static | --static-100k] [--no-ground] [--no-readback]
 //                      [--no-mesh] [--tiled] [--malloc-tuning] [--shadow-map N] [--update-mesh]
 //                      [--skinning auto|device|host] [--skinning-threads N] [--save FILE.png]
+//                      [--shadow-caster-cells N]   (RendererDesc::shadow_caster_cells; -1 = full caster)
 // --save: one more frame after the timed ones, written as a PNG (to compare two paths' images).
 // --skinning: where the skinned mesh is deformed (RendererDesc::skinning; auto = host on lavapipe).
 // --update-mesh: before every frame, Renderer::updateMesh replaces all positions and normals (what
@@ -75,7 +76,7 @@ double now(clockid_t c) {
 int main(int argc, char** argv) {
   int frames = 60, msaa = 1, shadow = 0;
   engine::SkinningMode skinning = engine::SkinningMode::kAuto;
-  int skinning_threads = 2;
+  int skinning_threads = 2, caster_cells = 0;
   std::string save;
   bool is_static = false, ground = true, readback = true, tuned = false, mesh = true, tiled = false, small = false,
        update = false;
@@ -94,6 +95,7 @@ int main(int argc, char** argv) {
     else if (a == "--malloc-tuning") tuned = true;
     else if (a == "--update-mesh") update = true;
     else if (a == "--skinning-threads") skinning_threads = next();
+    else if (a == "--shadow-caster-cells") caster_cells = next();
     else if (a == "--save" && i + 1 < argc) save = argv[++i];
     else if (a == "--skinning" && i + 1 < argc) {
       const std::string m = argv[++i];
@@ -114,6 +116,7 @@ int main(int argc, char** argv) {
   bench::RenderScene scene;
   scene.skinning = skinning;
   scene.skinning_threads = skinning_threads;
+  scene.shadow_caster_cells = caster_cells;
   const core::Status s = scene.init(msaa, !is_static, shadow, tiled ? 8 : 0, tiled ? 16 : 0, small);
   if (!s) {
     std::fprintf(stderr, "bench_render_probe: %s\n", s.message().c_str());
@@ -164,6 +167,9 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
+  std::printf("  triangles %llu, shadow pass triangles %llu\n",
+              static_cast<unsigned long long>(scene.renderer->lastFrameStats().triangles),
+              static_cast<unsigned long long>(scene.renderer->lastFrameStats().shadow_triangles));
   if (update) {
     std::printf("  updateMesh (%zu vertices)  %7.3f ms/frame (caller CPU)\n", grid.positions.size(),
                 1e3 * update_s / frames);

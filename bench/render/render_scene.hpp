@@ -73,6 +73,7 @@ struct RenderScene {
   int frame_index = 0;
   engine::SkinningMode skinning = engine::SkinningMode::kAuto;  ///< set before init()
   int skinning_threads = 2;                                     ///< set before init()
+  int shadow_caster_cells = 0;  ///< RendererDesc::shadow_caster_cells; set before init()
 
   /// msaa 1 or 4; skinned: 100k skinned triangles, else 1M static (100k with `small_static`);
   /// shadow_map 0 = default size; tile_rows/cols > 0: tiled triangle order (experiment).
@@ -86,6 +87,7 @@ struct RenderScene {
     if (shadow_map > 0) desc.shadow_map_size = shadow_map;
     desc.skinning = skinning;
     desc.skinning_threads = skinning_threads;
+    desc.shadow_caster_cells = shadow_caster_cells;
     auto r = engine::Renderer::create(desc);
     if (!r) return r.status();
     renderer = std::move(r).value();

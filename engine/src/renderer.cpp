@@ -14,6 +14,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <unordered_map>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -161,6 +162,8 @@ struct Image {
 struct GpuMesh {
   Buffer vertices;  ///< mapped (host-visible device memory) when `vertices.mapped`
   Buffer indices;
+  Buffer shadow_indices;            ///< simplified caster (RendererDesc::shadow_caster_cells)
+  std::uint32_t shadow_index_count = 0;  ///< 0: the shadow pass draws `indices`
   Buffer morph;
   Image texture;
   VkDescriptorSet set = VK_NULL_HANDLE;
@@ -284,6 +287,10 @@ class VulkanRenderer final : public Renderer {
   /// A vertex buffer holding `data`: in mapped host-visible device memory when the device has it
   /// (unified memory, e.g. lavapipe: updates are plain writes), else device-local and uploaded.
   Status createVertexBuffer(const void* data, VkDeviceSize size, Buffer& out);
+  /// The simplified shadow-caster triangle list of a mesh (RendererDesc::shadow_caster_cells), or
+  /// empty when the mesh casts its own triangles.
+  std::vector<std::uint32_t> simplifiedCaster(std::span<const glm::vec3> positions,
+                                              std::span<const std::uint32_t> indices) const;
   /// The live mesh of a handle, or null.
   GpuMesh* findMesh(MeshHandle h);
   /// The mesh of a handle already validated by drawFrame.
@@ -1501,6 +1508,11 @@ Result<MeshHandle> VulkanRenderer::createMesh(const MeshDesc& d) {
   if (!g.vertices.mapped || (g.host_skin && !m_info.is_cpu)) g.host_copy = verts;
   FIG_RETURN_IF_ERROR(uploadBuffer(d.indices.data(), d.indices.size() * 4,
                                    VK_BUFFER_USAGE_INDEX_BUFFER_BIT, g.indices));
+  if (const std::vector<std::uint32_t> caster = simplifiedCaster(d.positions, d.indices); !caster.empty()) {
+    FIG_RETURN_IF_ERROR(uploadBuffer(caster.data(), caster.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
+                                     g.shadow_indices));
+    g.shadow_index_count = static_cast<std::uint32_t>(caster.size());
+  }
   if (g.target_count) {
     std::vector<glm::vec4> deltas(2 * n * g.target_count, glm::vec4(0.0f));
     for (size_t t = 0; t < g.target_count; ++t) {
@@ -1551,6 +1563,70 @@ Result<MeshHandle> VulkanRenderer::createMesh(const MeshDesc& d) {
   }
   m_meshes.push_back(std::move(g));
   return MeshHandle{handleId(static_cast<std::uint32_t>(m_meshes.size() - 1), 0)};
+}
+
+std::vector<std::uint32_t> VulkanRenderer::simplifiedCaster(std::span<const glm::vec3> positions,
+                                                            std::span<const std::uint32_t> indices) const {
+  // Vertex clustering (Rossignac & Borrel 1993, "Multi-resolution 3D approximations for rendering
+  // complex scenes"): vertices are binned on a uniform grid, each cell is represented by the
+  // vertex nearest to its vertices' mean, and every triangle is re-indexed to the
+  // representatives; triangles that collapse are dropped. The representatives are vertices of the
+  // mesh, so the same vertex buffer, skinning and morphs serve the caster. The shadow map only
+  // needs the silhouette seen from the light, at a texel of millimetres.
+  constexpr size_t kMinTriangles = 8192;
+  if (m_desc.shadow_caster_cells < 0 || indices.size() / 3 <= kMinTriangles) return {};
+  const int cells = m_desc.shadow_caster_cells > 0 ? m_desc.shadow_caster_cells : 128;
+  glm::vec3 lo(positions[0]), hi(positions[0]);
+  for (const glm::vec3& p : positions) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  const float side = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+  if (!(side > 0.0f) || !std::isfinite(side)) return {};
+  const float inv_cell = static_cast<float>(cells) / side;
+  const glm::ivec3 dims = glm::min(glm::ivec3((hi - lo) * inv_cell) + 1, glm::ivec3(cells + 1));
+  auto cellOf = [&](const glm::vec3& p) {
+    const glm::ivec3 c = glm::clamp(glm::ivec3((p - lo) * inv_cell), glm::ivec3(0), dims - 1);
+    return static_cast<std::uint64_t>((static_cast<std::int64_t>(c.z) * dims.y + c.y) * dims.x + c.x);
+  };
+  // Only referenced vertices count; cells are numbered in order of first use.
+  std::vector<std::uint32_t> cell_of(positions.size(), UINT32_MAX);
+  std::unordered_map<std::uint64_t, std::uint32_t> cell_index;
+  std::vector<glm::dvec3> sum;
+  std::vector<std::uint32_t> count;
+  for (const std::uint32_t v : indices) {
+    if (cell_of[v] != UINT32_MAX) continue;
+    const auto [it, added] = cell_index.try_emplace(cellOf(positions[v]), static_cast<std::uint32_t>(sum.size()));
+    if (added) {
+      sum.emplace_back(0.0);
+      count.push_back(0);
+    }
+    cell_of[v] = it->second;
+    sum[it->second] += glm::dvec3(positions[v]);
+    ++count[it->second];
+  }
+  std::vector<std::uint32_t> rep(sum.size(), UINT32_MAX);
+  std::vector<double> best(sum.size(), 0.0);
+  for (std::uint32_t v = 0; v < positions.size(); ++v) {
+    const std::uint32_t c = cell_of[v];
+    if (c == UINT32_MAX) continue;
+    const glm::dvec3 d = glm::dvec3(positions[v]) - sum[c] / static_cast<double>(count[c]);
+    const double d2 = glm::dot(d, d);
+    if (rep[c] == UINT32_MAX || d2 < best[c]) {
+      rep[c] = v;
+      best[c] = d2;
+    }
+  }
+  std::vector<std::uint32_t> out;
+  out.reserve(indices.size() / 2);
+  for (size_t t = 0; t + 2 < indices.size(); t += 3) {
+    const std::uint32_t a = rep[cell_of[indices[t]]], b = rep[cell_of[indices[t + 1]]], c = rep[cell_of[indices[t + 2]]];
+    if (a == b || b == c || a == c) continue;
+    out.insert(out.end(), {a, b, c});
+  }
+  // Not worth a second index buffer when clustering removes little.
+  if (out.empty() || out.size() * 10 > indices.size() * 9) return {};
+  return out;
 }
 
 GpuMesh* VulkanRenderer::findMesh(MeshHandle h) {
@@ -1610,6 +1686,7 @@ Status VulkanRenderer::destroyMesh(MeshHandle mesh) {
   FIG_VK(vkDeviceWaitIdle(m_device));
   destroyBuffer(g->vertices);
   destroyBuffer(g->indices);
+  destroyBuffer(g->shadow_indices);
   destroyBuffer(g->morph);
   destroyImage(g->texture);
   if (g->set) FIG_VK(vkFreeDescriptorSets(m_device, m_descriptor_pool, 1, &g->set));
@@ -1715,7 +1792,12 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes[i][2]);
       bindMesh(g, i);
       push(g, draws[i], i, 0);
-      vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
+      if (g.shadow_index_count) {
+        vkCmdBindIndexBuffer(cmd, g.shadow_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+        vkCmdDrawIndexed(cmd, g.shadow_index_count, 1, 0, 0, 0);
+      } else {
+        vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
+      }
     }
     vkCmdEndRenderPass(cmd);
   }
@@ -2109,7 +2191,9 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   m_stats.host_skinned_vertices = host_skinned_vertices;
   m_stats.shadow_taps = soft_shadow ? 4u : 1u;
   for (const DrawItem& d : draws) {
-    m_stats.triangles += meshOf(d.mesh).index_count / 3;
+    const GpuMesh& g = meshOf(d.mesh);
+    m_stats.triangles += g.index_count / 3;
+    if (shadow_pass) m_stats.shadow_triangles += (g.shadow_index_count ? g.shadow_index_count : g.index_count) / 3;
     ++m_stats.draws;
   }
   return Status::ok();
@@ -2162,6 +2246,7 @@ void VulkanRenderer::destroy() {
     for (GpuMesh& g : m_meshes) {
       destroyBuffer(g.vertices);
       destroyBuffer(g.indices);
+      destroyBuffer(g.shadow_indices);
       destroyBuffer(g.morph);
       destroyImage(g.texture);
     }

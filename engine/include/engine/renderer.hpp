@@ -60,6 +60,12 @@ struct RendererDesc {
   SkinningMode skinning = SkinningMode::kAuto;
   int skinning_threads = 2;   ///< host skinning: threads per mesh (the caller included), 1..8
   ShadowFilter shadow_filter = ShadowFilter::kAuto;
+  /// Shadow casters of meshes with more than 8192 triangles are simplified by vertex clustering
+  /// (Rossignac & Borrel 1993) on a grid of this many cells along the mesh's longest side: the
+  /// shadow pass then draws fewer triangles of the same vertices (skinning and morphs still
+  /// apply). 0 = the default, 128 (13 mm cells on a 1.7 m figure); negative = every mesh casts
+  /// its full triangle list. Chosen at createMesh from the rest shape.
+  int shadow_caster_cells = 0;
 };
 
 /// The device the renderer runs on.
@@ -173,6 +179,9 @@ struct FrameStats {
   /// Whether the frame rendered the shadow map; it is reused while the first light's projection
   /// and every draw (mesh, model, joint matrices, morph weights) stay the same.
   bool shadow_pass = false;
+  /// Triangles the shadow pass drew (0 when it was skipped); below `triangles` where casters are
+  /// simplified (RendererDesc::shadow_caster_cells).
+  std::uint64_t shadow_triangles = 0;
   /// Vertices skinned (or morphed) on the host this frame (SkinningMode; 0 = all on the device).
   std::uint64_t host_skinned_vertices = 0;
   /// Bilinear shadow-compare taps per shaded pixel this frame: 1 (kSharp) or 4 (kSoft).
