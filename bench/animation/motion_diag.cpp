@@ -4,7 +4,7 @@
 // garment and frame, the penetrating and tunnelled vertices with the body bone they are nearest
 // now and were anchored to one frame before (bone of a triangle = the largest skin weight of its
 // first corner). Run: build-animd/bench/animation/motion_diag [CLIP] [SECONDS] [FPS] [EDGE_CM]
-// [BODY_POINT_CONTACTS 0|1] [CLOTH_STEPS_PER_S] [SUBSTEPS] [PER_SUBSTEP 0|1]
+// [BODY_POINT_CONTACTS 0|1] [CLOTH_STEPS_PER_S] [SUBSTEPS] [PER_SUBSTEP 0|1] [PINCH_GUARD 0|1]
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
   if (argc > 6) rq.motion.max_step_s = 1.0f / std::strtof(argv[6], nullptr);
   if (argc > 7) rq.motion.substeps = std::atoi(argv[7]);
   if (argc > 8) rq.motion.body_point_contacts_per_substep = std::atoi(argv[8]) != 0;
+  if (argc > 9) rq.motion.body_point_pinch_guard = std::atoi(argv[9]) != 0;
   for (const char* g : {"tshirt:38", "skirt:38"}) {
     auto r = app::resolveGarment(g);
     if (!r) return std::fprintf(stderr, "%s\n", r.status().message().c_str()), 1;

@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include <glm/common.hpp>
+#include <glm/ext/vector_int3.hpp>
 #include <glm/geometric.hpp>
 
 #include "cloth/constraints.hpp"
@@ -88,8 +90,16 @@ struct GarmentMotion::State {
   std::vector<std::uint32_t> candidates;  // MotionOptions::body_point_vertices, or every vertex
   std::vector<std::uint32_t> sel;
   std::vector<glm::vec3> sel_start, sel_end, sel_normals, sub_start, sub_end;
+  // Pinch guard: the body triangles without a point-contact vertex near the selected points
+  // (the hip beside a swinging hand), their corners at the step's two ends, and scratch.
+  std::vector<std::uint8_t> thin_tri;  // per body triangle: has a point-contact vertex
+  std::vector<std::uint32_t> guard;
+  std::vector<glm::vec3> guard_start, guard_end, guard_now, before;
+  std::vector<std::uint8_t> cells;
   Status hook_status;
   void selectPoints(std::span<const glm::vec3> end);
+  void selectGuard(std::span<const glm::vec3> end);
+  void guardPinched(std::span<glm::vec3> x, float t1);
   void substepHook(cloth::Instance& inst, float t0, float t1);
 };
 
@@ -127,12 +137,89 @@ void GarmentMotion::State::selectPoints(std::span<const glm::vec3> end) {
   }
   sub_start.resize(sel.size());
   sub_end.resize(sel.size());
+  selectGuard(end);
+}
+
+// The triangles the pinch guard tests: those of the thick parts (no point-contact vertex) within
+// a cell (4 cm) of a selected point's path over the step, found through a dense bitmap of 4 cm
+// cells over the selected points' box (dilated by one cell).
+void GarmentMotion::State::selectGuard(std::span<const glm::vec3> end) {
+  guard.clear();
+  guard_start.clear();
+  guard_end.clear();
+  if (sel.empty()) return;
+  constexpr float kCell = 0.04f;
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (std::size_t i = 0; i < sel.size(); ++i) {
+    lo = glm::min(lo, glm::min(sel_start[i], sel_end[i]));
+    hi = glm::max(hi, glm::max(sel_start[i], sel_end[i]));
+  }
+  lo -= glm::vec3(kCell);
+  hi += glm::vec3(kCell);
+  const glm::ivec3 dim = glm::max(glm::ivec3(glm::ceil((hi - lo) / kCell)), glm::ivec3(1));
+  cells.assign(std::size_t(dim.x) * dim.y * dim.z, 0);
+  auto cellOf = [&](const glm::vec3& p) { return glm::clamp(glm::ivec3(glm::floor((p - lo) / kCell)), glm::ivec3(0), dim - 1); };
+  auto index = [&](const glm::ivec3& c) { return (std::size_t(c.z) * dim.y + c.y) * dim.x + c.x; };
+  for (std::size_t i = 0; i < sel.size(); ++i) {
+    const glm::ivec3 a = glm::max(glm::min(cellOf(sel_start[i]), cellOf(sel_end[i])) - 1, glm::ivec3(0));
+    const glm::ivec3 b = glm::min(glm::max(cellOf(sel_start[i]), cellOf(sel_end[i])) + 1, dim - 1);
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) cells[index({x, y, z})] = 1;
+  }
+  const std::size_t n = body_triangles.size() / 3;
+  for (std::size_t t = 0; t < n; ++t) {
+    if (thin_tri[t]) continue;
+    const glm::vec3 c = (end[body_triangles[3 * t]] + end[body_triangles[3 * t + 1]] + end[body_triangles[3 * t + 2]]) / 3.0f;
+    if (c.x < lo.x || c.y < lo.y || c.z < lo.z || c.x > hi.x || c.y > hi.y || c.z > hi.z) continue;
+    if (!cells[index(cellOf(c))]) continue;
+    guard.push_back(static_cast<std::uint32_t>(t));
+    for (int k = 0; k < 3; ++k) {
+      guard_start.push_back(body_step_start[body_triangles[3 * t + k]]);
+      guard_end.push_back(end[body_triangles[3 * t + k]]);
+    }
+  }
+  guard_now.resize(guard_start.size());
+}
+
+// Pinch guard: a particle the body points pushed that now lies inside a thick body part (cloth
+// caught between a hand and the hip, pushed by the hand into the hip) is put back on that part's
+// surface at the skin offset: the hand then overlaps the cloth there, which is what the pinch
+// leaves room for, instead of the cloth ending inside the hip. Inside/outside by the closest
+// guard triangle (Ericson 2005 §5.1.5) and the side of its plane.
+void GarmentMotion::State::guardPinched(std::span<glm::vec3> x, float t1) {
+  if (guard.empty()) return;
+  for (std::size_t i = 0; i < guard_start.size(); ++i) guard_now[i] = guard_start[i] + (guard_end[i] - guard_start[i]) * t1;
+  const float offset = instance.params().skin_offset_m;
+  constexpr float kReachM = 0.03f;
+  for (std::size_t p = 0; p < x.size(); ++p) {
+    if (x[p] == before[p]) continue;
+    float best = kReachM * kReachM;
+    glm::vec3 q(0.0f), n(0.0f);
+    for (std::size_t g = 0; g < guard.size(); ++g) {
+      const glm::vec3& a = guard_now[3 * g];
+      const glm::vec3& b = guard_now[3 * g + 1];
+      const glm::vec3& c = guard_now[3 * g + 2];
+      const glm::vec3 qt = cloth::closestPointOnTriangle(x[p], a, b, c);
+      const float d2 = glm::dot(qt - x[p], qt - x[p]);
+      if (d2 < best) {
+        best = d2;
+        q = qt;
+        n = glm::cross(b - a, c - a);
+      }
+    }
+    const float nl = glm::length(n);
+    if (!(nl > 1e-20f)) continue;
+    n /= nl;
+    if (glm::dot(x[p] - q, n) < offset) x[p] = q + n * offset;
+  }
 }
 
 // Inside the solver's substep loop (cloth::SubstepHook), after its particle-triangle collider
 // pass: the selected body points, linear over the step, from the substep's start to its end.
 void GarmentMotion::State::substepHook(cloth::Instance& inst, float t0, float t1) {
   if (!hook_status || sel.empty()) return;
+  before.assign(inst.substepPositions().begin(), inst.substepPositions().end());
   for (std::size_t i = 0; i < sel.size(); ++i) {
     sub_start[i] = sel_start[i] + (sel_end[i] - sel_start[i]) * t0;
     sub_end[i] = sel_start[i] + (sel_end[i] - sel_start[i]) * t1;
@@ -145,6 +232,7 @@ void GarmentMotion::State::substepHook(cloth::Instance& inst, float t0, float t1
   }
   timings.crossings += r->crossings;
   timings.proximity += r->proximity;
+  if (r->crossings + r->proximity > 0 && options.body_point_pinch_guard) guardPinched(inst.substepPositions(), t1);
 }
 
 GarmentMotion::GarmentMotion() = default;
@@ -201,6 +289,12 @@ core::Result<GarmentMotion> GarmentMotion::create(const DrapedGarment& draped, c
       s.candidates.resize(rest_body.positions_m.size());
       for (std::size_t v = 0; v < s.candidates.size(); ++v) s.candidates[v] = static_cast<std::uint32_t>(v);
     }
+    std::vector<std::uint8_t> thin_vertex(rest_body.positions_m.size(), 0);
+    for (std::uint32_t v : s.candidates) thin_vertex[v] = 1;
+    s.thin_tri.assign(rest_body.triangles.size() / 3, 0);
+    for (std::size_t t = 0; t < s.thin_tri.size(); ++t)
+      s.thin_tri[t] = thin_vertex[rest_body.triangles[3 * t]] | thin_vertex[rest_body.triangles[3 * t + 1]] |
+                      thin_vertex[rest_body.triangles[3 * t + 2]];
     s.body_step_start.resize(rest_body.positions_m.size());
     s.body_normals.resize(rest_body.positions_m.size());
     s.body_triangles = rest_body.triangles;

@@ -299,7 +299,7 @@ TEST(GarmentMotion, SleeveStaysOnAFastLimb) {
 }
 
 TEST(GarmentMotion, SleeveStaysOnAFastLimbWithBodyPointContacts) {
-  // The same swing with the body-vertex pass on (cloth::MotionContact after every cloth step):
+  // The same swing with the body-vertex pass on (cloth::MotionContact inside the substep loop):
   // it must not push the sleeve into the limb or make it tunnel.
   const Body body = limb();
   const Pattern p = tube(28.0f, 20.0f);
@@ -316,6 +316,22 @@ TEST(GarmentMotion, SleeveStaysOnAFastLimbWithBodyPointContacts) {
   EXPECT_LT(f.max_axis_distance_m, 0.02f);
 }
 
+TEST(GarmentMotion, SleeveStaysOnAFastLimbWithBodyPointContactsAfterEachStep) {
+  // The first version of the pass (once after each cloth step instead of inside the substeps).
+  const Body body = limb();
+  const Pattern p = tube(28.0f, 20.0f);
+  const DrapedGarment g = drapeTube(p, body, 2.5f);
+  MotionOptions o;
+  o.body_point_contacts = true;
+  o.body_point_contacts_per_substep = false;
+  const RunFigures f = play(
+      g, p, body, 0.8f,
+      [](float t) { return glm::translate(glm::mat4(1.0f), {0.12f * std::sin(2.0f * kPi * 2.5f * t), 0.0f, 0.0f}); }, o);
+  EXPECT_EQ(f.penetrating, 0) << "deepest " << f.max_penetration_m * 1e3f << " mm";
+  EXPECT_EQ(f.tunnelled, 0);
+  EXPECT_FALSE(f.exploded);
+}
+
 TEST(GarmentMotion, RejectsBadInput) {
   Body body = limb();
   const Pattern p = tube(28.0f, 20.0f);
@@ -330,6 +346,12 @@ TEST(GarmentMotion, RejectsBadInput) {
   auto bad_thickness = GarmentMotion::create(g, p, body, o);
   ASSERT_FALSE(bad_thickness.isOk());
   EXPECT_NE(bad_thickness.status().message().find("body_point_thickness_m"), std::string::npos);
+  o = {};
+  o.body_point_contacts = true;
+  o.body_point_vertices = {0, static_cast<std::uint32_t>(body.positions_m.size())};
+  auto bad_vertex = GarmentMotion::create(g, p, body, o);
+  ASSERT_FALSE(bad_vertex.isOk());
+  EXPECT_NE(bad_vertex.status().message().find("body_point_vertices"), std::string::npos) << bad_vertex.status().message();
   DrapedGarment no_fabric = g;
   no_fabric.fabric.reset();
   EXPECT_FALSE(GarmentMotion::create(no_fabric, p, body).isOk());

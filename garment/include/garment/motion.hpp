@@ -47,6 +47,10 @@ struct MotionOptions {
   /// the cloth with their vertices as well drives it into the neighbouring part (bench/README.md,
   /// animation).
   std::vector<std::uint32_t> body_point_vertices;
+  /// Per-substep pass only: a particle the body points pushed into another (thick) body part,
+  /// cloth pinched between a hand and the hip, goes back onto that part's surface at the skin
+  /// offset (the hand then overlaps the cloth rather than the cloth the hip).
+  bool body_point_pinch_guard = true;
   /// Contact thickness of that pass (metres, 0..0.02; see cloth::MotionContactOptions).
   float body_point_thickness_m = 0.0015f;
 
