@@ -2,7 +2,7 @@
 // 8192 triangles casts fewer triangles, small meshes and a negative cell count cast all of them,
 // and the image with the simplified caster agrees with the full caster's within a tolerance far
 // inside the render goldens' (mean |diff| <= 0.25 per 8-bit channel, at most 0.05 % of the pixels
-// off by more than 24; measured on lavapipe, Mesa 22.3.6, in the comments below), with the caster
+// off by more than 24; measured on lavapipe, Mesa 22.3.6: 0.0026 and 0.003 %), with the caster
 // skinned like the mesh on both skinning paths: a bent pose's shadow must not match the straight
 // pose's.
 #include <cmath>
@@ -88,9 +88,10 @@ struct Render {
 };
 
 // Seen from the front and above, lit from the side: the tube's shadow lies across the ground.
-Render render(const Tube& tube, int cells, SkinningMode skinning, float bend_deg) {
+Render render(const Tube& tube, int cells, SkinningMode skinning, float bend_deg, bool validation = false) {
   RendererDesc desc;
   desc.width = desc.height = kSize;
+  desc.validation = validation;
   desc.shadow_caster_cells = cells;
   desc.skinning = skinning;
   auto created = Renderer::create(desc);
@@ -128,6 +129,10 @@ Render render(const Tube& tube, int cells, SkinningMode skinning, float bend_deg
   EXPECT_TRUE(r.drawFrame(f, std::span<const DrawItem>(&item, 1)).isOk());
   auto img = r.readback();
   EXPECT_TRUE(img.isOk());
+  if (validation) {
+    const std::vector<std::string> messages = r.validationMessages();
+    EXPECT_TRUE(messages.empty()) << messages.size() << " validation messages, first: " << messages.front();
+  }
   return {img.isOk() ? *img : Rgba8Image{}, r.lastFrameStats()};
 }
 
@@ -159,6 +164,21 @@ TEST(ShadowCaster, SimplifiedShadowAgreesWithTheFullOneOnBothSkinningPaths) {
     // The caster follows the pose: the straight tube's image (its shadow and body) does not pass.
     const Diff other = compare(full.image, render(tube, 0, mode, 0.0f).image);
     EXPECT_TRUE(other.mean_abs > kMeanAbsTolerance || other.big_share > kBigShareTolerance);
+  }
+}
+
+TEST(ShadowCaster, ValidationLayerReportsNothingForASimplifiedCaster) {
+  RendererDesc probe;
+  probe.width = probe.height = 16;
+  probe.validation = true;
+  auto created = Renderer::create(probe);
+  if (!created && created.status().message().find("VK_LAYER_KHRONOS_validation") != std::string::npos) {
+    GTEST_SKIP() << created.status().message();
+  }
+  ASSERT_TRUE(created.isOk()) << created.status().message();
+  const Tube tube = makeTube(160, 96);
+  for (const SkinningMode mode : {SkinningMode::kDevice, SkinningMode::kHost}) {
+    EXPECT_LT(render(tube, 0, mode, 20.0f, true).stats.shadow_triangles, 30720u);
   }
 }
 
