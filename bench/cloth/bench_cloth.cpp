@@ -101,10 +101,13 @@ int runJson(int argc, char** argv) {
 }
 
 // Google Benchmark: time per frame of a drape in progress (the first 60 frames are run untimed,
-// so the cloth is on the sphere), items = particles stepped.
+// so the cloth is on the sphere), items = particles stepped. Sleeping is off here: a resting
+// cloth would otherwise fall asleep within the timed loop and every later frame would cost
+// nothing (the --json table shows sleeping's effect instead).
 void stepBench(benchmark::State& state, const std::string& solver, int scene_index, int threads) {
   const auto scene = fb::allScenes()[static_cast<std::size_t>(scene_index)];
-  auto run = solver == "bullet" ? fb::makeBulletRun(scene) : fb::makeFigurineRun(scene, threads);
+  auto run = solver == "bullet" ? fb::makeBulletRun(scene)
+                                 : fb::makeFigurineRun(scene, threads, /*allow_sleep=*/false);
   for (int f = 0; f < 60; ++f) run->stepFrame();
   for (auto _ : state) {
     run->stepFrame();

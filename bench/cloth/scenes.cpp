@@ -196,7 +196,7 @@ namespace {
 
 class FigurineRun final : public ClothRun {
  public:
-  FigurineRun(const SceneSpec& scene, int threads) {
+  FigurineRun(const SceneSpec& scene, int threads, bool allow_sleep) {
     auto fabric = cloth::Fabric::build(cloth::gridFabricDesc(scene.n, scene.n, kClothSize_m,
                                                               kClothSize_m, kDensity_kg_m2));
     m_fabric = std::make_shared<const cloth::Fabric>(std::move(fabric).value());
@@ -232,6 +232,7 @@ class FigurineRun final : public ClothRun {
     if (const char* e = std::getenv("FIGURINE_BENCH_REST_SPEED")) prm.rest_speed_m_s = std::strtof(e, nullptr);
     if (const char* e = std::getenv("FIGURINE_BENCH_SLEEP_SPEED")) prm.sleep_speed_m_s = std::strtof(e, nullptr);
     if (const char* e = std::getenv("FIGURINE_BENCH_STRAIN_LIMIT")) prm.strain_limit_iterations = std::atoi(e);
+    if (!allow_sleep) prm.sleep_speed_m_s = 0.0f;
     if (!m_instance->setParams(prm).isOk()) std::abort();
     m_solver.emplace(std::move(cloth::Solver::create({threads})).value());
   }
@@ -261,8 +262,8 @@ class FigurineRun final : public ClothRun {
 
 }  // namespace
 
-std::unique_ptr<ClothRun> makeFigurineRun(const SceneSpec& scene, int threads) {
-  return std::make_unique<FigurineRun>(scene, threads);
+std::unique_ptr<ClothRun> makeFigurineRun(const SceneSpec& scene, int threads, bool allow_sleep) {
+  return std::make_unique<FigurineRun>(scene, threads, allow_sleep);
 }
 
 }  // namespace figurine::bench

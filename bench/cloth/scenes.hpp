@@ -89,8 +89,10 @@ struct SceneResult {
 SceneResult measure(const SceneSpec& scene, const std::string& solver, ClothRun& run,
                     int frames = kFrames);
 
-/// Our solver (threads 1 or 2).
-std::unique_ptr<ClothRun> makeFigurineRun(const SceneSpec& scene, int threads);
+/// Our solver (threads 1 or 2). `allow_sleep` = false turns sleeping off (SimParams::
+/// sleep_speed_m_s = 0), so that every frame is a full solver step (the Google Benchmark timings).
+std::unique_ptr<ClothRun> makeFigurineRun(const SceneSpec& scene, int threads,
+                                          bool allow_sleep = true);
 /// Bullet soft body (btSoftRigidDynamicsWorld); settings in bullet_scenes.cpp.
 std::unique_ptr<ClothRun> makeBulletRun(const SceneSpec& scene);
 /// One line describing the Bullet settings used (for the report).
