@@ -20,7 +20,7 @@ using namespace figurine;
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fputs("usage: garment_diag FIGURINE.glb NAME:SIZE [EDGE_CM]\n", stderr);
+    std::fputs("usage: garment_diag FIGURINE.glb NAME:SIZE [EDGE_CM [ANCHOR_FRAMES [SEW_FRAMES]]]\n", stderr);
     return 2;
   }
   auto pool = avatar::loadPool(argv[1]);
@@ -38,8 +38,21 @@ int main(int argc, char** argv) {
   garment::DrapeOptions o;
   o.edge_cm = argc > 3 ? static_cast<float>(std::atof(argv[3])) : 2.0f;
   o.threads = 2;
+  if (argc > 4) o.anchor_frames = std::atoi(argv[4]);
+  if (argc > 5) o.sew_frames = std::atoi(argv[5]);
   auto g = garment::drape(rq->pattern, rq->size, *body, o);
-  if (!g) { std::fprintf(stderr, "garment_diag: %s\n", g.status().message().c_str()); return 2; }
+  if (!g) {
+    std::fprintf(stderr, "garment_diag: %s\n", g.status().message().c_str());
+    if (argc > 6) {  // where is particle argv[6]?
+      auto mesh = garment::meshPattern(rq->pattern, *rq->pattern.gradedPanels(rq->size), o.edge_cm);
+      const auto v = static_cast<std::size_t>(std::atoi(argv[6]));
+      if (mesh && v < mesh->points_cm.size())
+        std::printf("particle %zu: panel %s pattern (%.2f %.2f) cm, boundary %d\n", v,
+                    rq->pattern.panels[mesh->panel[v]].name.c_str(), mesh->points_cm[v].x, mesh->points_cm[v].y,
+                    mesh->on_boundary[v]);
+    }
+    return 2;
+  }
   std::printf("%s:%s %zu particles, %d frames, settled %d, drift %.4f m/s, anchors %zu\n", g->garment.c_str(),
               g->size.c_str(), g->positions_m.size(), g->frames, g->settled ? 1 : 0, g->final_drift_speed_m_s,
               g->anchors.size());

@@ -256,13 +256,14 @@ core::Result<std::vector<glm::vec3>> placePanels(const Pattern& pattern, const s
     const float theta = (q.x - centre_x[mesh.panel[v]]) * 0.01f / rad;
     out[v] = r.anchor_m + r.axis * ((q.y - pn.placement.anchor_y_cm) * 0.01f) +
              (o * std::cos(theta) + right * std::sin(theta)) * rad;
-    // A leg panel above the crotch (the seat and front rise of trousers) lies around the pelvis,
-    // not the leg: the leg's cylinder crosses the midline there and put the seat inside the
-    // buttocks (male shorts: back panels 1 cm inside, caught there, 50 % stretched and the skin
-    // showing through). Above the anchor, the point is pushed out radially from the pelvis axis
-    // to the pelvis cylinder (radius + clearance), fading in over kSeatBlend_m so the panel stays
-    // continuous at the crotch.
-    if (pelvis && (r.name == "left_leg" || r.name == "right_leg")) {
+    // A back leg panel above the crotch (the seat of trousers) lies around the pelvis, not the
+    // leg: the leg's cylinder crosses the midline there and put the seat inside the buttocks
+    // (male shorts: back panels 1 cm inside, caught there, 50 % stretched and the skin showing
+    // through). Above the anchor, the point is pushed out radially from the pelvis axis to the
+    // pelvis cylinder (radius + clearance), fading in over kSeatBlend_m so the panel stays
+    // continuous at the crotch. Front panels stay on the leg (pushed too, the two front rises
+    // met on the pelvis cylinder over each other and the male shorts diverged while anchoring).
+    if (pelvis && (r.name == "left_leg" || r.name == "right_leg") && pn.placement.side == "back") {
       const float above_m = (q.y - pn.placement.anchor_y_cm) * 0.01f;
       if (above_m > 0.0f) {
         const glm::vec3 c = pelvis->anchor_m + pelvis->axis * glm::dot(out[v] - pelvis->anchor_m, pelvis->axis);

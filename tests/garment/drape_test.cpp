@@ -85,8 +85,8 @@ TEST(Drape, PlacementIsOutsideTheBody) {
     EXPECT_GT(std::hypot(x.x, x.z), 0.25f + 0.02f);
 }
 
-// A leg panel reaching above the crotch (trousers' seat) is placed around the pelvis there, not
-// on the leg's cylinder, which crosses the midline and would put the seat inside the buttocks.
+// A back leg panel reaching above the crotch (trousers' seat) is placed around the pelvis there,
+// not on the leg's cylinder, which crosses the midline and would put the seat inside the buttocks.
 TEST(Drape, LegPanelAboveTheCrotchIsPlacedAroundThePelvis) {
   Body body = revolvedBody();
   body.regions.push_back({"pelvis", {0.0f, 1.0f, 0.0f}, {0, 1, 0}, {0, 0, 1}, 0.20f});
@@ -100,7 +100,9 @@ TEST(Drape, LegPanelAboveTheCrotchIsPlacedAroundThePelvis) {
   auto placed = placePanels(p, "S", *mesh, body, clearance_cm);
   ASSERT_TRUE(placed.isOk()) << placed.status().message();
   int above_blend = 0;
+  const int back = p.panelIndex("back");
   for (std::size_t v = 0; v < placed->size(); ++v) {
+    if (mesh->panel[v] != back) continue;       // the seat; front panels stay on the leg
     if (mesh->points_cm[v].y < 4.0f) continue;  // within the blend above the crotch
     ++above_blend;
     const glm::vec3 x = (*placed)[v];
@@ -112,7 +114,8 @@ TEST(Drape, LegPanelAboveTheCrotchIsPlacedAroundThePelvis) {
   auto leg_only = placePanels(p, "S", *mesh, body, clearance_cm);
   ASSERT_TRUE(leg_only.isOk()) << leg_only.status().message();
   float nearest = 1e9f;
-  for (const glm::vec3& x : *leg_only) nearest = std::min(nearest, std::hypot(x.x, x.z));
+  for (std::size_t v = 0; v < leg_only->size(); ++v)
+    if (mesh->panel[v] == back) nearest = std::min(nearest, std::hypot((*leg_only)[v].x, (*leg_only)[v].z));
   EXPECT_LT(nearest, 0.10f);
 }
 
