@@ -11,11 +11,11 @@ int cmdImportMakehuman(int argc, const char* const* argv);
 int cmdBuild(int argc, const char* const* argv);
 int cmdMeasure(int argc, const char* const* argv);
 int cmdDrape(int argc, const char* const* argv);
+int cmdAnimate(int argc, const char* const* argv);  // --frames needs the engine
 #ifdef FIGURINE_HAVE_ENGINE
 int cmdRender(int argc, const char* const* argv);
 int cmdView(int argc, const char* const* argv);
 int cmdTryon(int argc, const char* const* argv);
-int cmdAnimate(int argc, const char* const* argv);
 #endif
 
 }  // namespace figurine::app

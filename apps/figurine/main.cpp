@@ -19,11 +19,11 @@ constexpr Command kCommands[] = {
     {"build", figurine::app::cmdBuild, "compute an individual figurine from measurements"},
     {"measure", figurine::app::cmdMeasure, "measure a figurine at its planes and landmarks"},
     {"drape", figurine::app::cmdDrape, "drape garments on a figurine and report the fit"},
+    {"animate", figurine::app::cmdAnimate, "animate a (dressed) figurine with a clip"},
 #ifdef FIGURINE_HAVE_ENGINE
     {"render", figurine::app::cmdRender, "render a glTF file or a scene to PNG (offscreen)"},
     {"view", figurine::app::cmdView, "show a glTF file in an interactive window"},
     {"tryon", figurine::app::cmdTryon, "build, dress, report and render in one go"},
-    {"animate", figurine::app::cmdAnimate, "animate a (dressed) figurine with a clip"},
 #endif
 };
 

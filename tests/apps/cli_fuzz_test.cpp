@@ -111,6 +111,12 @@ void fuzzCommand(const std::string& name, const std::vector<std::string>& base, 
                  unsigned seed, const std::vector<std::string>& plausible,
                  const std::vector<fs::path>& inputs = {}) {
   Fixture fx{scratchDir("cli_fuzz_" + name)};
+  // Accepted cases may write to a relative path (e.g. --out 12): run in the scratch folder.
+  struct Cwd {
+    fs::path saved = fs::current_path();
+    ~Cwd() { fs::current_path(saved); }
+  } cwd;
+  fs::current_path(fx.dir);
   for (const fs::path& in : inputs) fs::copy_file(in, fx.dir / in.filename(), fs::copy_options::overwrite_existing);
   fx.reset();
   const std::set<std::string> before = filesIn(fx.dir);
