@@ -11,22 +11,13 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include "../common/committed_pool.hpp"
 #include "avatar/pool.hpp"
 
 namespace figurine::avatar {
 namespace {
 
-const Pool& pool(Sex sex) {
-  static std::map<Sex, Pool> cache;
-  auto it = cache.find(sex);
-  if (it == cache.end()) {
-    const std::string path = std::string(FIGURINE_SOURCE_DIR) + "/assets/pools/" + sexName(sex) + ".glb";
-    core::Result<Pool> p = loadPool(path);
-    EXPECT_TRUE(p.isOk()) << p.status().message();
-    it = cache.emplace(sex, p.isOk() ? std::move(p).value() : Pool{}).first;
-  }
-  return it->second;
-}
+const Pool& pool(Sex sex) { return testing_util::committedPool(sex); }
 
 /// Dominant joint of every vertex of the pool's mesh.
 std::vector<int> dominantJoints(const Pool& p) {

@@ -10,26 +10,14 @@
 #include <gtest/gtest.h>
 
 #include "avatar/mesh_ops.hpp"
+#include "../common/committed_pool.hpp"
 #include "avatar/pool.hpp"
 #include "avatar/pool_generator.hpp"
 
 namespace figurine::avatar {
 namespace {
 
-// The committed default pools. They are byte for byte what generateDefaultPool() makes (checked
-// by CommittedPool.RegenerationReproducesTheCommittedFile), so testing them tests the generator
-// without regenerating in every test process (ctest runs each test on its own).
-const Pool& pool(Sex sex) {
-  static std::map<Sex, Pool> cache;
-  auto it = cache.find(sex);
-  if (it == cache.end()) {
-    const std::string path = std::string(FIGURINE_SOURCE_DIR) + "/assets/pools/" + sexName(sex) + ".glb";
-    core::Result<Pool> p = loadPool(path);
-    EXPECT_TRUE(p.isOk()) << p.status().message();
-    it = cache.emplace(sex, p.isOk() ? std::move(p).value() : Pool{}).first;
-  }
-  return it->second;
-}
+const Pool& pool(Sex sex) { return testing_util::committedPool(sex); }
 
 class PoolGen : public ::testing::TestWithParam<Sex> {};
 

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../common/committed_pool.hpp"
 #include "avatar/pool.hpp"
 #include "avatar/pool_generator.hpp"
 #include "core/file_io.hpp"
@@ -25,16 +26,7 @@ fs::path scratch(const std::string& name) {
   return d / name;
 }
 
-const Pool& committed(Sex sex) {
-  static std::map<Sex, Pool> cache;
-  auto it = cache.find(sex);
-  if (it == cache.end()) {
-    core::Result<Pool> p = loadPool(sourceDir() / "assets" / "pools" / (std::string(sexName(sex)) + ".glb"));
-    EXPECT_TRUE(p.isOk()) << p.status().message();
-    it = cache.emplace(sex, p.isOk() ? std::move(p).value() : Pool{}).first;
-  }
-  return it->second;
-}
+const Pool& committed(Sex sex) { return testing_util::committedPool(sex); }
 
 const Pool& generated(Sex sex) {
   static std::map<Sex, Pool> cache;

@@ -9,23 +9,14 @@
 
 #include "avatar/figurine_builder.hpp"
 #include "avatar/measurement_model.hpp"
+#include "../common/committed_pool.hpp"
 #include "avatar/pool.hpp"
 #include "avatar/size_chart.hpp"
 
 namespace figurine::avatar {
 namespace {
 
-const Pool& committedPool(Sex sex) {
-  static std::map<Sex, Pool> cache;
-  auto it = cache.find(sex);
-  if (it == cache.end()) {
-    const std::string path = std::string(FIGURINE_SOURCE_DIR) + "/assets/pools/" + sexName(sex) + ".glb";
-    core::Result<Pool> p = loadPool(path);
-    EXPECT_TRUE(p.isOk()) << p.status().message();
-    it = cache.emplace(sex, p.isOk() ? std::move(p).value() : Pool{}).first;
-  }
-  return it->second;
-}
+const Pool& committedPool(Sex sex) { return testing_util::committedPool(sex); }
 
 class PoolSizes : public ::testing::TestWithParam<Sex> {};
 
