@@ -73,12 +73,9 @@ int cmdAnimate(int argc, const char* const* argv) {
   spec.min_positional = 1;
   spec.max_positional = 1;
   spec.positional_name = "FIGURINE.glb";
-  auto args = Args::parse(spec, argc, argv, 2);
-  if (!args) return failUsage(kCommand, args.status());
-  if (args->has("help")) {
-    printHelp();
-    return 0;
-  }
+  int exit_code = 0;
+  std::optional<Args> args = parseCommand(spec, argc, argv, printHelp, exit_code);
+  if (!args) return exit_code;
   if (!args->has("clip")) return failUsage(kCommand, core::Status::invalidArgument("missing --clip NAME|FILE.bvh"));
   if (!args->has("seconds")) return failUsage(kCommand, core::Status::invalidArgument("missing --seconds S"));
   if (!args->has("out") && !args->has("frames") && !args->has("report"))

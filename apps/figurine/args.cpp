@@ -145,4 +145,19 @@ int failUsage(const std::string& command, const core::Status& status) {
   return 2;
 }
 
+std::optional<Args> parseCommand(const ArgSpec& spec, int argc, const char* const* argv,
+                                 void (*print_help)(), int& exit_code) {
+  core::Result<Args> args = Args::parse(spec, argc, argv, 2);
+  if (!args) {
+    exit_code = failUsage(spec.command, args.status());
+    return std::nullopt;
+  }
+  if (args->has("help")) {
+    print_help();
+    exit_code = 0;
+    return std::nullopt;
+  }
+  return std::move(args).value();
+}
+
 }  // namespace figurine::app

@@ -51,4 +51,10 @@ core::Result<double> parseNumber(const std::string& what, const std::string& tex
 /// Prints `figurine CMD: message` on stderr and returns exit status 2.
 int failUsage(const std::string& command, const core::Status& status);
 
+/// The start of every subcommand: parses argv[2..argc) against `spec` (which lists "help" among
+/// its flags). Returns the arguments when the command is to run; otherwise nullopt with
+/// `exit_code` set: 0 after `print_help()` for --help, 2 after a usage error on stderr.
+std::optional<Args> parseCommand(const ArgSpec& spec, int argc, const char* const* argv,
+                                 void (*print_help)(), int& exit_code);
+
 }  // namespace figurine::app

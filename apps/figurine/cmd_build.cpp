@@ -125,12 +125,9 @@ int cmdBuild(int argc, const char* const* argv) {
   spec.value_options.insert(spec.value_options.end(), {"pool", "out", "report"});
   spec.multi_options = personMultiOptions();
   spec.flags = {"help", "quiet"};
-  auto args = Args::parse(spec, argc, argv, 2);
-  if (!args) return failUsage(kCommand, args.status());
-  if (args->has("help")) {
-    printHelp();
-    return 0;
-  }
+  int exit_code = 0;
+  std::optional<Args> args = parseCommand(spec, argc, argv, printHelp, exit_code);
+  if (!args) return exit_code;
   const std::optional<std::string> out = args->value("out");
   if (!out || out->empty())
     return failUsage(kCommand, core::Status::invalidArgument("--out FIGURINE.glb is required (see figurine build --help)"));

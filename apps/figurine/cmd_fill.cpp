@@ -117,12 +117,9 @@ int cmdFill(int argc, const char* const* argv) {
   spec.value_options = personValueOptions();
   spec.multi_options = personMultiOptions();
   spec.flags = {"json", "help"};
-  auto args = Args::parse(spec, argc, argv, 2);
-  if (!args) return failUsage(kCommand, args.status());
-  if (args->has("help")) {
-    printHelp();
-    return 0;
-  }
+  int exit_code = 0;
+  std::optional<Args> args = parseCommand(spec, argc, argv, printHelp, exit_code);
+  if (!args) return exit_code;
   auto person = parsePerson(*args);
   if (!person) {
     const core::StatusCode code = person.status().code();

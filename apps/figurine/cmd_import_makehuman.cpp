@@ -33,12 +33,9 @@ int cmdImportMakehuman(int argc, const char* const* argv) {
   spec.min_positional = 1;
   spec.max_positional = 1;
   spec.positional_name = "DIR";
-  auto args = Args::parse(spec, argc, argv, 2);
-  if (!args) return failUsage(kCommand, args.status());
-  if (args->has("help")) {
-    printHelp();
-    return 0;
-  }
+  int exit_code = 0;
+  std::optional<Args> args = parseCommand(spec, argc, argv, printHelp, exit_code);
+  if (!args) return exit_code;
   auto out = args->value("out");
   if (!out) return failUsage(kCommand, core::Status::invalidArgument("--out POOL.glb is required"));
   auto sex_text = args->value("sex");

@@ -39,12 +39,9 @@ int cmdMeasure(int argc, const char* const* argv) {
   spec.min_positional = 1;
   spec.max_positional = 1;
   spec.positional_name = "FIGURINE.glb";
-  auto args = Args::parse(spec, argc, argv, 2);
-  if (!args) return failUsage(kCommand, args.status());
-  if (args->has("help")) {
-    printHelp();
-    return 0;
-  }
+  int exit_code = 0;
+  std::optional<Args> args = parseCommand(spec, argc, argv, printHelp, exit_code);
+  if (!args) return exit_code;
   const std::string file = args->positional()[0];
   core::Result<avatar::Pool> pool = avatar::loadPool(file);
   if (!pool) return failUsage(kCommand, pool.status());

@@ -45,12 +45,9 @@ int cmdPoolInfo(int argc, const char* const* argv) {
   spec.min_positional = 1;
   spec.max_positional = 1;
   spec.positional_name = "POOL.glb";
-  auto args = Args::parse(spec, argc, argv, 2);
-  if (!args) return failUsage(kCommand, args.status());
-  if (args->has("help")) {
-    printHelp();
-    return 0;
-  }
+  int exit_code = 0;
+  std::optional<Args> args = parseCommand(spec, argc, argv, printHelp, exit_code);
+  if (!args) return exit_code;
   core::Result<avatar::Pool> loaded = avatar::loadPool(args->positional()[0]);
   if (!loaded) return failUsage(kCommand, loaded.status());
   const avatar::Pool& pool = *loaded;

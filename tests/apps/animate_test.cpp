@@ -140,7 +140,9 @@ void expectGarmentsStayOn(const nlohmann::json& report, double tunnel_fraction =
   ASSERT_EQ(report["garments"].size(), 2u);
   for (const auto& g : report["garments"]) {
     SCOPED_TRACE(g.dump());
-    if (max_edge_ratio <= 3.0) EXPECT_FALSE(g["exploded"].get<bool>());
+    if (max_edge_ratio <= 3.0) {
+      EXPECT_FALSE(g["exploded"].get<bool>());
+    }
     EXPECT_LT(g["max_edge_ratio"].get<double>(), max_edge_ratio);
     const double frames = g["vertex_frames"].get<double>();
     ASSERT_GT(frames, 0.0);

@@ -145,7 +145,7 @@ TEST(RenderAnimCli, GpuSkinningAgreesWithTheCpuReferenceAndTheCheckCanFail) {
   REQUIRE_POOL();
   const fs::path dir = scratchDir("ranim_agree");
   for (const char* t : {"0.37", "0.80"}) {
-    ASSERT_EQ(render(kPool, dir / "gpu.png", {"--clip", "walk", "--time", t, "--view", "three-quarter"}, 256, 256).exit_code, 0);
+    ASSERT_EQ(render(kPool, dir / "gpu.png", {"--clip", "walk", "--time", t, "--view", "three-quarter", "--skinning", "device"}, 256, 256).exit_code, 0);
     const CliResult r = render(kPool, dir / "cpu.png", {"--clip", "walk", "--time", t, "--view", "three-quarter", "--cpu-skinning"}, 256, 256);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const Diff d = diff(readPng(dir / "gpu.png"), readPng(dir / "cpu.png"));
@@ -167,7 +167,9 @@ TEST(RenderAnimCli, CpuSkinnedFrameSequenceAgreesWithTheGpuFrames) {
   REQUIRE_POOL();
   const fs::path dir = scratchDir("ranim_cpu_frames");
   const std::vector<std::string> common = {"--clip", "walk", "--frames", "3", "--fps", "3", "--view", "three-quarter"};
-  ASSERT_EQ(render(kPool, dir / "gpu.png", common, 160, 160).exit_code, 0);
+  std::vector<std::string> gpu = common;
+  gpu.insert(gpu.end(), {"--skinning", "device"});  // the vertex shaders, not lavapipe's default host path
+  ASSERT_EQ(render(kPool, dir / "gpu.png", gpu, 160, 160).exit_code, 0);
   std::vector<std::string> cpu = common;
   cpu.push_back("--cpu-skinning");
   const CliResult r = render(kPool, dir / "cpu.png", cpu, 160, 160);

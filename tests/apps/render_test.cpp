@@ -199,6 +199,12 @@ TEST(RenderCli, UnknownView) {
               "--view top", dir / "o.png");
 }
 
+TEST(RenderCli, UnknownSkinningMode) {
+  const fs::path dir = scratchDir("render_skinning");
+  expectExit2({"render", (kData / "mannequin.glb").string(), "--out", (dir / "o.png").string(), "--skinning", "gpu"},
+              "--skinning gpu: must be auto, device or host", dir / "o.png");
+}
+
 TEST(RenderCli, UnknownMorphTarget) {
   const fs::path dir = scratchDir("render_morphname");
   expectExit2({"render", (kData / "mannequin.glb").string(), "--out", (dir / "o.png").string(), "--morph", "tail=1"},

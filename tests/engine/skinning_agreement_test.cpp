@@ -78,6 +78,9 @@ class SkinningAgreement : public ::testing::Test {
 
     RendererDesc desc;
     desc.width = desc.height = kSize;
+    // The GPU path (vertex shaders), not the host skinning lavapipe would get by default
+    // (SkinningMode::kAuto): tests/engine/host_skinning_test.cpp compares the two.
+    desc.skinning = SkinningMode::kDevice;
     auto r = Renderer::create(desc);
     ASSERT_TRUE(r.isOk()) << r.status().message();
     m_renderer = std::move(r).value();

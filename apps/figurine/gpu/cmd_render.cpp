@@ -19,9 +19,11 @@ constexpr const char* kUsage =
     "                       [--turntable N] [--width W] [--height H] [--wireframe] [--planes]\n"
     "                       [--morph NAME=WEIGHT]... [--device NAME] [--msaa 1|4] [--no-ground]\n"
     "                       [--clip NAME|FILE.bvh|FILE.glb[#ANIM] [--time S] [--in-place]]\n"
-    "                       [--frames N [--fps F]] [--cpu-skinning] [--depth-out DEPTH.png]\n"
+    "                       [--frames N [--fps F]] [--cpu-skinning] [--skinning auto|device|host]\n"
+    "                       [--depth-out DEPTH.png]\n"
     "       figurine render --scene SCENE.json --out IMAGE.png [--width W] [--height H] [--device NAME]\n"
-    "                       [--frames N [--fps F]] [--cpu-skinning] [--depth-out DEPTH.png]\n"
+    "                       [--frames N [--fps F]] [--cpu-skinning] [--skinning auto|device|host]\n"
+    "                       [--depth-out DEPTH.png]\n"
     "\n"
     "Renders offscreen (Vulkan; lavapipe when there is no GPU) and writes a PNG.\n"
     "  --view V         named camera view (default front); the figurine is framed automatically\n"
@@ -33,6 +35,9 @@ constexpr const char* kUsage =
     "  --morph N=W      set morph target N to weight W (repeatable)\n"
     "  --device NAME    use the Vulkan device whose name contains NAME\n"
     "  --msaa 1|4       samples per pixel (default 4; 1 is ~3x cheaper on lavapipe)\n"
+    "  --skinning K     where skinned and morphed meshes are deformed: auto (default: on the\n"
+    "                   host when the device is a CPU rasteriser such as lavapipe, else on the\n"
+    "                   GPU), device (vertex shaders) or host\n"
     "  --no-ground      no ground plane and shadow\n"
     "  --clip C         pose the figurine with a clip, skinned on the GPU: C is an animation in\n"
     "                   FILE itself, a generated clip (idle, walk, turn, arms_raised), a BVH file\n"
@@ -57,17 +62,14 @@ constexpr const char* kUsage =
 int cmdRender(int argc, const char* const* argv) {
   ArgSpec spec;
   spec.command = "render";
-  spec.value_options = {"out", "view", "turntable", "width", "height", "scene", "device", "msaa",
+  spec.value_options = {"out", "view", "turntable", "width", "height", "scene", "device", "msaa", "skinning",
                         "clip", "time", "frames", "fps", "depth-out"};
   spec.multi_options = {"morph"};
   spec.flags = {"wireframe", "planes", "no-ground", "help", "no-malloc-tuning", "in-place", "cpu-skinning"};
   spec.max_positional = 1;
-  auto args = Args::parse(spec, argc, argv, 2);
-  if (!args) return failUsage("render", args.status());
-  if (args->has("help")) {
-    std::fputs(kUsage, stdout);
-    return 0;
-  }
+  int exit_code = 0;
+  std::optional<Args> args = parseCommand(spec, argc, argv, [] { std::fputs(kUsage, stdout); }, exit_code);
+  if (!args) return exit_code;
   if (!args->has("no-malloc-tuning")) engine::applyMallocTuning();
 
   auto job = parseRenderJob(*args, "render");
@@ -87,6 +89,7 @@ int cmdRender(int argc, const char* const* argv) {
   desc.height = job->height;
   desc.device_name = job->device;
   desc.msaa_samples = job->msaa;
+  desc.skinning = job->skinning;
   const char* val = std::getenv("FIGURINE_VK_VALIDATION");
   desc.validation = val && *val && std::string(val) != "0";
   auto renderer = engine::Renderer::create(desc);

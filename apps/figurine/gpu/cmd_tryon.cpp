@@ -50,12 +50,9 @@ int cmdTryon(int argc, const char* const* argv) {
   spec.flags = {"fit-map", "quiet", "help"};
   spec.min_positional = 0;
   spec.max_positional = 0;
-  auto args = Args::parse(spec, argc, argv, 2);
-  if (!args) return failUsage(kCommand, args.status());
-  if (args->has("help")) {
-    printHelp();
-    return 0;
-  }
+  int exit_code = 0;
+  std::optional<Args> args = parseCommand(spec, argc, argv, printHelp, exit_code);
+  if (!args) return exit_code;
   if (args->values("garment").empty())
     return failUsage(kCommand, core::Status::invalidArgument("missing --garment NAME:SIZE"));
   const auto out = args->value("out");

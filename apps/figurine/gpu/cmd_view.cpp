@@ -19,6 +19,7 @@ constexpr const char* kUsage =
     "                     [--morph NAME=WEIGHT]... [--width W] [--height H] [--device NAME]\n"
     "                     [--msaa 1|4] [--no-ground] [--no-vsync] [--screenshot FILE.png] [--quit-after-frames N]\n"
     "                     [--clip NAME|FILE.bvh|FILE.glb[#ANIM] [--time S] [--in-place]]\n"
+    "                     [--skinning auto|device|host]\n"
     "\n"
     "--clip plays a clip from --time S on (as in `figurine render --help`), skinned on the GPU; the\n"
     "camera follows the figurine's root motion. Space pauses and resumes.\n"
@@ -33,16 +34,13 @@ constexpr const char* kUsage =
 int cmdView(int argc, const char* const* argv) {
   ArgSpec spec;
   spec.command = "view";
-  spec.value_options = {"view", "width", "height", "device", "screenshot", "quit-after-frames", "msaa", "clip", "time"};
+  spec.value_options = {"view", "width", "height", "device", "screenshot", "quit-after-frames", "msaa", "skinning", "clip", "time"};
   spec.multi_options = {"morph"};
   spec.flags = {"wireframe", "planes", "no-ground", "no-vsync", "help", "in-place"};
   spec.max_positional = 1;
-  auto args = Args::parse(spec, argc, argv, 2);
-  if (!args) return failUsage("view", args.status());
-  if (args->has("help")) {
-    std::fputs(kUsage, stdout);
-    return 0;
-  }
+  int exit_code = 0;
+  std::optional<Args> args = parseCommand(spec, argc, argv, [] { std::fputs(kUsage, stdout); }, exit_code);
+  if (!args) return exit_code;
   engine::applyMallocTuning();
   auto job = parseRenderJob(*args, "view");
   if (!job) return failUsage("view", job.status());
@@ -64,6 +62,7 @@ int cmdView(int argc, const char* const* argv) {
   engine::RendererDesc desc;
   desc.device_name = job->device;
   desc.msaa_samples = job->msaa;
+  desc.skinning = job->skinning;
   desc.vsync = !args->has("no-vsync");
   const char* val = std::getenv("FIGURINE_VK_VALIDATION");
   desc.validation = val && *val && std::string(val) != "0";

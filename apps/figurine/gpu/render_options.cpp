@@ -100,6 +100,17 @@ Result<RenderJob> parseRenderJob(const Args& args, const std::string& command) {
     if (*m != "1" && *m != "4") return Status::invalidArgument("--msaa " + *m + ": must be 1 or 4");
     job.msaa = *m == "1" ? 1 : 4;
   }
+  if (auto k = args.value("skinning")) {
+    if (*k == "auto") {
+      job.skinning = engine::SkinningMode::kAuto;
+    } else if (*k == "device") {
+      job.skinning = engine::SkinningMode::kDevice;
+    } else if (*k == "host") {
+      job.skinning = engine::SkinningMode::kHost;
+    } else {
+      return Status::invalidArgument("--skinning " + *k + ": must be auto, device or host");
+    }
+  }
   // A PNG path whose folder exists.
   auto checkPng = [](const std::string& flag, const std::string& value) -> Status {
     const std::filesystem::path path = value;

@@ -25,6 +25,8 @@ struct RenderJob {
   int turntable = 0;              ///< 0 = one image
   std::string device;
   int msaa = 4;                   ///< samples per pixel: 1 or 4
+  /// --skinning: where the renderer deforms skinned/morphed meshes (engine::SkinningMode).
+  engine::SkinningMode skinning = engine::SkinningMode::kAuto;
   int frames = 0;                 ///< 0 = one image; N = a numbered PNG sequence (frameFileName)
   float fps = 30.0f;              ///< frame rate of the sequence: frame i is at clip time + i / fps
   std::filesystem::path depth_out;  ///< render --depth-out: depth PNG to write; empty = none
