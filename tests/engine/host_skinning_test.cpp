@@ -12,6 +12,7 @@
 
 #include "engine/camera.hpp"
 #include "engine/renderer.hpp"
+#include "image_compare.hpp"
 
 namespace figurine::engine {
 namespace {
@@ -19,28 +20,6 @@ namespace {
 constexpr int kSize = 160;
 constexpr double kMeanAbsTolerance = 0.05;
 constexpr double kBigShareTolerance = 0.0005;
-constexpr int kBigDiff = 24;
-
-struct Diff {
-  double mean_abs = 0.0, big_share = 0.0;
-};
-
-Diff compare(const Rgba8Image& a, const Rgba8Image& b) {
-  if (a.pixels.size() != b.pixels.size() || a.pixels.empty()) return {255.0, 1.0};
-  const size_t n = a.pixels.size() / 4;
-  double sum = 0.0;
-  size_t big = 0;
-  for (size_t i = 0; i < n; ++i) {
-    int worst = 0;
-    for (int c = 0; c < 3; ++c) {
-      const int d = std::abs(a.pixels[i * 4 + c] - b.pixels[i * 4 + c]);
-      sum += d;
-      worst = std::max(worst, d);
-    }
-    big += worst > kBigDiff;
-  }
-  return {sum / static_cast<double>(n * 3), static_cast<double>(big) / static_cast<double>(n)};
-}
 
 // A vertical capsule-like tube (rings x segments), 1.2 m tall, two joints blended over the middle
 // third (so most vertices have two non-zero weights), and two morph targets: a bulge (positions
@@ -187,9 +166,9 @@ TEST_F(HostSkinning, HostAndDeviceSkinningGiveTheSameImage) {
       EXPECT_EQ(device->lastFrameStats().host_skinned_vertices, 0u);
       const Rgba8Image b = render(*host, hm, 35.0f, wire);
       EXPECT_EQ(host->lastFrameStats().host_skinned_vertices, 2 * tube.positions.size());
-      const Diff diff = compare(a, b);
+      const ImageDiff diff = compareImages(a, b);
       std::printf("msaa %d wireframe %d: mean |diff| %.4f, share > %d: %.4f %%\n", msaa, wire ? 1 : 0, diff.mean_abs,
-                  kBigDiff, 100.0 * diff.big_share);
+                  kImageBigDiff, 100.0 * diff.big_share);
       EXPECT_LE(diff.mean_abs, kMeanAbsTolerance) << "msaa " << msaa << " wireframe " << wire;
       EXPECT_LE(diff.big_share, kBigShareTolerance) << "msaa " << msaa << " wireframe " << wire;
     }
@@ -216,7 +195,7 @@ TEST_F(HostSkinning, ThreadsSplitALargeMeshWithoutChangingTheImage) {
     const Rgba8Image img = render(**r, upload(**r), 35.0f);
     if (threads == 1) single = img;
     else EXPECT_EQ(img.pixels, single.pixels);
-    const Diff diff = compare(reference, img);
+    const ImageDiff diff = compareImages(reference, img);
     EXPECT_LE(diff.mean_abs, kMeanAbsTolerance) << threads << " threads";
     EXPECT_LE(diff.big_share, kBigShareTolerance) << threads << " threads";
   }
@@ -227,8 +206,8 @@ TEST_F(HostSkinning, TheComparisonSeesAFourDegreeJointError) {
   auto host = make(SkinningMode::kHost);
   ASSERT_TRUE(device && host);
   const MeshHandle dm = upload(*device), hm = upload(*host);
-  const Diff diff = compare(render(*device, dm, 35.0f), render(*host, hm, 39.0f));
-  std::printf("4 degree error: mean |diff| %.4f, share > %d: %.4f %%\n", diff.mean_abs, kBigDiff, 100.0 * diff.big_share);
+  const ImageDiff diff = compareImages(render(*device, dm, 35.0f), render(*host, hm, 39.0f));
+  std::printf("4 degree error: mean |diff| %.4f, share > %d: %.4f %%\n", diff.mean_abs, kImageBigDiff, 100.0 * diff.big_share);
   EXPECT_TRUE(diff.mean_abs > kMeanAbsTolerance || diff.big_share > kBigShareTolerance)
       << "mean " << diff.mean_abs << ", big share " << diff.big_share;
 }
@@ -241,7 +220,7 @@ TEST_F(HostSkinning, SkinnedVerticesFollowEachFrameAndMeshUpdates) {
   // A new pose after a first frame: the host buffers are rewritten, not kept.
   render(*host, hm, 10.0f);
   const Rgba8Image before = render(*host, hm, 50.0f);
-  EXPECT_LE(compare(render(*device, dm, 50.0f), before).mean_abs, kMeanAbsTolerance);
+  EXPECT_LE(compareImages(render(*device, dm, 50.0f), before).mean_abs, kMeanAbsTolerance);
   // New rest positions (updateMesh): scaled by 1.2 in x; both paths skin the new rest shape.
   std::vector<glm::vec3> wider = tube.positions;
   for (glm::vec3& p : wider) p.x *= 1.2f;
@@ -250,9 +229,9 @@ TEST_F(HostSkinning, SkinnedVerticesFollowEachFrameAndMeshUpdates) {
   ASSERT_TRUE(device->updateMesh(dm, u).isOk());
   ASSERT_TRUE(host->updateMesh(hm, u).isOk());
   const Rgba8Image after = render(*host, hm, 50.0f);
-  const Diff changed = compare(before, after);
+  const ImageDiff changed = compareImages(before, after);
   EXPECT_GT(changed.mean_abs, kMeanAbsTolerance);
-  const Diff diff = compare(render(*device, dm, 50.0f), after);
+  const ImageDiff diff = compareImages(render(*device, dm, 50.0f), after);
   EXPECT_LE(diff.mean_abs, kMeanAbsTolerance);
   EXPECT_LE(diff.big_share, kBigShareTolerance);
 }
@@ -277,7 +256,7 @@ TEST_F(HostSkinning, MorphOnlyMeshesAreDeformedOnTheHostToo) {
   item.mesh = *hm;
   ASSERT_TRUE(host->drawFrame(camera(), std::span<const DrawItem>(&item, 1)).isOk());
   EXPECT_EQ(host->lastFrameStats().host_skinned_vertices, tube.positions.size());
-  const Diff diff = compare(*device->readback(), *host->readback());
+  const ImageDiff diff = compareImages(*device->readback(), *host->readback());
   EXPECT_LE(diff.mean_abs, kMeanAbsTolerance);
   EXPECT_LE(diff.big_share, kBigShareTolerance);
 }

@@ -13,6 +13,7 @@
 
 #include "engine/camera.hpp"
 #include "engine/renderer.hpp"
+#include "image_compare.hpp"
 
 namespace figurine::engine {
 namespace {
@@ -20,28 +21,6 @@ namespace {
 constexpr int kSize = 256;
 constexpr double kMeanAbsTolerance = 0.25;
 constexpr double kBigShareTolerance = 0.0005;
-constexpr int kBigDiff = 24;
-
-struct Diff {
-  double mean_abs = 0.0, big_share = 0.0;
-};
-
-Diff compare(const Rgba8Image& a, const Rgba8Image& b) {
-  if (a.pixels.size() != b.pixels.size() || a.pixels.empty()) return {255.0, 1.0};
-  const size_t n = a.pixels.size() / 4;
-  double sum = 0.0;
-  size_t big = 0;
-  for (size_t i = 0; i < n; ++i) {
-    int worst = 0;
-    for (int c = 0; c < 3; ++c) {
-      const int d = std::abs(a.pixels[i * 4 + c] - b.pixels[i * 4 + c]);
-      sum += d;
-      worst = std::max(worst, d);
-    }
-    big += worst > kBigDiff;
-  }
-  return {sum / static_cast<double>(n * 3), static_cast<double>(big) / static_cast<double>(n)};
-}
 
 // A dense vertical tube (1.6 m, rings x segments quads) with two joints blended over its middle.
 struct Tube {
@@ -156,13 +135,13 @@ TEST(ShadowCaster, SimplifiedShadowAgreesWithTheFullOneOnBothSkinningPaths) {
     const Render full = render(tube, -1, mode, 40.0f);
     const Render simplified = render(tube, 0, mode, 40.0f);
     ASSERT_LT(simplified.stats.shadow_triangles, full.stats.shadow_triangles);
-    const Diff diff = compare(full.image, simplified.image);
+    const ImageDiff diff = compareImages(full.image, simplified.image);
     std::printf("%s skinning: simplified vs full caster mean |diff| %.4f, share > %d: %.4f %%\n",
-                mode == SkinningMode::kHost ? "host" : "device", diff.mean_abs, kBigDiff, 100.0 * diff.big_share);
+                mode == SkinningMode::kHost ? "host" : "device", diff.mean_abs, kImageBigDiff, 100.0 * diff.big_share);
     EXPECT_LE(diff.mean_abs, kMeanAbsTolerance);
     EXPECT_LE(diff.big_share, kBigShareTolerance);
     // The caster follows the pose: the straight tube's image (its shadow and body) does not pass.
-    const Diff other = compare(full.image, render(tube, 0, mode, 0.0f).image);
+    const ImageDiff other = compareImages(full.image, render(tube, 0, mode, 0.0f).image);
     EXPECT_TRUE(other.mean_abs > kMeanAbsTolerance || other.big_share > kBigShareTolerance);
   }
 }

@@ -25,6 +25,7 @@
 #include "avatar/skinning.hpp"
 #include "engine/camera.hpp"
 #include "engine/renderer.hpp"
+#include "image_compare.hpp"
 
 namespace figurine::engine {
 namespace {
@@ -33,28 +34,6 @@ namespace fs = std::filesystem;
 constexpr int kSize = 256;
 constexpr double kMeanAbsTolerance = 0.05;
 constexpr double kBigShareTolerance = 0.0005;
-constexpr int kBigDiff = 24;
-
-struct Diff {
-  double mean_abs = 0.0, big_share = 0.0;
-};
-
-Diff compare(const Rgba8Image& a, const Rgba8Image& b) {
-  if (a.pixels.size() != b.pixels.size() || a.pixels.empty()) return {255.0, 1.0};
-  const size_t n = a.pixels.size() / 4;
-  double sum = 0.0;
-  size_t big = 0;
-  for (size_t i = 0; i < n; ++i) {
-    int worst = 0;
-    for (int c = 0; c < 3; ++c) {
-      const int d = std::abs(a.pixels[i * 4 + c] - b.pixels[i * 4 + c]);
-      sum += d;
-      worst = std::max(worst, d);
-    }
-    big += worst > kBigDiff;
-  }
-  return {sum / static_cast<double>(n * 3), static_cast<double>(big) / static_cast<double>(n)};
-}
 
 class SkinningAgreement : public ::testing::Test {
  protected:
@@ -153,9 +132,9 @@ class SkinningAgreement : public ::testing::Test {
 TEST_F(SkinningAgreement, GpuLbsMatchesTheCpuJob) {
   const Rgba8Image cpu = draw(m_static, {});
   const Rgba8Image gpu = draw(m_skinned, m_k);
-  const Diff d = compare(cpu, gpu);
+  const ImageDiff d = compareImages(cpu, gpu);
   std::printf("walk t = 0.37 s, %d x %d: mean |diff| %.4f, %.4f %% pixels off by > %d\n", kSize, kSize, d.mean_abs,
-              100.0 * d.big_share, kBigDiff);
+              100.0 * d.big_share, kImageBigDiff);
   EXPECT_LE(d.mean_abs, kMeanAbsTolerance);
   EXPECT_LE(d.big_share, kBigShareTolerance);
 }
@@ -168,7 +147,7 @@ TEST_F(SkinningAgreement, AWrongJointMatrixIsDetected) {
   wrong[static_cast<size_t>(calf)] = glm::translate(glm::mat4(1.0f), knee) *
                                      glm::rotate(glm::mat4(1.0f), glm::radians(6.0f), glm::vec3(1, 0, 0)) *
                                      glm::translate(glm::mat4(1.0f), -knee) * m_k[static_cast<size_t>(calf)];
-  const Diff d = compare(draw(m_static, {}), draw(m_skinned, wrong));
+  const ImageDiff d = compareImages(draw(m_static, {}), draw(m_skinned, wrong));
   std::printf("calf_l turned 6 deg: mean |diff| %.4f, %.4f %% pixels off\n", d.mean_abs, 100.0 * d.big_share);
   EXPECT_TRUE(d.mean_abs > kMeanAbsTolerance || d.big_share > kBigShareTolerance);
 }
