@@ -108,14 +108,11 @@ int cmdAnimate(int argc, const char* const* argv) {
     return failUsage(kCommand, core::Status::unsupported("--frames " + *d + ": this build has no renderer (FIGURINE_BUILD_ENGINE=OFF)"));
 #endif
   }
-  for (const char* o : {"out", "report"})
+  for (const char* o : {"out", "report"}) {
     if (auto p = args->value(o)) {
-      const std::filesystem::path parent = std::filesystem::path(*p).parent_path();
-      std::error_code ec;
-      if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
-        return failUsage(kCommand, core::Status::invalidArgument(std::string("--") + o + " " + *p + ": folder " +
-                                                                 parent.string() + " does not exist"));
+      if (core::Status s = core::checkOutputPath(*p); !s) return failUsage(kCommand, s.withContext(std::string("--") + o));
     }
+  }
   const bool quiet = args->has("quiet");
 
   AnimateRequest rq;

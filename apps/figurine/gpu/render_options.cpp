@@ -111,18 +111,14 @@ Result<RenderJob> parseRenderJob(const Args& args, const std::string& command) {
       return Status::invalidArgument("--skinning " + *k + ": must be auto, device or host");
     }
   }
-  // A PNG path whose folder exists.
+  // A writable PNG path.
   auto checkPng = [](const std::string& flag, const std::string& value) -> Status {
     const std::filesystem::path path = value;
     std::string ext = path.extension().string();
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (ext != ".png") return Status::invalidArgument(flag + value + ": must end in .png");
-    const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
-    std::error_code ec;
-    if (!std::filesystem::is_directory(dir, ec)) {
-      return Status::notFound(flag + value + ": folder " + dir.string() + " does not exist");
-    }
-    // A name too long, a folder in the way or no permission: fail before rendering.
+    // A missing folder, a name too long, a folder in the way or no permission: fail before
+    // rendering (the message reads "--out PATH: folder DIR does not exist").
     if (Status s = core::checkOutputPath(path); !s) return Status(s.code(), flag + s.message());
     return Status::ok();
   };
