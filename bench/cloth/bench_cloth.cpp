@@ -1,5 +1,8 @@
 // bench_cloth: our cloth solver against Bullet soft bodies, same scenes, same run (issue 6).
 //   bench_cloth --json [--scene NAME] [--solver S] [--frames N] [--two-threads]   scene table (JSON)
+//   bench_cloth --json --rotations K [--scene NAME]   our solver only, each scene dropped K times
+//               with its start grid turned by 0, 0.01, ..., 0.01·(K−1) rad about the vertical axis
+//               (one row each, key rotation_rad): the spread of frames to rest
 //   bench_cloth [Google Benchmark flags]                               per-frame timings, items/s
 #include <benchmark/benchmark.h>
 
@@ -22,6 +25,7 @@ nlohmann::json toJson(const fb::SceneResult& r) {
   j["solver"] = r.solver;
   j["particles"] = r.particles;
   j["threads"] = r.threads;
+  j["rotation_rad"] = r.rotation_rad;
   j["ms_per_frame"] = r.ms_per_frame;
   j["ms_per_frame_p95"] = r.ms_per_frame_p95;
   j["cpu_ms_per_frame"] = r.cpu_ms_per_frame;
@@ -45,6 +49,7 @@ int runJson(int argc, char** argv) {
   std::string only;
   int frames = fb::kFrames;
   bool with_two = false;
+  int rotations = 0;
   std::string solver;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -63,11 +68,17 @@ int runJson(int argc, char** argv) {
         std::cerr << "bench_cloth: --solver " << solver << ": must be figurine or bullet\n";
         return 2;
       }
+    } else if (arg == "--rotations" && a + 1 < argc) {
+      rotations = std::atoi(argv[++a]);
+      if (rotations < 1 || rotations > 1000) {
+        std::cerr << "bench_cloth: --rotations " << argv[a] << ": must be within [1, 1000]\n";
+        return 2;
+      }
     } else if (arg == "--two-threads") {
       with_two = true;
     } else {
       std::cerr << "bench_cloth: unknown argument '" << arg
-                << "' (use --json [--scene NAME] [--solver figurine|bullet] [--frames N] [--two-threads])\n";
+                << "' (use --json [--scene NAME] [--solver figurine|bullet] [--frames N] [--two-threads] [--rotations K])\n";
       return 2;
     }
   }
@@ -76,6 +87,15 @@ int runJson(int argc, char** argv) {
   for (const auto& scene : fb::allScenes()) {
     if (!only.empty() && scene.name != only) continue;
     found = true;
+    if (rotations > 0) {
+      for (int k = 0; k < rotations; ++k) {
+        auto turned = scene;
+        turned.rotation_rad = 0.01f * static_cast<float>(k);
+        auto run = fb::makeFigurineRun(turned, 1);
+        out.push_back(toJson(fb::measure(turned, "figurine", *run, frames)));
+      }
+      continue;
+    }
     if (solver != "bullet") {
       auto run = fb::makeFigurineRun(scene, 1);
       out.push_back(toJson(fb::measure(scene, "figurine", *run, frames)));

@@ -63,10 +63,16 @@ std::vector<glm::vec3> initialGrid(const SceneSpec& scene) {
   std::vector<glm::vec3> p;
   const int n = scene.n;
   const float y = startHeight_m(scene);
+  const float cr = std::cos(scene.rotation_rad), sr = std::sin(scene.rotation_rad);
   for (int r = 0; r < n; ++r)
-    for (int c = 0; c < n; ++c)
-      p.emplace_back(kClothSize_m * (static_cast<float>(c) / (n - 1) - 0.5f), y,
-                     kClothSize_m * (static_cast<float>(r) / (n - 1) - 0.5f));
+    for (int c = 0; c < n; ++c) {
+      const float px = kClothSize_m * (static_cast<float>(c) / (n - 1) - 0.5f);
+      const float pz = kClothSize_m * (static_cast<float>(r) / (n - 1) - 0.5f);
+      if (scene.rotation_rad == 0.0f)
+        p.emplace_back(px, y, pz);
+      else
+        p.emplace_back(cr * px + sr * pz, y, -sr * px + cr * pz);
+    }
   return p;
 }
 
@@ -85,6 +91,7 @@ SceneResult measure(const SceneSpec& scene, const std::string& solver, ClothRun&
   SceneResult r;
   r.scene = scene.name;
   r.solver = solver;
+  r.rotation_rad = scene.rotation_rad;
   const int n = scene.n;
   r.particles = n * n;
   // Structural edges of the grid and their rest lengths (the grid spacing).

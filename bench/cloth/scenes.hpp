@@ -35,6 +35,10 @@ struct SceneSpec {
   /// Body-mesh scenes only: the sphere "breathes" (radius 0.500 → 0.505 m and back, 0.5 Hz), so
   /// every frame brings new positions, as from a skinned figurine in motion.
   bool body_moves = false;
+  /// The cloth's start grid is turned by this angle about the vertical axis through the sphere's
+  /// centre (radians; `bench_cloth --rotations K`): the same drop, other rounding, to show how
+  /// chaotic the time to rest is.
+  float rotation_rad = 0.0f;
 };
 
 /// The lat-long sphere of the body-mesh scenes: `stacks` × `slices` quads split in two, the poles
@@ -83,6 +87,7 @@ struct SceneResult {
   std::optional<int> frames_to_rest;        // empty when never at rest
   bool failed = false;                      // the solver reported a failure or produced NaN
   int threads = 1;
+  double rotation_rad = 0;
 };
 
 /// Runs `frames` frames of `run` on `scene` and measures it (timing of stepFrame only).
