@@ -21,13 +21,17 @@ namespace {
 const char* kUsage =
     "usage: bench_garment [FIGURINE.glb] [--threads N] [--edge-cm CM] [--size LABEL]\n"
     "                     [--garment NAME]... [--max-settle-frames N] [--sew-frames N]\n"
+    "                     [--proxy-edge-cm CM]... [--substeps N]\n"
     "Drapes shipped garments (default: tshirt, skirt, shorts, dress) in one size (default 38) on\n"
     "the figurine (default assets/pools/female.glb, its base member) and prints, per garment:\n"
     "particles, frames, whether it came to rest, wall and CPU seconds, ms per frame of the\n"
     "settle phase, particles/s, collider triangles, worst penetration (mm), % of vertices inside,\n"
     "and the end motion (m/s): drift over the last 10 frames (the rest check), frame-to-frame\n"
     "flicker, the solver's last-substep velocity. --sew-frames: frames of the sewing phase\n"
-    "(default: garment::DrapeOptions::sew_frames).\n";
+    "(default: garment::DrapeOptions::sew_frames). --proxy-edge-cm: the collision proxy's edge\n"
+    "(garment::DrapeOptions::collision_proxy_edge_cm; 0 = the exact body subset); given several\n"
+    "times, each garment is draped once per value, alternated in one run for a fair comparison.\n"
+    "--substeps: solver substeps per frame (default: garment::DrapeOptions::substeps).\n";
 
 // Parses a number; false (and a message) when `text` is not entirely one.
 bool parseNumber(const std::string& flag, const char* text, double lo, double hi, double& out) {
@@ -48,8 +52,10 @@ int main(int argc, char** argv) {
   float edge = 2.0f;
   int max_settle = -1;
   int sew_frames = -1;
+  int substeps = -1;
   std::string size = "38";
   std::vector<std::string> names;
+  std::vector<float> proxy_edges;
   bool fig_given = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -59,7 +65,7 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       return 0;
     } else if ((a == "--threads" || a == "--edge-cm" || a == "--size" || a == "--garment" ||
-                a == "--max-settle-frames" || a == "--sew-frames") && !has_value) {
+                a == "--max-settle-frames" || a == "--sew-frames" || a == "--proxy-edge-cm" || a == "--substeps") && !has_value) {
       std::fprintf(stderr, "bench_garment: %s needs a value\n%s", a.c_str(), kUsage);
       return 2;
     } else if (a == "--threads") {
@@ -74,6 +80,13 @@ int main(int argc, char** argv) {
     } else if (a == "--sew-frames") {
       if (!parseNumber(a, argv[++i], 1, 10000, v)) return 2;
       sew_frames = static_cast<int>(v);
+    } else if (a == "--substeps") {
+      if (!parseNumber(a, argv[++i], 1, 256, v)) return 2;
+      substeps = static_cast<int>(v);
+    } else if (a == "--proxy-edge-cm") {
+      if (!parseNumber(a, argv[++i], 0, 20, v)) return 2;
+      if (v > 0 && v < 0.5) { std::fprintf(stderr, "bench_garment: --proxy-edge-cm = %g must be 0 or in 0.5..20\n", v); return 2; }
+      proxy_edges.push_back(static_cast<float>(v));
     } else if (a == "--size") {
       size = argv[++i];
     } else if (a == "--garment") {
@@ -87,23 +100,27 @@ int main(int argc, char** argv) {
     }
   }
   if (names.empty()) names = {"tshirt", "skirt", "shorts", "dress"};
+  if (proxy_edges.empty()) proxy_edges.push_back(garment::DrapeOptions{}.collision_proxy_edge_cm);
   auto pool = avatar::loadPool(fig);
   if (!pool) { std::fprintf(stderr, "bench_garment: %s\n", pool.status().message().c_str()); return 2; }
   auto body = app::bodyFromFigurine(*pool, pool->base_member);
   if (!body) { std::fprintf(stderr, "bench_garment: %s\n", body.status().message().c_str()); return 2; }
   std::printf("figurine %s (%zu body triangles), edge %.1f cm, %d threads\n", fig.c_str(),
               body->triangles.size() / 3, edge, threads);
-  std::printf("%-8s %9s %7s %6s %8s %8s %10s %12s %9s %10s %9s %9s %9s %9s\n", "garment", "particles", "frames",
+  std::printf("%-8s %6s %9s %7s %6s %8s %8s %10s %12s %9s %10s %9s %9s %9s %9s %8s %8s\n", "garment", "proxy", "particles", "frames",
               "rest", "wall_s", "cpu_s", "ms/frame", "particles/s", "coll_tris", "max_pen_mm", "inside_%",
-              "drift_m_s", "flick_m_s", "v_solver");
-  for (const std::string& name : names) {
+              "drift_m_s", "flick_m_s", "v_solver", "gap_mm", "skin_mm");
+  for (const std::string& name : names)
+  for (const float proxy_edge : proxy_edges) {
     auto rq = app::resolveGarment(name + ":" + size);
     if (!rq) { std::fprintf(stderr, "bench_garment: %s\n", rq.status().message().c_str()); return 2; }
     garment::DrapeOptions o;
     o.edge_cm = edge;
     o.threads = threads;
+    o.collision_proxy_edge_cm = proxy_edge;
     if (max_settle >= 0) o.max_settle_frames = max_settle;
     if (sew_frames > 0) o.sew_frames = sew_frames;
+    if (substeps > 0) o.substeps = substeps;
     const std::clock_t c0 = std::clock();
     auto g = garment::drape(rq->pattern, rq->size, *body, o);
     const double cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
@@ -113,11 +130,12 @@ int main(int argc, char** argv) {
     int inside = 0;
     for (float s : sd) { worst = std::min(worst, s); inside += s < 0.0f; }
     const double pps = g->ms_per_frame_draped > 0 ? g->positions_m.size() / (g->ms_per_frame_draped * 1e-3) : 0.0;
-    std::printf("%-8s %9zu %7d %6s %8.2f %8.2f %10.2f %12.3g %9zu %10.1f %9.2f %9.4f %9.3f %9.3f\n", name.c_str(),
-                g->positions_m.size(), g->frames, g->settled ? "yes" : "no", g->wall_s, cpu_s,
+    std::printf("%-8s %6.1f %9zu %7d %6s %8.2f %8.2f %10.2f %12.3g %9zu %10.1f %9.2f %9.4f %9.3f %9.3f %8.2f %8.2f\n", name.c_str(),
+                proxy_edge, g->positions_m.size(), g->frames, g->settled ? "yes" : "no", g->wall_s, cpu_s,
                 g->ms_per_frame_draped, pps, g->collision_triangles, -worst * 1000.0f,
                 100.0 * inside / static_cast<double>(sd.size()), g->final_drift_speed_m_s,
-                g->final_frame_speed_m_s, g->final_max_speed_m_s);
+                g->final_frame_speed_m_s, g->final_max_speed_m_s, g->collision_proxy_mean_gap_mm,
+                g->collision_skin_offset_mm);
   }
   return 0;
 }

@@ -13,6 +13,7 @@
 #include "cloth/instance.hpp"
 #include "cloth/solver.hpp"
 #include "garment/body_collider.hpp"
+#include "garment/body_proxy.hpp"
 #include "ray_triangle.hpp"
 
 namespace figurine::garment {
@@ -214,6 +215,8 @@ core::Status DrapeOptions::validate() const {
     return bad("strain_limit_iterations", strain_limit_iterations, "in 0..16");
   if (!(collision_margin_cm >= 1.0f && collision_margin_cm <= 500.0f))
     return bad("collision_margin_cm", collision_margin_cm, "in 1..500 cm");
+  if (!(collision_proxy_edge_cm == 0.0f || (collision_proxy_edge_cm >= 0.5f && collision_proxy_edge_cm <= 20.0f)))
+    return bad("collision_proxy_edge_cm", collision_proxy_edge_cm, "0 (off) or in 0.5..20 cm");
   return Status::ok();
 }
 
@@ -372,6 +375,9 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
   params.strain_limit_iterations = options.strain_limit_iterations;
   params.damping_per_s = 6.0f;
   const glm::vec3 gravity = params.gravity_m_s2;
+  // The fabric's skin offset from the real body (pins stand off by it; the collider's may be less
+  // with a proxy that stands off itself).
+  const float fabric_offset_m = params.skin_offset_m;
   params.gravity_m_s2 = glm::vec3(0.0f);  // sewing happens without gravity, then it drapes
   FIG_RETURN_IF_ERROR(inst.setParams(params));
 
@@ -396,8 +402,23 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
     FIG_ASSIGN_OR_RETURN(const BodySubset sub, selectBodySubset(body.positions_m, body.triangles, reach, margin_m));
     std::vector<glm::vec3> sub_x;
     sub.gather(body.positions_m, sub_x);
-    g.collision_triangles = sub.triangleCount();
-    FIG_RETURN_IF_ERROR(inst.setBodyMesh(sub_x, sub.triangles));
+    if (options.collision_proxy_edge_cm > 0.0f) {
+      // A few large triangles instead of many small ones in every substep's collider pass and
+      // every frame's candidate search; conservative, so the real body stays behind the cloth.
+      BodyProxyOptions po;
+      po.target_edge_m = options.collision_proxy_edge_cm * 0.01f;
+      FIG_ASSIGN_OR_RETURN(const BodyProxy proxy, buildBodyProxy(sub_x, sub.triangles, po));
+      g.collision_triangles = proxy.triangleCount();
+      g.collision_proxy_mean_gap_mm = proxy.mean_gap_m * 1000.0f;
+      g.collision_proxy_max_gap_mm = proxy.max_gap_m * 1000.0f;
+      params.skin_offset_m = std::max(params.skin_offset_m - proxy.mean_gap_m, 0.5f * params.skin_offset_m);
+      FIG_RETURN_IF_ERROR(inst.setParams(params));
+      FIG_RETURN_IF_ERROR(inst.setBodyMesh(proxy.positions_m, proxy.triangles));
+    } else {
+      g.collision_triangles = sub.triangleCount();
+      FIG_RETURN_IF_ERROR(inst.setBodyMesh(sub_x, sub.triangles));
+    }
+    g.collision_skin_offset_mm = params.skin_offset_m * 1000.0f;
   }
 
   std::vector<std::uint32_t> seams;
@@ -441,7 +462,7 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
   // rebuilds the long-range attachments from every free particle to its nearest pins.
   if (options.anchor) {
     const std::vector<glm::vec3> sewn_x(inst.positions().begin(), inst.positions().end());
-    const AnchorPlan plan = planAnchors(pattern, size, panels, g.mesh, g.weld, sewn_x, body, params.skin_offset_m);
+    const AnchorPlan plan = planAnchors(pattern, size, panels, g.mesh, g.weld, sewn_x, body, fabric_offset_m);
     if (!plan.particles.empty()) {
       FIG_RETURN_IF_ERROR(inst.setPinned(plan.particles));
       g.anchors = plan.particles;

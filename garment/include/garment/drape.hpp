@@ -83,6 +83,12 @@ struct DrapeOptions {
   /// in to their region's axis (sewing pulls panels inwards). The rest of the body is out of the
   /// garment's reach.
   float collision_margin_cm = 10.0f;
+  /// The collider is a coarse conservative proxy of that body subset (garment/body_proxy.hpp)
+  /// with triangles of about this edge (cm, 0.5..20), pushed outward until no point of the real
+  /// subset lies in front of it; the solver's skin offset is reduced by the proxy's mean gap
+  /// (down to half the fabric's), so the cloth rests about as far from the real body as on the
+  /// exact subset. 0: the exact subset (every body triangle near the garment).
+  float collision_proxy_edge_cm = 3.0f;
   /// Called after every frame with (frame, total frames planned); may be empty.
   std::function<void(int, int)> progress;
 
@@ -108,6 +114,11 @@ struct DrapedGarment {
   double ms_per_frame_draped = 0.0;     ///< mean solver time per frame over the settle phase
   std::vector<std::uint32_t> anchors;   ///< pinned particles (waistband, shoulder seams)
   std::size_t collision_triangles = 0;  ///< body triangles the solver collided against
+  /// With a collision proxy (DrapeOptions::collision_proxy_edge_cm): the real body's mean and
+  /// largest distance behind it (mm), and the skin offset the solver used (mm).
+  float collision_proxy_mean_gap_mm = 0.0f;
+  float collision_proxy_max_gap_mm = 0.0f;
+  float collision_skin_offset_mm = 0.0f;
   float final_max_speed_m_s = 0.0f;     ///< solver's fastest particle velocity after the last frame
   /// Fastest particle over the last frame: largest displacement / dt (m/s; frame-to-frame flicker).
   float final_frame_speed_m_s = 0.0f;
