@@ -19,6 +19,9 @@ layout(constant_id = 4) const bool kDoubleSided = false;
 // more than 1.5 pixels, so that large images show a smooth shadow edge instead of the texel
 // staircase of one tap.
 layout(constant_id = 7) const bool kSoftShadow = false;
+// The ground outside the box where a caster's shadow can fall (renderer.cpp groundShadowBox): no
+// shadow lookup at all (under lavapipe's masking an early return still pays for it).
+layout(constant_id = 0) const bool kUnshadowed = false;
 const int kShadowTaps = kSoftShadow ? 4 : 1;
 
 layout(set = 0, binding = 1) uniform sampler2DShadow shadow_map;
@@ -43,7 +46,10 @@ float shadowFactor(vec3 n, vec3 l, const int taps) {
   // applied per vertex (mesh.vert: out_light).
   const float texel = frame.ground.z;
   const vec2 uv = in_light.xy;
-  if (uv.x <= 0.0 || uv.x >= 1.0 || uv.y <= 0.0 || uv.y >= 1.0 || in_light.z >= 1.0) return 1.0;
+  // Outside the casters' footprint (frame.shadow_rect, within the map) the map holds the cleared
+  // far depth and every tap would pass: most of the ground disc skips the lookup.
+  const vec4 r = frame.shadow_rect;
+  if (uv.x <= r.x || uv.x >= r.z || uv.y <= r.y || uv.y >= r.w || in_light.z >= 1.0) return 1.0;
   const float bias = 0.0015 + 0.003 * (1.0 - clamp(dot(n, l), 0.0, 1.0));
   const float ref = in_light.z - bias;
   if (taps == 1) return mix(1.0, texture(shadow_map, vec3(uv, ref)), frame.ambient.a);
@@ -145,7 +151,7 @@ void main() {
     const vec3 l1 = frame.light_dir[1].xyz;
     vec3 light = frame.ambient.rgb;
     if (frame.light_dir[0].w > 0.0) {
-      light += shadowFactor(up, l0, kShadowTaps) * max(l0.y, 0.0) * frame.light_color[0].rgb * frame.light_dir[0].w;
+      light += (kUnshadowed ? 1.0 : shadowFactor(up, l0, kShadowTaps)) * max(l0.y, 0.0) * frame.light_color[0].rgb * frame.light_dir[0].w;
     }
     if (frame.light_dir[1].w > 0.0) light += max(l1.y, 0.0) * frame.light_color[1].rgb * frame.light_dir[1].w;
     // The ground quad carries its local coordinates in [-1, 1] as uv: fade into the background.

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <unordered_map>
@@ -89,6 +90,7 @@ struct FrameUniforms {
   glm::vec4 background;
   glm::vec4 wire_color;
   glm::vec4 studio;
+  glm::vec4 shadow_rect;
 };
 
 struct DrawPush {
@@ -130,16 +132,18 @@ struct PipelineVariant {
   /// attributes from the mesh's (binding 0); skinned and morphed are then false.
   bool host_skinned = false;
   bool soft_shadow = false;  ///< four shadow taps (ShadowFilter::kSoft), mesh and ground roles
+  bool unshadowed = false;   ///< ground outside the casters' footprint: no shadow lookup
   std::uint32_t key() const {
     return static_cast<std::uint32_t>(role) | shading << 2 | (textured ? 1u : 0u) << 5 | (colored ? 1u : 0u) << 6 |
            (double_sided ? 1u : 0u) << 7 | (skinned ? 1u : 0u) << 8 | (morphed ? 1u : 0u) << 9 |
-           (depth_pass ? 1u : 0u) << 10 | (host_skinned ? 1u : 0u) << 11 | (soft_shadow ? 1u : 0u) << 12;
+           (depth_pass ? 1u : 0u) << 10 | (host_skinned ? 1u : 0u) << 11 | (soft_shadow ? 1u : 0u) << 12 |
+           (unshadowed ? 1u : 0u) << 13;
   }
 };
 
 /// Specialisation data, constant_id = field index (shaders/mesh.frag, shaders/common/skin.glsl).
 struct SpecData {
-  VkBool32 unused0 = VK_FALSE;
+  VkBool32 unshadowed = VK_FALSE;
   std::uint32_t shading = 0;
   VkBool32 textured = VK_FALSE, colored = VK_FALSE, double_sided = VK_FALSE, skinned = VK_FALSE,
            morphed = VK_FALSE, soft_shadow = VK_FALSE;
@@ -177,6 +181,9 @@ struct GpuMesh {
   bool live = false;
   std::uint16_t generation = 0;  ///< bumped on destroy: the high 16 bits of the handle
   std::uint32_t revision = 0;    ///< bumped on every updateMesh (part of the shadow-map key)
+  /// Axis-aligned bounds of the current positions (mesh space; rest shape plus updateMesh),
+  /// for the shadow casters' footprint in the map (casterRect).
+  glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};
   /// The vertex data, kept when `vertices` cannot be mapped or when host skinning must not read
   /// device memory (a forced SkinningMode::kHost on a GPU).
   std::vector<Vertex> host_copy;
@@ -289,6 +296,15 @@ class VulkanRenderer final : public Renderer {
   Status createVertexBuffer(const void* data, VkDeviceSize size, Buffer& out);
   /// The simplified shadow-caster triangle list of a mesh (RendererDesc::shadow_caster_cells), or
   /// empty when the mesh casts its own triangles.
+  /// The shadow map uv rectangle (min xy, max xy) outside which this frame's casters leave the map
+  /// at its cleared depth: the union of each draw's light-space footprint (host-skinned vertices,
+  /// or the bounds of a static mesh), widened by the filter's reach; the whole map when a draw is
+  /// deformed on the device; an empty one without draws. Call after host skinning.
+  glm::vec4 casterRect(std::span<const DrawItem> draws, const glm::mat4& light_view_proj, float map_size);
+  /// The pixels of the colour target where the ground can receive a shadow: the screen bounds of
+  /// the ground plane's part that the light projects into `rect` (casterRect), or the whole
+  /// target when that part is not entirely in front of the camera. Empty for an empty rect.
+  VkRect2D groundShadowBox(const FrameUniforms& u, const glm::vec4& rect, float ground_height_m) const;
   std::vector<std::uint32_t> simplifiedCaster(std::span<const glm::vec3> positions,
                                               std::span<const std::uint32_t> indices) const;
   /// The live mesh of a handle, or null.
@@ -317,7 +333,8 @@ class VulkanRenderer final : public Renderer {
   /// The variant a mesh is drawn with in `role`.
   PipelineVariant variantOf(const GpuMesh& g, PipelineRole role) const;
   void recordFrame(VkCommandBuffer cmd, const FrameDesc& frame, std::span<const DrawItem> draws,
-                   const std::vector<std::array<VkPipeline, 3>>& pipes, VkPipeline ground_pipe, bool shadow_pass,
+                   const std::vector<std::array<VkPipeline, 3>>& pipes, VkPipeline ground_pipe,
+                   VkPipeline ground_lit_pipe, const VkRect2D& shadow_box, bool shadow_pass,
                    const std::vector<std::uint32_t>& joint_offsets,
                    const std::vector<std::uint32_t>& morph_offsets,
                    const std::vector<std::uint32_t>& morph_counts);
@@ -361,6 +378,8 @@ class VulkanRenderer final : public Renderer {
   std::map<std::uint32_t, VkPipeline> m_variants;  ///< by PipelineVariant::key()
   std::vector<std::uint8_t> m_shadow_key;  ///< light projection and draws the shadow map shows
   bool m_shadow_valid = false;
+  /// The casters' footprint in the shadow map that the key above describes (casterRect).
+  glm::vec4 m_shadow_rect{0.0f, 0.0f, 1.0f, 1.0f};
   // The colour pass of the frame being recorded (with or without depth output).
   VkRenderPass m_cur_pass = VK_NULL_HANDLE;
   VkFramebuffer m_cur_framebuffer = VK_NULL_HANDLE;
@@ -1156,6 +1175,7 @@ Result<VkPipeline> VulkanRenderer::pipeline(const PipelineVariant& requested) {
   spec.skinned = v.skinned ? VK_TRUE : VK_FALSE;
   spec.morphed = v.morphed ? VK_TRUE : VK_FALSE;
   spec.soft_shadow = v.soft_shadow ? VK_TRUE : VK_FALSE;
+  spec.unshadowed = v.unshadowed ? VK_TRUE : VK_FALSE;
   Result<VkPipeline> p = Status::internal("unset");
   switch (v.role) {
     case PipelineRole::kMesh:
@@ -1491,6 +1511,11 @@ Result<MeshHandle> VulkanRenderer::createMesh(const MeshDesc& d) {
   g.material.texture = nullptr;
   g.has_colors = !d.colors.empty();
   g.host_skin = m_host_skinning && (skinned || g.target_count != 0);
+  g.bounds_min = g.bounds_max = d.positions[0];
+  for (const glm::vec3& p : d.positions) {
+    g.bounds_min = glm::min(g.bounds_min, p);
+    g.bounds_max = glm::max(g.bounds_max, p);
+  }
   std::vector<Vertex> verts(n);
   for (size_t i = 0; i < n; ++i) {
     Vertex& v = verts[i];
@@ -1629,6 +1654,77 @@ std::vector<std::uint32_t> VulkanRenderer::simplifiedCaster(std::span<const glm:
   return out;
 }
 
+glm::vec4 VulkanRenderer::casterRect(std::span<const DrawItem> draws, const glm::mat4& light_view_proj,
+                                     float map_size) {
+  const glm::vec4 whole(0.0f, 0.0f, 1.0f, 1.0f);
+  glm::vec2 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (size_t i = 0; i < draws.size(); ++i) {
+    const GpuMesh& g = meshOf(draws[i].mesh);
+    // The light projection is orthographic and models are affine, so map uv = 0.5 * (M p).xy + 0.5
+    // is affine in p: the image of the bounds' corners bounds the image of the mesh.
+    const glm::mat4 m = light_view_proj * draws[i].model;
+    if (m[0][3] != 0.0f || m[1][3] != 0.0f || m[2][3] != 0.0f || m[3][3] != 1.0f) return whole;
+    auto add = [&](const glm::vec3& p) {
+      const glm::vec2 c(m[0][0] * p.x + m[1][0] * p.y + m[2][0] * p.z + m[3][0],
+                        m[0][1] * p.x + m[1][1] * p.y + m[2][1] * p.z + m[3][1]);
+      lo = glm::min(lo, c);
+      hi = glm::max(hi, c);
+    };
+    if (g.host_skin) {
+      // Deformed this frame: the exact footprint of the skinned vertices.
+      const auto* v = static_cast<const SkinnedVertex*>(m_skinned[i].mapped);
+      for (std::uint32_t k = 0; k < g.vertex_count; ++k) add(v[k].position);
+    } else if (g.joint_count || g.target_count) {
+      return whole;  // deformed in the vertex shaders: unknown on the host
+    } else {
+      for (int k = 0; k < 8; ++k) {
+        add(glm::vec3(k & 1 ? g.bounds_max.x : g.bounds_min.x, k & 2 ? g.bounds_max.y : g.bounds_min.y,
+                      k & 4 ? g.bounds_max.z : g.bounds_min.z));
+      }
+    }
+  }
+  if (draws.empty()) return glm::vec4(1.0f, 1.0f, 0.0f, 0.0f);  // nothing casts: every lookup is lit
+  if (!std::isfinite(lo.x) || !std::isfinite(lo.y) || !std::isfinite(hi.x) || !std::isfinite(hi.y)) return whole;
+  // Clip space to map uv, widened by 3 texels: a bilinear tap reads +-1 texel, the soft filter's
+  // taps sit +-0.5 texel further out, and rasterisation covers texel centres inside the triangles.
+  const float pad = 3.0f / map_size;
+  return glm::clamp(glm::vec4(0.5f * lo + 0.5f - pad, 0.5f * hi + 0.5f + pad), 0.0f, 1.0f);
+}
+
+VkRect2D VulkanRenderer::groundShadowBox(const FrameUniforms& u, const glm::vec4& rect, float ground_height_m) const {
+  const VkRect2D whole{{0, 0}, m_extent};
+  if (rect.z <= rect.x || rect.w <= rect.y) return VkRect2D{};
+  // Map uv -> light clip xy = 2 uv - 1 is affine in world space (orthographic light): on the plane
+  // y = h, clip = A (x, z) + c with A the light matrix's x and z columns; solve the 2 x 2 system for
+  // each corner of the rectangle.
+  const glm::mat4& l = u.light_view_proj;
+  const glm::mat2 a(l[0][0], l[0][1], l[2][0], l[2][1]);
+  const float det = glm::determinant(a);
+  if (!(std::abs(det) > 1e-6f)) return whole;  // light grazing the plane
+  const glm::mat2 inv = glm::inverse(a);
+  const glm::vec2 c(l[1][0] * ground_height_m + l[3][0], l[1][1] * ground_height_m + l[3][1]);
+  glm::vec2 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (int k = 0; k < 4; ++k) {
+    const glm::vec2 uv(k & 1 ? rect.z : rect.x, k & 2 ? rect.w : rect.y);
+    const glm::vec2 xz = inv * (2.0f * uv - 1.0f - c);
+    const glm::vec4 clip = u.view_proj * glm::vec4(xz.x, ground_height_m, xz.y, 1.0f);
+    if (!(clip.w > 1e-4f)) return whole;  // behind the camera: the quad's image is unbounded
+    const glm::vec2 px = (glm::vec2(clip) / clip.w * 0.5f + 0.5f) *
+                         glm::vec2(static_cast<float>(m_extent.width), static_cast<float>(m_extent.height));
+    lo = glm::min(lo, px);
+    hi = glm::max(hi, px);
+  }
+  if (!std::isfinite(lo.x) || !std::isfinite(lo.y) || !std::isfinite(hi.x) || !std::isfinite(hi.y)) return whole;
+  // Two pixels of margin for rounding and for the 2 x 2 pixel quads derivatives are taken over.
+  const float w = static_cast<float>(m_extent.width), h = static_cast<float>(m_extent.height);
+  const auto x0 = static_cast<std::int32_t>(std::clamp(std::floor(lo.x) - 2.0f, 0.0f, w));
+  const auto y0 = static_cast<std::int32_t>(std::clamp(std::floor(lo.y) - 2.0f, 0.0f, h));
+  const auto x1 = static_cast<std::int32_t>(std::clamp(std::ceil(hi.x) + 2.0f, 0.0f, w));
+  const auto y1 = static_cast<std::int32_t>(std::clamp(std::ceil(hi.y) + 2.0f, 0.0f, h));
+  if (x1 <= x0 || y1 <= y0) return VkRect2D{};
+  return VkRect2D{{x0, y0}, {static_cast<std::uint32_t>(x1 - x0), static_cast<std::uint32_t>(y1 - y0)}};
+}
+
 GpuMesh* VulkanRenderer::findMesh(MeshHandle h) {
   const std::uint32_t slot = (h.id & 0xffffu) - 1;  // id 0 wraps to an invalid slot
   if ((h.id & 0xffffu) == 0 || slot >= m_meshes.size()) return nullptr;
@@ -1668,6 +1764,13 @@ Status VulkanRenderer::updateMesh(MeshHandle mesh, const MeshUpdate& u) {
   // With a host copy, it is written and then copied to the device (mapped or staged).
   Vertex* verts = g->host_copy.empty() ? static_cast<Vertex*>(g->vertices.mapped) : g->host_copy.data();
   for (size_t i = 0; i < u.positions.size(); ++i) verts[i].position = u.positions[i];
+  if (!u.positions.empty()) {
+    g->bounds_min = g->bounds_max = u.positions[0];
+    for (const glm::vec3& p : u.positions) {
+      g->bounds_min = glm::min(g->bounds_min, p);
+      g->bounds_max = glm::max(g->bounds_max, p);
+    }
+  }
   for (size_t i = 0; i < u.normals.size(); ++i) verts[i].normal = u.normals[i];
   for (size_t i = 0; i < u.colors.size(); ++i) verts[i].color = u.colors[i];
   if (!g->host_copy.empty()) {
@@ -1725,7 +1828,7 @@ Status VulkanRenderer::setLines(std::span<const LineStrip> lines) {
 void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
                                  std::span<const DrawItem> draws,
                                  const std::vector<std::array<VkPipeline, 3>>& pipes, VkPipeline ground_pipe,
-                                 bool shadow_pass,
+                                 VkPipeline ground_lit_pipe, const VkRect2D& shadow_box, bool shadow_pass,
                                  const std::vector<std::uint32_t>& joint_offsets,
                                  const std::vector<std::uint32_t>& morph_offsets,
                                  const std::vector<std::uint32_t>& morph_counts) {
@@ -1834,7 +1937,32 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
     const VkDescriptorSet sets[3] = {m_frame_set, m_ground_set, m_draw_set};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipeline_layout, 0, 3, sets, 2, offsets);
     groundPush();
-    vkCmdDrawIndexed(cmd, 3 * kGroundSides, 1, 0, 0, 0);
+    // lavapipe runs the masked shadow lookup on every ground pixel, so the disc is drawn with it
+    // only inside the box where a caster's shadow can fall, and with the variant without it in
+    // the (up to four) bands around the box; outside, the lookup returned exactly 1.
+    const std::int32_t w = static_cast<std::int32_t>(m_extent.width), h = static_cast<std::int32_t>(m_extent.height);
+    const std::int32_t x0 = shadow_box.offset.x, y0 = shadow_box.offset.y;
+    const std::int32_t x1 = x0 + static_cast<std::int32_t>(shadow_box.extent.width);
+    const std::int32_t y1 = y0 + static_cast<std::int32_t>(shadow_box.extent.height);
+    auto drawIn = [&](std::int32_t ax, std::int32_t ay, std::int32_t bx, std::int32_t by) {
+      if (bx <= ax || by <= ay) return;
+      const VkRect2D r{{ax, ay}, {static_cast<std::uint32_t>(bx - ax), static_cast<std::uint32_t>(by - ay)}};
+      vkCmdSetScissor(cmd, 0, 1, &r);
+      vkCmdDrawIndexed(cmd, 3 * kGroundSides, 1, 0, 0, 0);
+    };
+    if (x1 > x0 && y1 > y0) drawIn(x0, y0, x1, y1);
+    if (ground_lit_pipe != VK_NULL_HANDLE) {
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_lit_pipe);
+      if (x1 > x0 && y1 > y0) {
+        drawIn(0, 0, w, y0);
+        drawIn(0, y1, w, h);
+        drawIn(0, y0, x0, y1);
+        drawIn(x1, y0, w, y1);
+      } else {
+        drawIn(0, 0, w, h);
+      }
+    }
+    vkCmdSetScissor(cmd, 0, 1, &sc);
   }
   for (size_t i = 0; i < draws.size(); ++i) {
     if (!draws[i].wireframe) continue;
@@ -2008,7 +2136,6 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   u.background = glm::vec4(frame.background, 1.0f);
   u.wire_color = frame.wire_color;
   u.studio = glm::vec4(std::max(frame.camera_fill, 0.0f), std::max(frame.rim, 0.0f), 0.0f, 0.0f);
-  std::memcpy(m_uniforms.mapped, &u, sizeof u);
 
   // Host skinning (SkinningMode): each skinned or morphed draw gets its own vertex buffer of
   // deformed positions and normals, which both passes then read as a static mesh.
@@ -2043,6 +2170,11 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
     skinMesh(src, d.joint_matrices, active, m_desc.skinning_threads, static_cast<SkinnedVertex*>(m_skinned[i].mapped));
     host_skinned_vertices += g.vertex_count;
   }
+  // Where the shadow map can hold a caster's depth: outside this rectangle it is the cleared far
+  // plane, so receivers there skip the lookup (the ground disc is mostly outside it).
+  const glm::vec4 shadow_rect = shadow_pass ? casterRect(draws, u.light_view_proj, shadow_size) : m_shadow_rect;
+  u.shadow_rect = shadow_rect;
+  std::memcpy(m_uniforms.mapped, &u, sizeof u);
 
   // Per-draw joint matrices and active morph weights into the arena.
   const VkDeviceSize align = std::max<VkDeviceSize>(m_props.limits.minStorageBufferOffsetAlignment, 16);
@@ -2086,7 +2218,17 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   auto bi = make<VkCommandBufferBeginInfo>(VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO);
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   FIG_VK(vkBeginCommandBuffer(m_cmd, &bi));
-  recordFrame(m_cmd, frame, draws, pipes, ground_pipe, shadow_pass, joint_offsets, morph_offsets, morph_counts);
+  const VkRect2D shadow_box = frame.ground ? groundShadowBox(u, shadow_rect, frame.ground_height_m) : VkRect2D{};
+  VkPipeline ground_lit_pipe = VK_NULL_HANDLE;
+  if (frame.ground && (shadow_box.extent.width < m_extent.width || shadow_box.extent.height < m_extent.height)) {
+    PipelineVariant gv;
+    gv.role = PipelineRole::kGround;
+    gv.depth_pass = want_depth;
+    gv.unshadowed = true;
+    FIG_ASSIGN_OR_RETURN(ground_lit_pipe, pipeline(gv));
+  }
+  recordFrame(m_cmd, frame, draws, pipes, ground_pipe, ground_lit_pipe, shadow_box, shadow_pass, joint_offsets,
+              morph_offsets, morph_counts);
   const VkImage resolved = m_samples != VK_SAMPLE_COUNT_1_BIT ? m_resolved.image : m_msaa_color.image;
   const bool want_readback = frame.readback;
   if (want_readback) {
@@ -2184,12 +2326,14 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
   if (want_depth) m_has_depth = true;
   if (shadow_pass) {
     m_shadow_key = std::move(shadow_key);
+    m_shadow_rect = shadow_rect;
     m_shadow_valid = true;
   }
   m_stats = {};
   m_stats.shadow_pass = shadow_pass;
   m_stats.host_skinned_vertices = host_skinned_vertices;
   m_stats.shadow_taps = soft_shadow ? 4u : 1u;
+  m_stats.ground_shadow_pixels = static_cast<std::uint64_t>(shadow_box.extent.width) * shadow_box.extent.height;
   for (const DrawItem& d : draws) {
     const GpuMesh& g = meshOf(d.mesh);
     m_stats.triangles += g.index_count / 3;

@@ -12,6 +12,7 @@ layout(set = 0, binding = 0, std140) uniform Frame {
   vec4 background;     // rgb: linear background colour
   vec4 wire_color;     // rgba: wireframe overlay colour
   vec4 studio;         // x: camera fill strength; y: rim strength (both x ambient); zw: unused
+  vec4 shadow_rect;    // shadow map uv (min xy, max xy) outside which no caster was drawn
 } frame;
 
 layout(push_constant, std430) uniform Draw {

@@ -186,6 +186,11 @@ struct FrameStats {
   std::uint64_t host_skinned_vertices = 0;
   /// Bilinear shadow-compare taps per shaded pixel this frame: 1 (kSharp) or 4 (kSoft).
   std::uint32_t shadow_taps = 1;
+  /// Pixels of the image where the ground takes the shadow lookup: the screen box of the ground
+  /// under the casters' footprint in the shadow map (the rest of the ground is drawn without the
+  /// lookup, which returned 1 there). When a draw is deformed on the device (its footprint is
+  /// unknown on the host) the box covers the whole shadow map's; 0 without ground or casters.
+  std::uint64_t ground_shadow_pixels = 0;
 };
 
 class Renderer {
