@@ -12,6 +12,12 @@ layout(location = 3) in vec4 in_color;
 layout(location = 4) in uvec4 in_joints;
 layout(location = 5) in vec4 in_weights;
 
+// The fragment shader's material path (mesh.frag, same constant ids): attributes it does not read
+// are neither fetched nor passed on, which saves lavapipe's single-threaded vertex stage work.
+layout(constant_id = 1) const uint kShading = 0u;  // kShadingGround fades by its uv
+layout(constant_id = 2) const bool kTextured = false;
+layout(constant_id = 3) const bool kColored = false;
+
 layout(location = 0) out vec3 out_world;
 layout(location = 1) out vec3 out_normal;
 layout(location = 2) out vec2 out_uv;
@@ -39,8 +45,8 @@ void main() {
   const mat3 m = mat3(draw.model);
   const mat3 cofactor = mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1]));
   out_normal = (dot(m[0], cofactor[0]) < 0.0 ? -1.0 : 1.0) * (cofactor * n);
-  out_uv = in_uv;
-  out_color = in_color;
+  out_uv = kTextured || kShading == kShadingGround ? in_uv : vec2(0.0);
+  out_color = kColored ? in_color : vec4(1.0);
   // Normal-offset shadow lookup (offset of 2 shadow texels along the normal against acne).
   const vec3 nw = normalize(out_normal);
   const vec4 lp = frame.light_view_proj * vec4(world.xyz + nw * (frame.ground.z * 2.0), 1.0);
