@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <glm/geometric.hpp>
 
@@ -55,7 +56,23 @@ int main(int argc, char** argv) {
   if (argc > 7) rq.motion.substeps = std::atoi(argv[7]);
   if (argc > 8) rq.motion.body_point_contacts_per_substep = std::atoi(argv[8]) != 0;
   if (argc > 9) rq.motion.body_point_pinch_guard = std::atoi(argv[9]) != 0;
-  for (const char* g : {"tshirt:38", "skirt:38"}) {
+  // Environment switches for experiments: PINCH=0|1 (MotionOptions::resolve_pinches),
+  // PINS=0|1 (pin_waistband), FIGURINE=path, GARMENTS="tshirt:38,skirt:38".
+  if (const char* e = std::getenv("PINCH")) rq.motion.resolve_pinches = std::atoi(e) != 0;
+  if (const char* e = std::getenv("PINS")) rq.motion.pin_waistband = std::atoi(e) != 0;
+  if (const char* e = std::getenv("FIGURINE")) rq.figurine = e;
+  std::vector<std::string> garments = {"tshirt:38", "skirt:38"};
+  if (const char* e = std::getenv("GARMENTS")) {
+    garments.clear();
+    std::string list = e;
+    for (std::size_t b = 0; b < list.size();) {
+      std::size_t c = list.find(',', b);
+      if (c == std::string::npos) c = list.size();
+      garments.push_back(list.substr(b, c - b));
+      b = c + 1;
+    }
+  }
+  for (const std::string& g : garments) {
     auto r = app::resolveGarment(g);
     if (!r) return std::fprintf(stderr, "%s\n", r.status().message().c_str()), 1;
     rq.garments.push_back(std::move(*r));
@@ -82,6 +99,16 @@ int main(int argc, char** argv) {
     job.out_positions = bodies[k];
     if (!job.run()) return 1;
   }
+  // Bit hashes (FNV-1a) of the draped and the last simulated positions: equal runs, equal hashes.
+  auto hash = [](const std::vector<glm::vec3>& x) {
+    std::uint64_t h = 1469598103934665603ull;
+    const auto* b = reinterpret_cast<const unsigned char*>(x.data());
+    for (std::size_t i = 0; i < x.size() * sizeof(glm::vec3); ++i) h = (h ^ b[i]) * 1099511628211ull;
+    return static_cast<unsigned long long>(h);
+  };
+  for (std::size_t g = 0; g < an->draped.size(); ++g)
+    std::printf("hash %s: draped %016llx, frame 1 %016llx, last %016llx\n", an->figures[g].garment.c_str(),
+                hash(an->draped[g].positions_m), hash(an->garment_frames[g][1]), hash(an->garment_frames[g].back()));
   for (std::size_t g = 0; g < an->draped.size(); ++g) {
     const app::GarmentMotionFigures& f = an->figures[g];
     std::printf("== %s: max pen %.1f mm, deep %d, tunnelled %d of %d vertex-frames, edge %.2f\n", f.garment.c_str(),
@@ -132,6 +159,36 @@ int main(int argc, char** argv) {
       for (std::uint32_t v : fc->penetrating_vertices) {
         const Nearest now = nearestTri(bodies[k], tris, x[v]);
         ++pairs["deep " + boneOf(now.tri)];
+        // Pinch diagnosis: from the vertex along the closest triangle's outward normal, the first
+        // body surface it meets (a second body part pressed onto the first leaves a gap there).
+        const glm::vec3 a = bodies[k][tris[3 * now.tri]], b = bodies[k][tris[3 * now.tri + 1]],
+                        c = bodies[k][tris[3 * now.tri + 2]];
+        const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
+        const float depth = glm::dot(a - x[v], n);
+        float best = 1e30f;
+        std::uint32_t hit = 0;
+        for (std::size_t t = 0; t < tris.size() / 3; ++t) {
+          if (t == now.tri) continue;
+          const glm::vec3 p0 = bodies[k][tris[3 * t]], p1 = bodies[k][tris[3 * t + 1]], p2 = bodies[k][tris[3 * t + 2]];
+          const glm::vec3 e1 = p1 - p0, e2 = p2 - p0, pv = glm::cross(n, e2);
+          const float det = glm::dot(e1, pv);
+          if (std::fabs(det) < 1e-12f) continue;
+          const glm::vec3 tv = x[v] - p0;
+          const float u = glm::dot(tv, pv) / det;
+          const glm::vec3 qv = glm::cross(tv, e1);
+          const float w = glm::dot(n, qv) / det;
+          const float th = glm::dot(e2, qv) / det;
+          if (u < 0 || w < 0 || u + w > 1 || th < -0.02f || th > 0.05f) continue;
+          if (std::fabs(th) < std::fabs(best)) {
+            best = th;
+            hit = static_cast<std::uint32_t>(t);
+          }
+        }
+        const glm::vec3 h0 = bodies[k][tris[3 * hit]];
+        const glm::vec3 hn = glm::normalize(glm::cross(bodies[k][tris[3 * hit + 1]] - h0, bodies[k][tris[3 * hit + 2]] - h0));
+        std::printf("f%2d D v%4u  %s depth %.1f mm (plane %.1f); along its normal %s at %+.1f mm, normals %.2f, moved %.0f mm\n", k, v,
+                    boneOf(now.tri).c_str(), now.dist * 1e3f, depth * 1e3f, best < 1e29f ? boneOf(hit).c_str() : "-",
+                    best * 1e3f, glm::dot(n, hn), glm::length(x[v] - an->garment_frames[g][k - 1][v]) * 1e3f);
       }
     }
     for (const auto& [k, n] : pairs) std::printf("  %-40s %d\n", k.c_str(), n);

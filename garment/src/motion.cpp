@@ -57,6 +57,81 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Barycentric coordinates of p (on or near the plane of a, b, c), Ericson 2005 §3.4.
+glm::vec3 barycentric(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  const glm::vec3 v0 = b - a, v1 = c - a, v2 = p - a;
+  const float d00 = glm::dot(v0, v0), d01 = glm::dot(v0, v1), d11 = glm::dot(v1, v1);
+  const float d20 = glm::dot(v2, v0), d21 = glm::dot(v2, v1);
+  const float den = d00 * d11 - d01 * d01;
+  if (!(std::fabs(den) > 1e-30f)) return {1.0f, 0.0f, 0.0f};  // degenerate triangle: its first corner
+  const float v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
+  return {1.0f - v - w, v, w};
+}
+
+glm::vec3 unitNormal(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  const glm::vec3 n = glm::cross(b - a, c - a);
+  const float l = glm::length(n);
+  return l > 1e-20f ? n / l : glm::vec3(0.0f);
+}
+
+// A dense uniform grid of boxes (CSR: cell -> entries), rebuilt in place without allocating once
+// its arrays have grown. Entries are indices into the box lists given to build().
+struct TriangleGrid {
+  glm::vec3 origin{0.0f};
+  float cell = 0.03f;
+  glm::ivec3 dim{1};
+  std::vector<std::uint32_t> start, items, cursor;
+  glm::ivec3 cellOf(const glm::vec3& p) const {
+    return glm::clamp(glm::ivec3(glm::floor((p - origin) / cell)), glm::ivec3(0), dim - 1);
+  }
+  std::size_t index(int x, int y, int z) const { return (std::size_t(z) * dim.y + y) * dim.x + x; }
+  void build(std::span<const glm::vec3> lo_box, std::span<const glm::vec3> hi_box, float cell_m);
+  // Calls f(entry) for every entry of the cells the box [lo, hi] touches (an entry spanning
+  // several cells comes once per cell: deduplicate in f).
+  template <class F>
+  void visit(const glm::vec3& lo, const glm::vec3& hi, F&& f) const {
+    const glm::ivec3 a = cellOf(lo), b = cellOf(hi);
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) {
+          const std::size_t c = index(x, y, z);
+          for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) f(items[k]);
+        }
+  }
+};
+
+void TriangleGrid::build(std::span<const glm::vec3> lo_box, std::span<const glm::vec3> hi_box, float cell_m) {
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (std::size_t i = 0; i < lo_box.size(); ++i) {
+    lo = glm::min(lo, lo_box[i]);
+    hi = glm::max(hi, hi_box[i]);
+  }
+  cell = cell_m;
+  if (lo_box.empty()) lo = hi = glm::vec3(0.0f);
+  // At most ~1M cells: a huge box gets larger cells.
+  const glm::vec3 ext = glm::max(hi - lo, glm::vec3(1e-3f));
+  cell = std::max(cell, std::cbrt(ext.x * ext.y * ext.z / 1e6f));
+  origin = lo;
+  dim = glm::max(glm::ivec3(glm::ceil(ext / cell)), glm::ivec3(1));
+  const std::size_t cells = std::size_t(dim.x) * dim.y * dim.z;
+  start.assign(cells + 1, 0);
+  for (std::size_t i = 0; i < lo_box.size(); ++i) {
+    const glm::ivec3 a = cellOf(lo_box[i]), b = cellOf(hi_box[i]);
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) ++start[index(x, y, z) + 1];
+  }
+  for (std::size_t c = 1; c <= cells; ++c) start[c] += start[c - 1];
+  items.resize(start[cells]);
+  cursor.assign(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < lo_box.size(); ++i) {
+    const glm::ivec3 a = cellOf(lo_box[i]), b = cellOf(hi_box[i]);
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) items[cursor[index(x, y, z)]++] = static_cast<std::uint32_t>(i);
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -97,11 +172,208 @@ struct GarmentMotion::State {
   std::vector<glm::vec3> guard_start, guard_end, guard_now, before;
   std::vector<std::uint8_t> cells;
   Status hook_status;
+  // Pinch pass (MotionOptions::resolve_pinches). At create: the body triangles within the
+  // garment's reach. Per step: those near the cloth in a grid, the particles near two opposing ones and, per particle, its
+  // candidate triangles (CSR); per substep they are interpolated between the step's two ends.
+  std::vector<std::uint32_t> pinch_capable;
+  TriangleGrid pinch_grid;
+  std::vector<std::uint32_t> pinch_tri;  // per step: pinch-capable triangles near the cloth
+  std::vector<glm::vec3> pinch_lo, pinch_hi;  // their boxes over the step
+  std::vector<float> pinch_motion;       // farthest corner motion over the step
+  std::vector<std::uint32_t> pinch_p, pinch_first, pinch_cand, pinch_stamp;
+  std::uint32_t pinch_query = 0;
+  std::span<const glm::vec3> step_end;  // the body at the end of the current step
+  // Waistband anchors pinned to the body (MotionOptions::pin_waistband): particle, body triangle,
+  // barycentrics of its rest closest point and height above it along the triangle's normal.
+  struct BodyPin {
+    std::uint32_t particle, tri;
+    glm::vec3 bary;
+    float height_m;
+  };
+  std::vector<BodyPin> pins;
+  bool hook_points = false;  // the body-point pass runs in the hook
+  void selectPinches(std::span<const glm::vec3> end, float h);
+  void resolvePinches(std::span<glm::vec3> x, std::span<const float> w, float t1);
+  Status movePins(std::span<const glm::vec3> end);
   void selectPoints(std::span<const glm::vec3> end);
   void selectGuard(std::span<const glm::vec3> end);
   void guardPinched(std::span<glm::vec3> x, float t1);
   void substepHook(cloth::Instance& inst, float t0, float t1);
+  void pushWithBodyPoints(cloth::Instance& inst, float t0, float t1);
 };
+
+namespace {
+// Pinch pass: two body triangles oppose each other when their normals are more than ~107
+// degrees apart; the body triangles within kReachM of the draped garment's box take part.
+constexpr float kOpposedCos = -0.3f;
+constexpr float kReachM = 0.4f;
+constexpr float kPinchCellM = 0.02f;
+// Anchors farther than this from the rest body are left free.
+constexpr float kPinSearchM = 0.05f;
+constexpr std::uint32_t kNoTriangle = std::numeric_limits<std::uint32_t>::max();
+}  // namespace
+
+// The particles that may be pinched during the coming step: near (within twice the skin offset,
+// 5 mm and their own travel over the step, plus the triangle's) two pinch-capable body triangles
+// whose normals oppose each other at the step's end.
+void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h) {
+  pinch_p.clear();
+  pinch_first.assign(1, 0);
+  pinch_cand.clear();
+  if (pinch_capable.empty()) return;
+  const float offset = instance.params().skin_offset_m;
+  const auto x = instance.positions();
+  const auto v = instance.velocities();
+  const auto w = instance.inverseMasses();
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  float vmax = 0.0f;
+  for (std::size_t p = 0; p < x.size(); ++p) {
+    if (w[p] == 0.0f) continue;
+    lo = glm::min(lo, x[p]);
+    hi = glm::max(hi, x[p]);
+    vmax = std::max(vmax, glm::length(v[p]));
+  }
+  const float grow = 2.0f * offset + 0.005f + vmax * h;
+  lo -= glm::vec3(grow);
+  hi += glm::vec3(grow);
+  pinch_tri.clear();
+  pinch_lo.clear();
+  pinch_hi.clear();
+  pinch_motion.clear();
+  for (const std::uint32_t t : pinch_capable) {
+    glm::vec3 a(1e30f), b(-1e30f);
+    float m2 = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+      const glm::vec3& p0 = body_step_start[body_triangles[3 * t + k]];
+      const glm::vec3& p1 = end[body_triangles[3 * t + k]];
+      a = glm::min(a, glm::min(p0, p1));
+      b = glm::max(b, glm::max(p0, p1));
+      m2 = std::max(m2, glm::dot(p1 - p0, p1 - p0));
+    }
+    if (b.x < lo.x || b.y < lo.y || b.z < lo.z || a.x > hi.x || a.y > hi.y || a.z > hi.z) continue;
+    pinch_tri.push_back(t);
+    pinch_lo.push_back(a);
+    pinch_hi.push_back(b);
+    pinch_motion.push_back(std::sqrt(m2));
+  }
+  if (pinch_tri.empty()) return;
+  pinch_grid.build(pinch_lo, pinch_hi, kPinchCellM);
+  pinch_stamp.assign(pinch_tri.size(), 0);
+  pinch_query = 0;
+  for (std::size_t p = 0; p < x.size(); ++p) {
+    if (w[p] == 0.0f) continue;
+    const float reach = 2.0f * offset + 0.005f + glm::length(v[p]) * h;
+    const glm::vec3 qlo = x[p] - glm::vec3(reach), qhi = x[p] + glm::vec3(reach);
+    const std::size_t first = pinch_cand.size();
+    ++pinch_query;
+    pinch_grid.visit(qlo, qhi, [&](std::uint32_t e) {
+      if (pinch_stamp[e] == pinch_query) return;
+      pinch_stamp[e] = pinch_query;
+      const glm::vec3 &a = pinch_lo[e], &b = pinch_hi[e];
+      if (b.x < qlo.x || b.y < qlo.y || b.z < qlo.z || a.x > qhi.x || a.y > qhi.y || a.z > qhi.z) return;
+      const std::uint32_t t = pinch_tri[e];
+      const glm::vec3 q = cloth::closestPointOnTriangle(x[p], body_step_start[body_triangles[3 * t]],
+                                                        body_step_start[body_triangles[3 * t + 1]],
+                                                        body_step_start[body_triangles[3 * t + 2]]);
+      const float r = reach + pinch_motion[e];
+      if (glm::dot(q - x[p], q - x[p]) <= r * r) pinch_cand.push_back(t);
+    });
+    // Keep the particle only if two of its triangles face each other.
+    bool opposed = false;
+    for (std::size_t i = first; i < pinch_cand.size() && !opposed; ++i) {
+      const std::uint32_t ti = 3 * pinch_cand[i];
+      const glm::vec3 ni = unitNormal(end[body_triangles[ti]], end[body_triangles[ti + 1]], end[body_triangles[ti + 2]]);
+      for (std::size_t j = i + 1; j < pinch_cand.size(); ++j) {
+        const std::uint32_t tj = 3 * pinch_cand[j];
+        if (glm::dot(ni, unitNormal(end[body_triangles[tj]], end[body_triangles[tj + 1]], end[body_triangles[tj + 2]])) <
+            kOpposedCos) {
+          opposed = true;
+          break;
+        }
+      }
+    }
+    if (!opposed) {
+      pinch_cand.resize(first);
+      continue;
+    }
+    pinch_p.push_back(static_cast<std::uint32_t>(p));
+    pinch_first.push_back(static_cast<std::uint32_t>(pinch_cand.size()));
+  }
+}
+
+// Cloth pressed between two body parts. The solver's collider pass projects a particle onto its
+// body triangles one after the other ([PBD] §4.4 eq. 26, Gauss-Seidel), so where two opposing
+// surfaces leave less than twice the skin offset the last projection wins and the particle can
+// end up to the offset inside the other part. Here both unilateral constraints
+// C_A = n_A·(x − a) − offset >= 0 and C_B = n_B·(x − b) − offset >= 0 are solved together along
+// the most violated one's normal n_A (n_B ≈ −n_A, k = −n_A·n_B): the smallest move into the
+// feasible interval when it is not empty, else the point where both distances are equal,
+// midway between the surfaces, which is outside both as long as they do not overlap.
+void GarmentMotion::State::resolvePinches(std::span<glm::vec3> x, std::span<const float> w, float t1) {
+  const float offset = instance.params().skin_offset_m;
+  const float max_depth = instance.params().max_body_depth_m;
+  const std::span<const glm::vec3> end = step_end;
+  for (std::size_t i = 0; i < pinch_p.size(); ++i) {
+    const std::uint32_t p = pinch_p[i];
+    if (w[p] == 0.0f) continue;
+    glm::vec3& xp = x[p];
+    float d_a = offset;
+    glm::vec3 n_a(0.0f);
+    // Distances to the candidates over their interiors, at the end of the substep.
+    constexpr std::size_t kMax = 64;
+    float dist[kMax];
+    glm::vec3 nrm[kMax];
+    std::size_t m = 0;
+    for (std::uint32_t c = pinch_first[i]; c < pinch_first[i + 1] && m < kMax; ++c) {
+      const std::uint32_t t = 3 * pinch_cand[c];
+      glm::vec3 corner[3];
+      for (int k = 0; k < 3; ++k) {
+        const glm::vec3& s0 = body_step_start[body_triangles[t + k]];
+        corner[k] = s0 + (end[body_triangles[t + k]] - s0) * t1;
+      }
+      const cloth::TriangleFrame f = cloth::makeTriangleFrame(corner[0], corner[1], corner[2]);
+      if (glm::dot(f.n, f.n) < 0.5f) continue;
+      const float d = glm::dot(xp - f.a, f.n);
+      if (d >= 2.0f * offset || d < -max_depth) continue;
+      if (!cloth::footInsideTriangle(f, xp, std::max(1e-6f, d))) continue;
+      dist[m] = d;
+      nrm[m] = f.n;
+      ++m;
+      if (d < d_a) {
+        d_a = d;
+        n_a = f.n;
+      }
+    }
+    if (!(d_a < offset)) continue;  // no constraint violated
+    float d_b = 1e30f, k = 0.0f;
+    for (std::size_t j = 0; j < m; ++j) {
+      const float c = glm::dot(n_a, nrm[j]);
+      if (c < kOpposedCos && dist[j] < d_b) {
+        d_b = dist[j];
+        k = -c;
+      }
+    }
+    if (d_b > 1e29f) continue;  // one-sided: the collider pass's business
+    const float lo = offset - d_a, hi = (d_b - offset) / k;
+    const float delta = lo <= hi ? lo : (d_b - d_a) / (1.0f + k);
+    if (!(delta > 0.0f)) continue;
+    xp += n_a * delta;
+    ++timings.pinched;
+  }
+}
+
+// Each anchor pinned to the body rides on its rest triangle, at its rest height along the
+// triangle's normal; the solver moves it there linearly over the step.
+Status GarmentMotion::State::movePins(std::span<const glm::vec3> end) {
+  for (const BodyPin& pin : pins) {
+    const glm::vec3& a = end[body_triangles[3 * pin.tri]];
+    const glm::vec3& b = end[body_triangles[3 * pin.tri + 1]];
+    const glm::vec3& c = end[body_triangles[3 * pin.tri + 2]];
+    const glm::vec3 target = a * pin.bary.x + b * pin.bary.y + c * pin.bary.z + unitNormal(a, b, c) * pin.height_m;
+    FIG_RETURN_IF_ERROR(instance.movePinned(pin.particle, target));
+  }
+  return Status::ok();
+}
 
 // The body vertices that can meet the cloth during the coming step: those whose straight path
 // over the step comes within a margin of the cloth's box at the step's start (the margin covers
@@ -218,7 +490,12 @@ void GarmentMotion::State::guardPinched(std::span<glm::vec3> x, float t1) {
 // Inside the solver's substep loop (cloth::SubstepHook), after its particle-triangle collider
 // pass: the selected body points, linear over the step, from the substep's start to its end.
 void GarmentMotion::State::substepHook(cloth::Instance& inst, float t0, float t1) {
-  if (!hook_status || sel.empty()) return;
+  if (!hook_status) return;
+  if (hook_points && !sel.empty()) pushWithBodyPoints(inst, t0, t1);
+  if (options.resolve_pinches && !pinch_p.empty()) resolvePinches(inst.substepPositions(), inst.inverseMasses(), t1);
+}
+
+void GarmentMotion::State::pushWithBodyPoints(cloth::Instance& inst, float t0, float t1) {
   before.assign(inst.substepPositions().begin(), inst.substepPositions().end());
   for (std::size_t i = 0; i < sel.size(); ++i) {
     sub_start[i] = sel_start[i] + (sel_end[i] - sel_start[i]) * t0;
@@ -274,6 +551,8 @@ core::Result<GarmentMotion> GarmentMotion::create(const DrapedGarment& draped, c
   gm.m->body_prev = rest_body.positions_m;
   gm.m->body_now = rest_body.positions_m;
   gm.m->body_step.resize(rest_body.positions_m.size());
+  gm.m->body_step_start = rest_body.positions_m;
+  gm.m->body_triangles = rest_body.triangles;
   if (options.body_point_contacts) {
     cloth::MotionContactOptions co;
     co.thickness_m = options.body_point_thickness_m;
@@ -295,19 +574,86 @@ core::Result<GarmentMotion> GarmentMotion::create(const DrapedGarment& draped, c
     for (std::size_t t = 0; t < s.thin_tri.size(); ++t)
       s.thin_tri[t] = thin_vertex[rest_body.triangles[3 * t]] | thin_vertex[rest_body.triangles[3 * t + 1]] |
                       thin_vertex[rest_body.triangles[3 * t + 2]];
-    s.body_step_start.resize(rest_body.positions_m.size());
     s.body_normals.resize(rest_body.positions_m.size());
-    s.body_triangles = rest_body.triangles;
     s.vt_start.assign(rest_body.positions_m.size() + 1, 0);
     for (std::uint32_t i : s.body_triangles) ++s.vt_start[i + 1];
     for (std::size_t v = 0; v < rest_body.positions_m.size(); ++v) s.vt_start[v + 1] += s.vt_start[v];
     s.vt_tris.resize(s.body_triangles.size());
     std::vector<std::uint32_t> cursor(s.vt_start.begin(), s.vt_start.end() - 1);
     for (std::size_t k = 0; k < s.body_triangles.size(); ++k) s.vt_tris[cursor[s.body_triangles[k]]++] = static_cast<std::uint32_t>(k / 3);
-    if (options.body_point_contacts_per_substep) {
-      State* sp = gm.m.get();  // the State stays put when the GarmentMotion is moved
-      s.instance.setSubstepHook([sp](cloth::Instance& cloth_inst, int, int, float t0, float t1) { sp->substepHook(cloth_inst, t0, t1); });
+    s.hook_points = options.body_point_contacts_per_substep;
+  }
+  State& s = *gm.m;
+  if (options.resolve_pinches || (options.pin_waistband && !draped.anchors.empty())) {
+    // The rest body's triangles in a grid, for the two set-up searches below.
+    const auto& x = rest_body.positions_m;
+    const auto& tris = rest_body.triangles;
+    const std::size_t nt = tris.size() / 3;
+    std::vector<glm::vec3> lo(nt), hi(nt);
+    for (std::size_t t = 0; t < nt; ++t) {
+      lo[t] = glm::min(x[tris[3 * t]], glm::min(x[tris[3 * t + 1]], x[tris[3 * t + 2]]));
+      hi[t] = glm::max(x[tris[3 * t]], glm::max(x[tris[3 * t + 1]], x[tris[3 * t + 2]]));
     }
+    TriangleGrid grid;
+    grid.build(lo, hi, kPinchCellM);
+    std::vector<std::uint32_t> stamp(nt, 0);
+    std::uint32_t query = 0;
+    if (options.resolve_pinches) {
+      // The triangles within the garment's reach (its draped box grown by 0.4 m: a swinging hem
+      // or sleeve); the rest of the body never meets it. Every one of them can take part in a
+      // pinch: restricting them to where two parts face each other at rest missed the upper arm
+      // pressed onto the torso in the turn (the arm hangs farther out at rest).
+      glm::vec3 glo(1e30f), ghi(-1e30f);
+      for (const glm::vec3& p : draped.positions_m) {
+        glo = glm::min(glo, p);
+        ghi = glm::max(ghi, p);
+      }
+      glo -= glm::vec3(kReachM);
+      ghi += glm::vec3(kReachM);
+      for (std::size_t t = 0; t < nt; ++t) {
+        const glm::vec3 ctr = (x[tris[3 * t]] + x[tris[3 * t + 1]] + x[tris[3 * t + 2]]) / 3.0f;
+        if (glm::all(glm::greaterThanEqual(ctr, glo)) && glm::all(glm::lessThanEqual(ctr, ghi)))
+          s.pinch_capable.push_back(static_cast<std::uint32_t>(t));
+      }
+    }
+    if (options.pin_waistband) {
+      // Each waistband anchor (on a pelvis or leg panel) on its closest rest triangle (Ericson
+      // 2005 §5.1.5), at its height above it.
+      std::vector<std::uint32_t> pinned;
+      for (const std::uint32_t a : draped.anchors) {
+        if (a >= draped.positions_m.size())
+          return Status::invalidArgument("draped garment '" + draped.garment + "': anchor " + std::to_string(a) +
+                                         " is out of range");
+        if (a >= draped.mesh.panel.size() || draped.mesh.panel[a] >= pattern.panels.size()) continue;
+        const std::string& region = pattern.panels[draped.mesh.panel[a]].placement.region;
+        if (region != "pelvis" && region != "left_leg" && region != "right_leg") continue;
+        const glm::vec3 p = draped.positions_m[a];
+        float best = kPinSearchM * kPinSearchM;
+        std::uint32_t tri = kNoTriangle;
+        glm::vec3 q_best(0.0f);
+        ++query;
+        grid.visit(p - glm::vec3(kPinSearchM), p + glm::vec3(kPinSearchM), [&](std::uint32_t u) {
+          if (stamp[u] == query) return;
+          stamp[u] = query;
+          const glm::vec3 q = cloth::closestPointOnTriangle(p, x[tris[3 * u]], x[tris[3 * u + 1]], x[tris[3 * u + 2]]);
+          const float d2 = glm::dot(q - p, q - p);
+          if (d2 < best) {
+            best = d2;
+            tri = u;
+            q_best = q;
+          }
+        });
+        if (tri == kNoTriangle) continue;
+        const glm::vec3 &ta = x[tris[3 * tri]], &tb = x[tris[3 * tri + 1]], &tc = x[tris[3 * tri + 2]];
+        s.pins.push_back({a, tri, barycentric(q_best, ta, tb, tc), glm::dot(p - q_best, unitNormal(ta, tb, tc))});
+        pinned.push_back(a);
+      }
+      if (!pinned.empty()) FIG_RETURN_IF_ERROR(s.instance.setPinned(pinned));
+    }
+  }
+  if ((s.contact && s.hook_points) || options.resolve_pinches) {
+    State* sp = gm.m.get();  // the State stays put when the GarmentMotion is moved
+    s.instance.setSubstepHook([sp](cloth::Instance& cloth_inst, int, int, float t0, float t1) { sp->substepHook(cloth_inst, t0, t1); });
   }
   return gm;
 }
@@ -332,9 +678,16 @@ Status GarmentMotion::advance(std::span<const glm::vec3> body_positions_m, float
     }
     FIG_RETURN_IF_ERROR(s.instance.updateBodyPositions(target));
     s.timings.collider_ms += msSince(t0);
+    s.step_end = target;
+    if (k == 1) std::copy(s.body_prev.begin(), s.body_prev.end(), s.body_step_start.begin());
+    if (!s.pins.empty() || s.options.resolve_pinches) {
+      const auto t2 = std::chrono::steady_clock::now();
+      FIG_RETURN_IF_ERROR(s.movePins(target));
+      if (s.options.resolve_pinches) s.selectPinches(target, h);
+      s.timings.pinch_ms += msSince(t2);
+    }
     if (s.contact) {
       const auto t2 = std::chrono::steady_clock::now();
-      if (k == 1) std::copy(s.body_prev.begin(), s.body_prev.end(), s.body_step_start.begin());
       if (s.options.body_point_contacts_per_substep) s.selectPoints(target);
       else s.cloth_start.assign(s.instance.positions().begin(), s.instance.positions().end());
       s.timings.contact_ms += msSince(t2);
@@ -344,6 +697,7 @@ Status GarmentMotion::advance(std::span<const glm::vec3> body_positions_m, float
     s.timings.cloth_ms += msSince(t1);
     if (!st) return st;
     if (!s.hook_status) return s.hook_status.withContext("body points against the cloth");
+    s.step_end = {};
     if (s.contact && !s.options.body_point_contacts_per_substep) {
       // Body vertices against the cloth's triangles over the same step (the solver has kept the
       // particles out of the body's triangles; this keeps the body's vertices out of the cloth's).
@@ -364,7 +718,7 @@ Status GarmentMotion::advance(std::span<const glm::vec3> body_positions_m, float
       s.timings.proximity += cs.proximity;
       s.timings.contact_ms += msSince(t2);
     }
-    if (s.contact) std::copy(target.begin(), target.end(), s.body_step_start.begin());
+    std::copy(target.begin(), target.end(), s.body_step_start.begin());
     ++s.timings.steps;
   }
   return Status::ok();
@@ -382,17 +736,6 @@ namespace {
 
 constexpr std::uint32_t kNoAnchor = std::numeric_limits<std::uint32_t>::max();
 constexpr float kAnchorLiftM = 0.001f;
-
-// Barycentric coordinates of p (on or near the plane of a, b, c), Ericson 2005 §3.4.
-glm::vec3 barycentric(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
-  const glm::vec3 v0 = b - a, v1 = c - a, v2 = p - a;
-  const float d00 = glm::dot(v0, v0), d01 = glm::dot(v0, v1), d11 = glm::dot(v1, v1);
-  const float d20 = glm::dot(v2, v0), d21 = glm::dot(v2, v1);
-  const float den = d00 * d11 - d01 * d01;
-  if (!(std::fabs(den) > 1e-30f)) return {1.0f, 0.0f, 0.0f};  // degenerate triangle: its first corner
-  const float v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
-  return {1.0f - v - w, v, w};
-}
 
 // Segment p + t d, t in [0, 1], against triangle (a, b, c), both sides. Returns t or a negative
 // value.

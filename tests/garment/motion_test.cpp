@@ -55,8 +55,8 @@ Body limb() {
   return revolved(profile, 24, "torso", 0.92f, 0.05f);
 }
 
-// A tube of the given girth and length (two panels sewn at both sides).
-Pattern tube(float girth_cm, float length_cm) {
+// A tube of the given girth and length (two panels sewn at both sides), placed on `region`.
+Pattern tube(float girth_cm, float length_cm, const char* region = "torso") {
   const float w = girth_cm / 4.0f;
   Json j = Json::parse(R"({
     "format": "figurine-garment", "version": 1, "name": "tube", "sizes": ["S"], "base_size": "S",
@@ -72,7 +72,7 @@ Pattern tube(float girth_cm, float length_cm) {
     p["name"] = side;
     p["points"] = Json::array({Json::array({-w, 0}), Json::array({w, 0}), Json::array({w, length_cm}),
                                Json::array({-w, length_cm})});
-    p["placement"] = {{"region", "torso"}, {"side", side}, {"anchor_y_cm", length_cm}};
+    p["placement"] = {{"region", region}, {"side", side}, {"anchor_y_cm", length_cm}};
     j["panels"].push_back(p);
   }
   auto r = parsePattern(j.dump(), "tube");
@@ -330,6 +330,117 @@ TEST(GarmentMotion, SleeveStaysOnAFastLimbWithBodyPointContactsAfterEachStep) {
   EXPECT_EQ(f.penetrating, 0) << "deepest " << f.max_penetration_m * 1e3f << " mm";
   EXPECT_EQ(f.tunnelled, 0);
   EXPECT_FALSE(f.exploded);
+}
+
+// A torso with an arm beside it (a vertical cylinder of radius 5 cm, 6 cm from the torso at
+// rest): the arm then presses onto the torso's side, leaving a gap of `gap_m` between the two
+// surfaces, and holds there. Every particle must end outside both parts; where the gap is below
+// twice the skin offset that is only possible midway between them.
+struct Pinch {
+  float worst_inside_m = 0.0f;  // deepest particle inside either part, over the last frames
+  int pinched = 0;              // particle-substeps the pinch pass moved
+};
+
+Pinch pressArmOntoTorso(bool resolve, float gap_m) {
+  const Body t = torso();
+  constexpr float kArmR = 0.05f, kRestX = 0.15f + 0.06f + kArmR;
+  std::vector<glm::vec2> profile = {{0.0f, 0.62f}};
+  for (int i = 0; i <= 8; ++i) profile.push_back({kArmR, 0.62f + 0.05f * static_cast<float>(i)});
+  profile.push_back({0.0f, 1.02f});
+  Body arm = revolved(profile, 24, "arm", 1.0f, kArmR);
+  for (glm::vec3& p : arm.positions_m) p.x += kRestX;
+  Body body = t;
+  const auto base = static_cast<std::uint32_t>(body.positions_m.size());
+  body.positions_m.insert(body.positions_m.end(), arm.positions_m.begin(), arm.positions_m.end());
+  for (std::uint32_t i : arm.triangles) body.triangles.push_back(base + i);
+  const Pattern p = tube(90.0f, 30.0f);
+  const DrapedGarment g = drapeTube(p, body, 2.5f);
+  MotionOptions o;
+  o.resolve_pinches = resolve;
+  auto motion = GarmentMotion::create(g, p, body, o);
+  EXPECT_TRUE(motion.isOk()) << motion.status().message();
+  Pinch r;
+  if (!motion.isOk()) return r;
+  // The torso's 40-sided section is flat between its corners: the arm touches a face's middle
+  // (at angle 0, +x is a corner; the face centred on +x lies at angle pi/40 off, so press along
+  // the face normal there) at its inscribed radius.
+  const float face = kPi / 40.0f;
+  const glm::vec3 dir(std::sin(kPi / 2.0f - face) , 0.0f, std::cos(kPi / 2.0f - face));
+  const float inscribed = 0.15f * std::cos(face);
+  const glm::vec3 rest_c(kRestX, 0.0f, 0.0f), press_c = dir * (inscribed + gap_m + kArmR * std::cos(kPi / 24.0f));
+  const float dt = 1.0f / 30.0f;
+  for (int k = 1; k <= 21; ++k) {
+    const float s = std::min(1.0f, static_cast<float>(k) / 12.0f);  // press over 0.4 s, hold 0.3 s
+    const glm::vec3 c = rest_c + (press_c - rest_c) * (s * s * (3.0f - 2.0f * s));
+    std::vector<glm::vec3> x = body.positions_m;
+    Body posed_arm = arm;
+    for (std::size_t i = 0; i < arm.positions_m.size(); ++i) {
+      posed_arm.positions_m[i] = arm.positions_m[i] - rest_c + c;
+      x[base + i] = posed_arm.positions_m[i];
+    }
+    const core::Status st = motion->advance(x, dt);
+    EXPECT_TRUE(st.isOk()) << st.message();
+    if (!st) return r;
+    r.pinched += motion->lastTimings().pinched;
+    if (k < 14) continue;
+    const std::vector<glm::vec3> cloth(motion->positions().begin(), motion->positions().end());
+    for (const Body* part : {&t, static_cast<const Body*>(&posed_arm)})
+      for (float d : signedDistanceToBody(*part, cloth, 0.1f)) r.worst_inside_m = std::max(r.worst_inside_m, -d);
+  }
+  return r;
+}
+
+TEST(GarmentMotion, ClothPinchedBetweenArmAndTorsoStaysOutsideBoth) {
+  // 1 mm between the surfaces: with the pinch pass every particle ends outside both parts (the
+  // midpoint is 0.5 mm from each; 0.3 mm allows for the faceted arm's corners).
+  const Pinch on = pressArmOntoTorso(true, 0.001f);
+  EXPECT_GT(on.pinched, 0);
+  EXPECT_LE(on.worst_inside_m, 0.0003f) << "deepest " << on.worst_inside_m * 1e3f << " mm";
+  // Without it the solver's collider pass leaves the pinched particles where the last projection
+  // put them: at the skin offset (3 mm) from one part, so 2 mm inside the other.
+  const Pinch off = pressArmOntoTorso(false, 0.001f);
+  EXPECT_EQ(off.pinched, 0);
+  EXPECT_GT(off.worst_inside_m, 0.001f) << "deepest " << off.worst_inside_m * 1e3f << " mm";
+}
+
+// A loose tube (a skirt 6 cm wider than the hips) on a straight "pelvis" with a waist ring:
+// drape() pins its waistband round the waist; on the moving body (bobbing 4 cm at 1.5 Hz while
+// swaying) the pinned band rides with the waist, a free one slides down the straight body.
+float waistbandDrop(bool pin) {
+  Body body = revolved({{0.0f, 0.30f}, {0.12f, 0.30f}, {0.12f, 0.50f}, {0.12f, 0.70f}, {0.12f, 0.85f},
+                        {0.12f, 1.00f}, {0.12f, 1.05f}, {0.0f, 1.05f}},
+                       40, "pelvis", 1.0f, 0.12f);
+  body.rings.push_back({"waist", {"pelvis"}, {0.0f, 1.0f, 0.0f}, {0.0f, 1.0f, 0.0f}, 2.0f * kPi * 0.12f});
+  const Pattern p = tube(2.0f * kPi * 12.0f + 6.0f, 25.0f, "pelvis");
+  const DrapedGarment g = drapeTube(p, body, 3.0f);
+  EXPECT_FALSE(g.anchors.empty());
+  MotionOptions o;
+  o.pin_waistband = pin;
+  auto motion = GarmentMotion::create(g, p, body, o);
+  EXPECT_TRUE(motion.isOk()) << motion.status().message();
+  if (!motion.isOk() || g.anchors.empty()) return 0.0f;
+  auto bandY = [&](std::span<const glm::vec3> x) {
+    float y = 0.0f;
+    for (std::uint32_t a : g.anchors) y += x[a].y;
+    return y / static_cast<float>(g.anchors.size());
+  };
+  const float rest_y = bandY(motion->positions());
+  const float dt = 1.0f / 30.0f;
+  glm::vec3 shift(0.0f);
+  for (int k = 1; k <= 30; ++k) {
+    const float t = static_cast<float>(k) * dt;
+    shift = {0.05f * std::sin(2.0f * kPi * t), 0.04f * std::sin(2.0f * kPi * 1.5f * t), 0.0f};
+    const core::Status st = motion->advance(transformed(body.positions_m, glm::translate(glm::mat4(1.0f), shift)), dt);
+    EXPECT_TRUE(st.isOk()) << st.message();
+    if (!st) break;
+  }
+  return rest_y + shift.y - bandY(motion->positions());
+}
+
+TEST(GarmentMotion, WaistbandPinnedToTheBodyRidesWithTheWaist) {
+  EXPECT_LT(std::abs(waistbandDrop(true)), 0.003f);
+  // The same band without the pins: gravity and the bobbing pull it down the straight body.
+  EXPECT_GT(waistbandDrop(false), 0.02f);
 }
 
 TEST(GarmentMotion, RejectsBadInput) {

@@ -53,6 +53,21 @@ struct MotionOptions {
   bool body_point_pinch_guard = true;
   /// Contact thickness of that pass (metres, 0..0.02; see cloth::MotionContactOptions).
   float body_point_thickness_m = 0.0015f;
+  /// Cloth pinched between two body parts (the upper arm pressed onto the torso, the thighs):
+  /// where two opposing body surfaces are closer than twice the skin offset, no position keeps
+  /// the cloth at the offset from both, and the solver's collider pass, which projects a particle
+  /// onto one triangle after the other, leaves it wherever the last one put it: up to the offset
+  /// inside the other part. With this on, a pass inside every substep (after the collider pass)
+  /// puts such a particle at the offset from both surfaces when there is room, else midway
+  /// between them (outside both while they do not overlap).
+  bool resolve_pinches = true;
+  /// The waistband of pelvis and leg garments (the DrapedGarment::anchors on pelvis and leg
+  /// panels, which drape() pinned round the waist) is pinned to the moving body, as an elastic
+  /// waistband grips the waist: each band particle rides on the body triangle it was closest to
+  /// at rest, at its rest height above it. Off: the garment hangs on friction alone (shorts slid
+  /// down to the shins). Shoulder-seam anchors stay free: pinned to the skin at the shoulder
+  /// joint they held the T-shirt inside the upper arm when the arm swung in (the turn: 11.8 mm).
+  bool pin_waistband = true;
 
   /// Checks every field; the message names the field, the value and the rule.
   core::Status validate() const;
@@ -65,6 +80,9 @@ struct MotionTimings {
   double contact_ms = 0.0;   ///< body vertices against cloth triangles (cloth::MotionContact; per
                              ///< substep: the points' selection and normals, the pass itself runs
                              ///< inside cloth_ms)
+  double pinch_ms = 0.0;     ///< selecting the particles of the pinch pass (the pass itself runs
+                             ///< inside cloth_ms) and moving the anchors with the body
+  int pinched = 0;           ///< particle-substeps the pinch pass moved (resolve_pinches)
   int crossings = 0;         ///< body vertices that passed through a cloth triangle (then pushed)
   int proximity = 0;         ///< body vertices that ended within the contact thickness
   int steps = 0;             ///< cloth steps taken
