@@ -1,6 +1,8 @@
 // figurine drape: garments (sewing patterns in a size) placed around a figurine, sewn and draped
 // to rest by the cloth solver (garment module), written as a dressed glTF with a fit report.
+#include <algorithm>
 #include <cmath>
+#include <span>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -21,12 +23,17 @@ void printHelp() {
   std::printf(
       "usage: figurine drape FIGURINE.glb --garment NAME:SIZE [--garment NAME:SIZE]...\n"
       "                      [--out DRESSED.glb] [--report FIT.json] [--render IMAGE.png [--fit-map]]\n"
-      "                      [--edge-cm CM] [--threads N] [--quiet]\n"
+      "                      [--edge-cm CM] [--threads N] [--no-layers] [--quiet]\n"
       "\n"
       "Drapes garments on a figurine (from `figurine build`): each garment's panels in the size\n"
       "are meshed, wrapped around the body regions they belong to, sewn (seams shrink to zero and\n"
-      "stay welded) and draped to rest by the cloth solver. Each garment is draped on the body\n"
-      "alone (no layering: a T-shirt and a skirt overlap at the waist).\n"
+      "stay welded) and draped to rest by the cloth solver.\n"
+      "Layering: garments are draped from the skin outwards by the \"layer\" of their garment file\n"
+      "(shipped: skirt, shorts, dress 1; T-shirt 2, worn over the waistband), equal layers in the\n"
+      "order given; each one collides with the body and with the garments draped before it (their\n"
+      "surface offset by their fabric's thickness), so it lies over them. The report keeps the\n"
+      "order given and adds under_penetration_mm to each garment draped after another: its deepest\n"
+      "vertex inside the shell of one before it (exact closest-point test, 0 = none).\n"
       "Waistbands are pinned round the waist, shoulder seams onto the shoulders.\n"
       "  --garment  NAME a shipped garment (assets/garments: tshirt, skirt, shorts, dress) or a\n"
       "             garment file; SIZE one of its size labels (e.g. tshirt:38)\n"
@@ -37,6 +44,7 @@ void printHelp() {
       "  --fit-map  colour garments by their stretch round the body (blue 0 %%, green 2 %%, red >= 6 %%)\n"
       "  --edge-cm  cloth mesh edge length, 0.5..20 (default 2)\n"
       "  --threads  solver threads, 1..16 (default 2)\n"
+      "  --no-layers  drape each garment on the body alone (garments may pass through each other)\n"
       "  --quiet    no progress bar and no summary\n"
       "Verdicts per ring: too_tight when the garment is stretched round the body by > 4 %% (girth\n"
       "strain) or the ease, draped or as cut (rest_ease_cm), is < 2 cm; loose when the ease\n"
@@ -51,7 +59,7 @@ int cmdDrape(int argc, const char* const* argv) {
   spec.command = kCommand;
   spec.value_options = {"out", "report", "render", "edge-cm", "threads"};
   spec.multi_options = {"garment"};
-  spec.flags = {"fit-map", "quiet", "help"};
+  spec.flags = {"fit-map", "quiet", "help", "no-layers"};
   spec.min_positional = 1;
   spec.max_positional = 1;
   spec.positional_name = "FIGURINE.glb";
@@ -97,23 +105,51 @@ int cmdDrape(int argc, const char* const* argv) {
   garment::DrapeOptions opt;
   opt.edge_cm = static_cast<float>(edge->value_or(2.0));
   opt.threads = static_cast<int>(threads->value_or(2));
-  std::vector<garment::DrapedGarment> draped;
-  std::vector<garment::FitReport> reports;
+  // Drape order: by layer from the skin outwards, equal layers in the order given; outputs keep
+  // the order given.
+  std::vector<std::size_t> order(requests.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  const bool layers = !args->has("no-layers");
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return requests[a].pattern.layer < requests[b].pattern.layer;
+    });
+  std::vector<garment::DrapedGarment> in_order;  // drape order
+  std::vector<garment::FitReport> reports_in_order;
   ProgressBar bar("frames");
-  for (const GarmentRequest& rq : requests) {
+  for (const std::size_t k : order) {
+    const GarmentRequest& rq = requests[k];
     const std::string label = rq.pattern.name + ":" + rq.size;
     if (!quiet) opt.progress = [&bar, &label](int frame, int total) { bar.update(label, frame, total); };
-    auto g = garment::drape(rq.pattern, rq.size, *body, opt);
+    const std::span<const garment::DrapedGarment> under =
+        layers ? std::span<const garment::DrapedGarment>(in_order) : std::span<const garment::DrapedGarment>();
+    auto g = garment::drape(rq.pattern, rq.size, *body, opt, under);
     if (!g) {
       bar.interrupt();
       return failUsage(kCommand, g.status().withContext(label));
     }
-    reports.push_back(garment::measureFit(*g, rq.pattern, *body));
-    if (!quiet)
-      std::fprintf(stderr, "%s: %zu particles, %d frames (%s), %.2f s, %.2f ms/frame draped, max penetration %.1f mm\n",
+    garment::FitReport rep = garment::measureFit(*g, rq.pattern, *body);
+    // Measured against every garment draped before this one, layered or not (--no-layers shows
+    // how far unlayered garments pass through each other).
+    for (const garment::DrapedGarment& u : in_order) {
+      rep.layered = true;
+      const garment::LayerPenetration lp = garment::layerPenetration(*g, u, u.thickness_mm * 1e-3f);
+      rep.under_penetration_mm = std::max(rep.under_penetration_mm, lp.max_depth_mm);
+    }
+    if (!quiet) {
+      std::fprintf(stderr, "%s: %zu particles, %d frames (%s), %.2f s, %.2f ms/frame draped, max penetration %.1f mm",
                    label.c_str(), g->positions_m.size(), g->frames, g->settled ? "at rest" : "frame limit", g->wall_s,
-                   g->ms_per_frame_draped, reports.back().max_penetration_mm);
-    draped.push_back(std::move(*g));
+                   g->ms_per_frame_draped, rep.max_penetration_mm);
+      if (rep.layered) std::fprintf(stderr, ", over %zu garment(s), %.1f mm inside them", in_order.size(), rep.under_penetration_mm);
+      std::fprintf(stderr, "\n");
+    }
+    reports_in_order.push_back(std::move(rep));
+    in_order.push_back(std::move(*g));
+  }
+  std::vector<garment::DrapedGarment> draped(requests.size());
+  std::vector<garment::FitReport> reports(requests.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    draped[order[i]] = std::move(in_order[i]);
+    reports[order[i]] = std::move(reports_in_order[i]);
   }
   if (auto out = args->value("out")) {
     const core::Status s = writeDressedGltf(fig_path, draped, args->has("fit-map"), *out);

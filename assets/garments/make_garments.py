@@ -193,6 +193,9 @@ def main():
                "description": g["description"], "units": "cm", "sex": "female",
                "size_chart": "assets/size_charts/default.json", "sizes": SIZES, "base_size": "38",
                "seam_tolerance": {"cm": 1.0, "fraction": 0.03}, "fabric": g["fabric"],
+               # Layer from the skin outwards: the T-shirt is worn over a skirt's or shorts'
+               # waistband (untucked), so it is draped after and over them.
+               "layer": 2 if g["name"] == "tshirt" else 1,
                "panels": g["panels"], "seams": g["seams"], "measures": g["measures"]}
         with open(os.path.join(HERE, g["name"] + ".json"), "w") as f:
             json.dump(doc, f, indent=1)

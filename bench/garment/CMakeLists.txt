@@ -12,3 +12,9 @@ add_executable(garment_diag garment_diag.cpp ${CMAKE_SOURCE_DIR}/apps/figurine/g
 target_include_directories(garment_diag PRIVATE ${CMAKE_SOURCE_DIR}/apps/figurine)
 target_compile_definitions(garment_diag PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(garment_diag PRIVATE figurine::garment figurine::avatar figurine::core nlohmann_json::nlohmann_json)
+
+# layer_diag: an outer garment draped on the body alone and over an inner one (layering check).
+add_executable(layer_diag layer_diag.cpp ${CMAKE_SOURCE_DIR}/apps/figurine/garment_glue.cpp)
+target_include_directories(layer_diag PRIVATE ${CMAKE_SOURCE_DIR}/apps/figurine)
+target_compile_definitions(layer_diag PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(layer_diag PRIVATE figurine::garment figurine::avatar figurine::core nlohmann_json::nlohmann_json)

@@ -337,8 +337,111 @@ cloth::SimParams fabricSimParams(const FabricSpec& fabric, int substeps) {
   return params;
 }
 
+GarmentShell garmentShell(const DrapedGarment& g, float offset_m) {
+  GarmentShell sh;
+  const std::size_t n = g.positions_m.size();
+  std::vector<std::uint32_t> remap(n, 0xffffffffu);
+  for (std::size_t t = 0; t + 2 < g.mesh.triangles.size(); t += 3) {
+    const std::uint32_t r[3] = {g.weld[g.mesh.triangles[t]], g.weld[g.mesh.triangles[t + 1]], g.weld[g.mesh.triangles[t + 2]]};
+    if (r[0] == r[1] || r[1] == r[2] || r[0] == r[2]) continue;  // welding made it degenerate
+    for (std::uint32_t v : r) {
+      if (remap[v] == 0xffffffffu) {
+        remap[v] = static_cast<std::uint32_t>(sh.positions_m.size());
+        sh.positions_m.push_back(g.positions_m[v]);
+      }
+      sh.triangles.push_back(remap[v]);
+    }
+  }
+  // Offset along the area-weighted vertex normals of the (outward-facing) triangles.
+  std::vector<glm::vec3> nrm(sh.positions_m.size(), glm::vec3(0.0f));
+  const auto& X = sh.positions_m;
+  for (std::size_t t = 0; t + 2 < sh.triangles.size(); t += 3) {
+    const glm::vec3 c = glm::cross(X[sh.triangles[t + 1]] - X[sh.triangles[t]], X[sh.triangles[t + 2]] - X[sh.triangles[t]]);
+    for (int k = 0; k < 3; ++k) nrm[sh.triangles[t + static_cast<std::size_t>(k)]] += c;
+  }
+  for (std::size_t v = 0; v < nrm.size(); ++v) {
+    const float l = glm::length(nrm[v]);
+    if (l > 0.0f) sh.positions_m[v] += nrm[v] * (offset_m / l);
+  }
+  return sh;
+}
+
+LayerPenetration layerPenetration(const DrapedGarment& outer, const DrapedGarment& inner, float thickness_m,
+                                  float search_m) {
+  LayerPenetration out;
+  const GarmentShell surf = garmentShell(inner, 0.0f);
+  // Open edges of inner: edges of the welded surface used by one triangle.
+  std::unordered_map<std::uint64_t, int> edge_use;
+  auto ekey = [](std::uint32_t a, std::uint32_t b) {
+    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+  };
+  for (std::size_t t = 0; t + 2 < surf.triangles.size(); t += 3)
+    for (int e = 0; e < 3; ++e)
+      ++edge_use[ekey(surf.triangles[t + static_cast<std::size_t>(e)], surf.triangles[t + static_cast<std::size_t>((e + 1) % 3)])];
+  TriangleGrid grid;
+  grid.cell = std::max(search_m, 0.005f);
+  const auto& P = surf.positions_m;
+  const auto& T = surf.triangles;
+  for (std::uint32_t t = 0; t + 2 < T.size(); t += 3) {
+    const glm::vec3 lo = glm::min(glm::min(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
+    const glm::vec3 hi = glm::max(glm::max(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
+    for (int x = grid.c(lo.x); x <= grid.c(hi.x); ++x)
+      for (int y = grid.c(lo.y); y <= grid.c(hi.y); ++y)
+        for (int z = grid.c(lo.z); z <= grid.c(hi.z); ++z) grid.cells[TriangleGrid::key(x, y, z)].push_back(t);
+  }
+  auto onSegment = [](const glm::vec3& q, const glm::vec3& a, const glm::vec3& b) {
+    const glm::vec3 ab = b - a;
+    const float l2 = glm::dot(ab, ab);
+    const float u = l2 > 0.0f ? std::clamp(glm::dot(q - a, ab) / l2, 0.0f, 1.0f) : 0.0f;
+    const glm::vec3 d = q - (a + ab * u);
+    return glm::dot(d, d) < 1e-12f;  // within 1 µm
+  };
+  for (std::size_t v = 0; v < outer.positions_m.size(); ++v) {
+    if (outer.weld[v] != v) continue;
+    const glm::vec3 p = outer.positions_m[v];
+    float best = search_m * search_m;
+    std::uint32_t best_t = 0xffffffffu;
+    glm::vec3 best_q(0.0f);
+    const int cx = grid.c(p.x), cy = grid.c(p.y), cz = grid.c(p.z);
+    for (int x = cx - 1; x <= cx + 1; ++x)
+      for (int y = cy - 1; y <= cy + 1; ++y)
+        for (int z = cz - 1; z <= cz + 1; ++z) {
+          const auto it = grid.cells.find(TriangleGrid::key(x, y, z));
+          if (it == grid.cells.end()) continue;
+          for (std::uint32_t t : it->second) {
+            const glm::vec3 q = cloth::closestPointOnTriangle(p, P[T[t]], P[T[t + 1]], P[T[t + 2]]);
+            const float d2 = glm::dot(p - q, p - q);
+            if (d2 < best) { best = d2; best_t = t; best_q = q; }
+          }
+        }
+    if (best_t == 0xffffffffu) continue;
+    bool open_edge = false;
+    for (int e = 0; e < 3 && !open_edge; ++e) {
+      const std::uint32_t a = T[best_t + static_cast<std::size_t>(e)], b = T[best_t + static_cast<std::size_t>((e + 1) % 3)];
+      open_edge = edge_use[ekey(a, b)] == 1 && onSegment(best_q, P[a], P[b]);
+    }
+    if (open_edge) continue;
+    ++out.checked;
+    const glm::vec3 n = glm::cross(P[T[best_t + 1]] - P[T[best_t]], P[T[best_t + 2]] - P[T[best_t]]);
+    const float d = glm::dot(p - best_q, n) < 0.0f ? -std::sqrt(best) : std::sqrt(best);
+    if (d < thickness_m) {
+      ++out.inside;
+      if ((thickness_m - d) * 1000.0f > out.max_depth_mm) {
+        out.max_depth_mm = (thickness_m - d) * 1000.0f;
+        out.deepest_vertex = static_cast<std::uint32_t>(v);
+      }
+    }
+  }
+  return out;
+}
+
 core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& size, const Body& body,
                                   const DrapeOptions& options) {
+  return drape(pattern, size, body, options, {});
+}
+
+core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& size, const Body& body,
+                                  const DrapeOptions& options, std::span<const DrapedGarment> under) {
   FIG_RETURN_IF_ERROR(options.validate());
   if (body.triangles.empty() || body.triangles.size() % 3 != 0)
     return Status::invalidArgument("body: triangle index count " +
@@ -349,9 +452,15 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
       return Status::invalidArgument("body: triangle index " + std::to_string(i) +
                                      " is out of range");
   FIG_ASSIGN_OR_RETURN(const std::vector<Panel> panels, pattern.gradedPanels(size));
+  for (std::size_t k = 0; k < under.size(); ++k)
+    if (under[k].positions_m.size() != under[k].weld.size() || under[k].mesh.points_cm.size() != under[k].weld.size())
+      return Status::invalidArgument("under[" + std::to_string(k) + "] ('" + under[k].garment +
+                                     "'): positions, weld map and mesh must have one entry per particle");
   DrapedGarment g;
   g.garment = pattern.name;
   g.size = size;
+  g.thickness_mm = pattern.fabric.thickness_mm;
+  g.layer = pattern.layer;
   FIG_ASSIGN_OR_RETURN(g.mesh, meshPattern(pattern, panels, options.edge_cm));
   g.weld = weldMap(g.mesh, &g.welded_count);
   FIG_ASSIGN_OR_RETURN(std::vector<glm::vec3> placed,
@@ -400,6 +509,8 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
         reach.push_back(glm::mix(placed[v], a, static_cast<float>(k) / static_cast<float>(steps)));
     }
     FIG_ASSIGN_OR_RETURN(const BodySubset sub, selectBodySubset(body.positions_m, body.triangles, reach, margin_m));
+    std::vector<glm::vec3> collider_x;
+    std::vector<std::uint32_t> collider_t;
     std::vector<glm::vec3> sub_x;
     sub.gather(body.positions_m, sub_x);
     if (options.collision_proxy_edge_cm > 0.0f) {
@@ -413,11 +524,23 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
       g.collision_proxy_max_gap_mm = proxy.max_gap_m * 1000.0f;
       params.skin_offset_m = std::max(params.skin_offset_m - proxy.mean_gap_m, 0.5f * params.skin_offset_m);
       FIG_RETURN_IF_ERROR(inst.setParams(params));
-      FIG_RETURN_IF_ERROR(inst.setBodyMesh(proxy.positions_m, proxy.triangles));
+      collider_x = proxy.positions_m;
+      collider_t = proxy.triangles;
     } else {
       g.collision_triangles = sub.triangleCount();
-      FIG_RETURN_IF_ERROR(inst.setBodyMesh(sub_x, sub.triangles));
+      collider_x = std::move(sub_x);
+      collider_t = sub.triangles;
     }
+    // Layering: the shells of the garments under this one join the collider, offset outward by
+    // their fabric's thickness; the solver keeps this garment its skin offset above them.
+    for (const DrapedGarment& u : under) {
+      const GarmentShell sh = garmentShell(u, u.thickness_mm * 1e-3f);
+      const auto base = static_cast<std::uint32_t>(collider_x.size());
+      collider_x.insert(collider_x.end(), sh.positions_m.begin(), sh.positions_m.end());
+      for (std::uint32_t i : sh.triangles) collider_t.push_back(base + i);
+      g.under_triangles += sh.triangles.size() / 3;
+    }
+    FIG_RETURN_IF_ERROR(inst.setBodyMesh(collider_x, collider_t));
     g.collision_skin_offset_mm = params.skin_offset_m * 1000.0f;
   }
 
@@ -676,6 +799,7 @@ std::string fitReportJson(const std::vector<FitReport>& reports) {
       g["regions"].push_back(j);
     }
     g["max_penetration_mm"] = r1(r.max_penetration_mm);
+    if (r.layered) g["under_penetration_mm"] = r1(r.under_penetration_mm);
     out.push_back(g);
   }
   return out.dump(2) + "\n";

@@ -216,6 +216,14 @@ Result<Pattern> parseJson(const Json& root) {
     FIG_ASSIGN_OR_RETURN(fs.friction, getFloat(f, "friction", fp, 0.4f));
   }
 
+  if (root.contains("layer")) {
+    const Json& l = root["layer"];
+    if (!l.is_number_integer()) return Status::parseError(".layer = " + l.dump() + " must be an integer 1..9");
+    const auto v = l.get<std::int64_t>();
+    if (v < 1 || v > 9) return Status::invalidArgument("layer = " + std::to_string(v) + " must be in 1..9");
+    p.layer = static_cast<int>(v);
+  }
+
   FIG_RETURN_IF_ERROR(need(root, "panels", ""));
   if (!root["panels"].is_array()) return Status::parseError(".panels must be an array");
   for (std::size_t i = 0; i < root["panels"].size(); ++i) {
@@ -386,6 +394,7 @@ core::Status Pattern::validate() const {
   if (sex != "female" && sex != "male")
     return Status::invalidArgument("sex = \"" + sex + "\" must be \"female\" or \"male\"");
   if (sizes.empty()) return Status::invalidArgument("sizes is empty, a garment needs at least one");
+  if (layer < 1 || layer > 9) return Status::invalidArgument("layer = " + std::to_string(layer) + " must be in 1..9");
   std::set<std::string> labels;
   for (const auto& s : sizes)
     if (s.empty() || !labels.insert(s).second)

@@ -147,4 +147,42 @@ TEST(DrapeCli, TshirtVerdictsDoNotDependOnResolution) {
     }
 }
 
+// Layering: the T-shirt (layer 2) is draped over the skirt (layer 1) whatever the order given,
+// colliding with the skirt's surface offset by its thickness. Exact, solver-independent check
+// (garment::layerPenetration, the report's under_penetration_mm): no T-shirt vertex over the skirt
+// lies inside the skirt's shell; draped each on the body alone (--no-layers) the T-shirt's hem
+// passes through the skirt's waistband, so the check can fail. Reports keep the order given.
+TEST(DrapeCli, TshirtIsLayeredOverTheSkirt) {
+  const auto dir = scratchDir("drape_layers");
+  const auto fig = dir / "female38.glb";
+  const CliResult b = runFigurine({"build", "--sex", "female", "--size", "38", "--out", fig.string(), "--quiet"});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  auto run = [&](bool layers) {
+    const auto rep = dir / "fit.json";
+    std::vector<std::string> args = {"drape", fig.string(), "--garment", "tshirt:38", "--garment", "skirt:38",
+                                     "--edge-cm", "3", "--report", rep.string(), "--quiet"};
+    if (!layers) args.push_back("--no-layers");
+    const CliResult r = runFigurine(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream f(rep);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return nlohmann::json::parse(ss.str());
+  };
+  const nlohmann::json layered = run(true), separate = run(false);
+  for (const nlohmann::json* j : {&layered, &separate}) {
+    ASSERT_EQ(j->size(), 2u);
+    EXPECT_EQ((*j)[0]["garment"], "tshirt");
+    EXPECT_EQ((*j)[1]["garment"], "skirt");
+    EXPECT_FALSE((*j)[1].contains("under_penetration_mm")) << "the skirt is the inner layer";
+    ASSERT_TRUE((*j)[0].contains("under_penetration_mm")) << j->dump(1);
+    for (const auto& g : *j) EXPECT_LE(g["max_penetration_mm"].get<double>(), 3.0) << g["garment"];
+  }
+  EXPECT_EQ(layered[0]["under_penetration_mm"].get<double>(), 0.0) << "T-shirt vertices inside the skirt";
+  EXPECT_GT(separate[0]["under_penetration_mm"].get<double>(), 1.0)
+      << "unlayered, the T-shirt hem should pass through the skirt (else this test cannot fail)";
+  // The inner garment is draped exactly as alone: layering changes only the garments over it.
+  EXPECT_EQ(layered[1]["regions"].dump(), separate[1]["regions"].dump());
+}
+
 }  // namespace

@@ -134,6 +134,23 @@ TEST(Pattern, DesignEasePerSize) {
   expectRejected(j, "design_ease_cm[2] = 99 cm must be in -20..60");
 }
 
+TEST(Pattern, LayerDefaultsToOneAndIsChecked) {
+  Json j = tubeJson();
+  auto p = parse(j);
+  ASSERT_TRUE(p.isOk()) << p.status().message();
+  EXPECT_EQ(p->layer, 1);
+  j["layer"] = 2;
+  p = parse(j);
+  ASSERT_TRUE(p.isOk()) << p.status().message();
+  EXPECT_EQ(p->layer, 2);
+  j["layer"] = 0;
+  expectRejected(j, "layer = 0 must be in 1..9");
+  j["layer"] = 1.5;
+  expectRejected(j, "layer = 1.5 must be an integer 1..9");
+  j["layer"] = "outer";
+  expectRejected(j, "must be an integer 1..9");
+}
+
 TEST(Pattern, RejectsUnknownPanelsAndSizes) {
   Json j = tubeJson();
   j["seams"][0]["b"]["panel"] = "sleeve";

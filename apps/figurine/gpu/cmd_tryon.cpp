@@ -24,7 +24,8 @@ void printHelp() {
       "Builds the person's figurine (as `figurine build`), drapes the garments on it (as\n"
       "`figurine drape`) and renders the dressed figurine (as `figurine render`). Writes into DIR:\n"
       "figurine.glb, dressed.glb, fit.json and dressed_{front,side,back,three-quarter}.png, and\n"
-      "lists them on stdout. Each garment is draped on the body alone (no layering).\n"
+      "lists them on stdout. Garments are layered as in `figurine drape` (by the layer of their\n"
+      "garment file: a T-shirt over a skirt's waistband).\n"
       "Person options as in `figurine fill --help` (default: women's size 38).\n"
       "  --fit-map  colour garments by their stretch round the body (blue 0 %%, green 2 %%, red >= 6 %%)\n");
 }

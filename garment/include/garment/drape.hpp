@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -126,6 +127,9 @@ struct DrapedGarment {
   float final_drift_speed_m_s = std::numeric_limits<float>::infinity();
   std::vector<float> final_speed_m_s;   ///< per particle: displacement over the last frame / dt (m/s)
   int settle_frames = 0;                ///< frames of the settle phase (after sewing and anchoring)
+  float thickness_mm = 0.0f;            ///< the fabric's thickness (Pattern::fabric)
+  int layer = 1;                        ///< Pattern::layer
+  std::size_t under_triangles = 0;      ///< shell triangles of garments under it it collided with
 };
 
 /// The cloth solver parameters of a garment fabric (compliances, friction, skin offset from the
@@ -141,6 +145,36 @@ core::Result<std::vector<glm::vec3>> placePanels(const Pattern& pattern, const s
 /// Meshes, places, sews and drapes one garment on `body` at rest.
 core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& size, const Body& body,
                                   const DrapeOptions& options);
+
+/// Layering: drapes the garment on `body` over garments already draped on it (`under`; a skirt
+/// under a T-shirt). Each of them is an extra collider, its surface offset outward by its
+/// fabric's thickness (garmentShell), so this garment lies over it at its own skin offset.
+/// `under` empty: the same as the overload without it.
+core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& size, const Body& body,
+                                  const DrapeOptions& options, std::span<const DrapedGarment> under);
+
+/// A draped garment as a collider for the garments over it: its welded surface (one vertex per
+/// welded particle, degenerate triangles dropped), every vertex moved out along its normal by
+/// offset_m. Triangles face outward (counter-clockwise seen from outside, as the pattern mesh).
+struct GarmentShell {
+  std::vector<glm::vec3> positions_m;
+  std::vector<std::uint32_t> triangles;
+};
+GarmentShell garmentShell(const DrapedGarment& garment, float offset_m);
+
+/// How far garment `outer` lies inside garment `inner`'s shell (exact, independent of the
+/// solver): every welded vertex of outer within search_m of inner's surface whose closest point
+/// there is not on inner's open edge (a waistband's top, a hem: beyond it the vertex is not over
+/// inner) has a signed distance d to inner's draped surface (closest point, Ericson 2005
+/// §5.1.5; sign by that triangle's outward normal); it is inside when d < thickness_m.
+struct LayerPenetration {
+  float max_depth_mm = 0.0f;  ///< largest thickness_m − d over the vertices inside (mm; 0: none)
+  std::size_t inside = 0;     ///< outer welded vertices inside
+  std::size_t checked = 0;    ///< outer welded vertices over inner's surface (within search_m)
+  std::uint32_t deepest_vertex = 0;  ///< outer vertex of max_depth_mm (when inside > 0)
+};
+LayerPenetration layerPenetration(const DrapedGarment& outer, const DrapedGarment& inner,
+                                  float thickness_m, float search_m = 0.03f);
 
 /// Signed distance (metres) of every point to the body surface: negative inside, using the
 /// closest body triangle's normal for the sign. Exact closest-point search (Ericson 2005 §5.1.5)
@@ -190,6 +224,11 @@ struct FitReport {
   std::string size;
   std::vector<RegionFit> regions;
   float max_penetration_mm = 0.0f;  ///< deepest garment vertex inside the body (0 if none)
+  /// Layering (set by the caller, e.g. figurine drape, from layerPenetration against every
+  /// garment draped under this one): whether any was, and the deepest vertex inside one's shell
+  /// (mm; JSON "under_penetration_mm", written only when some garment was under it).
+  bool layered = false;
+  float under_penetration_mm = 0.0f;
 };
 
 /// Measures the fit on every ring of `body` whose region the garment covers (that region's panels

@@ -90,6 +90,11 @@ struct Pattern {
   float seam_tolerance_cm = 1.0f;       ///< allowed |length(a) − length(b)| of a seam ...
   float seam_tolerance_fraction = 0.03f;  ///< ... or this fraction of the longer side
   FabricSpec fabric;
+  /// Layer from the skin outwards, 1..9 (JSON "layer", default 1): when garments are draped
+  /// together, lower layers are draped first and each later one over those before it (equal
+  /// layers: in the order given). The shipped skirt, shorts and dress are 1, the T-shirt 2 (worn
+  /// over a waistband, untucked).
+  int layer = 1;
   std::vector<Panel> panels;
   std::vector<Seam> seams;
   std::vector<Measure> measures;
