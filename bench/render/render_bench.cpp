@@ -7,7 +7,9 @@
 // tuned/default ratio is printed at the end. Run the whole binary (no --benchmark_filter), or keep
 // the order: Default before Tuned. The skinned cases use the renderer's default skinning (on the
 // host for lavapipe, RendererDesc::skinning); *_DeviceSkinning repeats them with the skinning in
-// the vertex shaders, and the host/device ratio is printed too.
+// the vertex shaders, and the host/device ratio is printed too. *_CallerWork8ms_* add 8 ms of caller
+// CPU per frame (standing for the application's pose and cloth work) before drawFrame
+// (Sequential) or between submitFrame and finishFrame (Pipelined), and print the ratio.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -27,7 +29,8 @@ using namespace figurine;
 std::map<std::string, double> g_fps, g_cpu_ms;
 
 void runFrames(benchmark::State& state, bool tuned, bool skinned, int msaa,
-               engine::SkinningMode skinning = engine::SkinningMode::kAuto) {
+               engine::SkinningMode skinning = engine::SkinningMode::kAuto, double caller_work_ms = 0.0,
+               bool pipelined = false) {
   if (tuned) engine::applyMallocTuning();
   // Experiment knobs (unset for the reported runs): shadow map size and ground plane on/off, to
   // see where a frame's time goes (bench_render_probe splits the time by thread).
@@ -35,6 +38,8 @@ void runFrames(benchmark::State& state, bool tuned, bool skinned, int msaa,
   if (const char* v = std::getenv("FIGURINE_BENCH_SHADOW_MAP")) shadow_map = std::atoi(v);
   bench::RenderScene scene;
   scene.skinning = skinning;
+  scene.caller_work_ms = caller_work_ms;
+  scene.pipelined = pipelined;
   if (const core::Status s = scene.init(msaa, skinned, shadow_map); !s) {
     state.SkipWithError(s.message().c_str());
     return;
@@ -82,6 +87,12 @@ void BM_Skinned100k_Msaa4_DeviceSkinning_MallocTuned(benchmark::State& s) {
 void BM_Skinned100k_Msaa1_DeviceSkinning_MallocTuned(benchmark::State& s) {
   runFrames(s, true, true, 1, engine::SkinningMode::kDevice);
 }
+void BM_Skinned100k_Msaa1_CallerWork8ms_Sequential_MallocTuned(benchmark::State& s) {
+  runFrames(s, true, true, 1, engine::SkinningMode::kAuto, 8.0, false);
+}
+void BM_Skinned100k_Msaa1_CallerWork8ms_Pipelined_MallocTuned(benchmark::State& s) {
+  runFrames(s, true, true, 1, engine::SkinningMode::kAuto, 8.0, true);
+}
 
 BENCHMARK(BM_Skinned100k_Msaa4_MallocDefault)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Skinned100k_Msaa1_MallocDefault)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
@@ -91,6 +102,8 @@ BENCHMARK(BM_Skinned100k_Msaa1_MallocTuned)->Unit(benchmark::kMillisecond)->MinT
 BENCHMARK(BM_Static1M_Msaa4_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Skinned100k_Msaa4_DeviceSkinning_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Skinned100k_Msaa1_DeviceSkinning_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Skinned100k_Msaa1_CallerWork8ms_Sequential_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Skinned100k_Msaa1_CallerWork8ms_Pipelined_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 // Collects fps per benchmark to print the tuned / default ratios.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -128,6 +141,14 @@ int main(int argc, char** argv) {
       std::printf("%s tuned malloc: host skinning %.1f fps (%.1f cpu ms/frame), device skinning %.1f fps (%.1f), "
                   "host/device fps %.2f, cpu %.2f\n",
                   name, h->second, hc, d->second, dc, h->second / d->second, dc > 0 ? hc / dc : 0.0);
+    }
+  }
+  {
+    const auto q = g_fps.find("BM_Skinned100k_Msaa1_CallerWork8ms_Sequential_MallocTuned/min_time:2.000/real_time");
+    const auto p = g_fps.find("BM_Skinned100k_Msaa1_CallerWork8ms_Pipelined_MallocTuned/min_time:2.000/real_time");
+    if (q != g_fps.end() && p != g_fps.end() && q->second > 0) {
+      std::printf("BM_Skinned100k_Msaa1 with 8 ms caller work: sequential %.1f fps, pipelined %.1f fps, ratio %.2f\n",
+                  q->second, p->second, p->second / q->second);
     }
   }
   benchmark::Shutdown();

@@ -6,6 +6,10 @@
 //                      [--no-mesh] [--tiled] [--malloc-tuning] [--shadow-map N] [--update-mesh]
 //                      [--skinning auto|device|host] [--skinning-threads N] [--save FILE.png]
 //                      [--shadow-caster-cells N]   (RendererDesc::shadow_caster_cells; -1 = full caster)
+//                      [--caller-work-ms X] [--pipelined]
+// --caller-work-ms: X ms of caller CPU per frame (a busy loop standing for the application's pose
+// and cloth work) before drawFrame; with --pipelined between submitFrame and finishFrame instead,
+// where it overlaps the rendering.
 // --save: one more frame after the timed ones, written as a PNG (to compare two paths' images).
 // --skinning: where the skinned mesh is deformed (RendererDesc::skinning; auto = host on lavapipe).
 // --update-mesh: before every frame, Renderer::updateMesh replaces all positions and normals (what
@@ -78,6 +82,8 @@ int main(int argc, char** argv) {
   engine::SkinningMode skinning = engine::SkinningMode::kAuto;
   int skinning_threads = 2, caster_cells = 0;
   std::string save;
+  double scene_work_ms = 0.0;
+  bool pipelined = false;
   bool is_static = false, ground = true, readback = true, tuned = false, mesh = true, tiled = false, small = false,
        update = false;
   for (int i = 1; i < argc; ++i) {
@@ -97,6 +103,8 @@ int main(int argc, char** argv) {
     else if (a == "--skinning-threads") skinning_threads = next();
     else if (a == "--shadow-caster-cells") caster_cells = next();
     else if (a == "--save" && i + 1 < argc) save = argv[++i];
+    else if (a == "--caller-work-ms" && i + 1 < argc) scene_work_ms = std::atof(argv[++i]);
+    else if (a == "--pipelined") pipelined = true;
     else if (a == "--skinning" && i + 1 < argc) {
       const std::string m = argv[++i];
       if (m == "auto") skinning = engine::SkinningMode::kAuto;
@@ -117,6 +125,8 @@ int main(int argc, char** argv) {
   scene.skinning = skinning;
   scene.skinning_threads = skinning_threads;
   scene.shadow_caster_cells = caster_cells;
+  scene.caller_work_ms = scene_work_ms;
+  scene.pipelined = pipelined;
   const core::Status s = scene.init(msaa, !is_static, shadow, tiled ? 8 : 0, tiled ? 16 : 0, small);
   if (!s) {
     std::fprintf(stderr, "bench_render_probe: %s\n", s.message().c_str());
@@ -155,6 +165,9 @@ int main(int argc, char** argv) {
   const auto cpu1 = threadCpu();
   double load[3] = {0, 0, 0};
   if (getloadavg(load, 3) < 0) load[0] = -1;
+  if (scene_work_ms > 0.0 || pipelined) {
+    std::printf("caller work %.1f ms/frame, %s\n", scene_work_ms, pipelined ? "pipelined (submitFrame, work, finishFrame)" : "sequential (work, drawFrame)");
+  }
   std::printf("%s %s msaa %d%s%s%s%s%s: %.1f fps, wall %.2f ms/frame, cpu %.2f ms/frame, load %.2f\n",
               is_static ? "static" : "skinned", is_static && !small ? "1M" : "100k", msaa,
               scene.renderer->hostSkinning() ? " host-skinning" : "", ground ? "" : " no-ground",

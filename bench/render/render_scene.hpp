@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -74,6 +75,11 @@ struct RenderScene {
   engine::SkinningMode skinning = engine::SkinningMode::kAuto;  ///< set before init()
   int skinning_threads = 2;                                     ///< set before init()
   int shadow_caster_cells = 0;  ///< RendererDesc::shadow_caster_cells; set before init()
+  /// Caller CPU work per frame (ms, a busy loop standing for the application's own work: pose,
+  /// cloth), done before drawFrame, or with `pipelined` between submitFrame and finishFrame, where
+  /// it overlaps the rendering.
+  double caller_work_ms = 0.0;
+  bool pipelined = false;
 
   /// msaa 1 or 4; skinned: 100k skinned triangles, else 1M static (100k with `small_static`);
   /// shadow_map 0 = default size; tile_rows/cols > 0: tiled triangle order (experiment).
@@ -143,7 +149,15 @@ struct RenderScene {
       }
     }
     ++frame_index;
-    FIG_RETURN_IF_ERROR(renderer->drawFrame(frame, std::span<const engine::DrawItem>(&item, draw_mesh ? 1 : 0)));
+    const std::span<const engine::DrawItem> draws(&item, draw_mesh ? 1 : 0);
+    if (pipelined) {
+      FIG_RETURN_IF_ERROR(renderer->submitFrame(frame, draws));
+      callerWork();
+      FIG_RETURN_IF_ERROR(renderer->finishFrame());
+    } else {
+      callerWork();
+      FIG_RETURN_IF_ERROR(renderer->drawFrame(frame, draws));
+    }
     if (frame.readback) {
       auto img = renderer->readback();
       if (!img) return img.status();
@@ -152,6 +166,21 @@ struct RenderScene {
     return core::Status::ok();
   }
   std::uint8_t last_pixel = 0;
+
+  /// Spins for caller_work_ms of this thread's CPU time.
+  void callerWork() const {
+    if (caller_work_ms <= 0.0) return;
+    auto cpu = [] {
+      timespec ts{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+      return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+    };
+    const double until = cpu() + 1e-3 * caller_work_ms;
+    volatile double sink = 0.0;
+    while (cpu() < until) {
+      for (int i = 0; i < 1000; ++i) sink = sink + 1.0;
+    }
+  }
 };
 
 }  // namespace figurine::bench

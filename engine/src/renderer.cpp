@@ -257,7 +257,13 @@ class VulkanRenderer final : public Renderer {
   std::uint32_t meshCount() const override { return m_live_meshes; }
   Status setLines(std::span<const LineStrip> lines) override;
   Status resize(int width, int height) override;
-  Status drawFrame(const FrameDesc& frame, std::span<const DrawItem> draws) override;
+  Status drawFrame(const FrameDesc& frame, std::span<const DrawItem> draws) override {
+    FIG_RETURN_IF_ERROR(submitFrame(frame, draws));
+    return finishFrame();
+  }
+  Status submitFrame(const FrameDesc& frame, std::span<const DrawItem> draws) override;
+  Status finishFrame() override;
+  bool frameInFlight() const override { return m_pending.in_flight; }
   Result<Rgba8Image> readback() override;
   Result<DepthImage> readbackDepth() override;
   FrameStats lastFrameStats() const override { return m_stats; }
@@ -357,6 +363,14 @@ class VulkanRenderer final : public Renderer {
   VkCommandPool m_pool = VK_NULL_HANDLE;
   VkCommandBuffer m_cmd = VK_NULL_HANDLE;
   VkFence m_fence = VK_NULL_HANDLE;
+  /// What finishFrame() records once the submitted frame's fence has signalled.
+  struct PendingFrame {
+    bool in_flight = false;
+    bool readback = false, depth = false, shadow_pass = false;
+    std::vector<std::uint8_t> shadow_key;
+    glm::vec4 shadow_rect{0.0f};
+    FrameStats stats;
+  } m_pending;
   VkSemaphore m_acquired = VK_NULL_HANDLE;
   VkSemaphore m_rendered = VK_NULL_HANDLE;
   bool m_wide_lines = false;
@@ -1431,6 +1445,7 @@ Status VulkanRenderer::init() {
 }
 
 Status VulkanRenderer::resize(int width, int height) {
+  FIG_RETURN_IF_ERROR(finishFrame());
   if (m_window) return Status::invalidArgument("resize() is for offscreen renderers; windows follow their size");
   const int max_dim = static_cast<int>(m_props.limits.maxFramebufferWidth);
   if (width < 1 || height < 1 || width > max_dim || height > max_dim) {
@@ -1447,6 +1462,7 @@ Status VulkanRenderer::resize(int width, int height) {
 }
 
 Result<MeshHandle> VulkanRenderer::createMesh(const MeshDesc& d) {
+  FIG_RETURN_IF_ERROR(finishFrame());  // uploads share the frame's fence
   const size_t n = d.positions.size();
   auto sized = [n](size_t got, const char* what) -> Status {
     if (got != 0 && got != n) {
@@ -1733,6 +1749,7 @@ GpuMesh* VulkanRenderer::findMesh(MeshHandle h) {
 }
 
 Status VulkanRenderer::updateMesh(MeshHandle mesh, const MeshUpdate& u) {
+  FIG_RETURN_IF_ERROR(finishFrame());  // the frame in flight may still read the vertex buffer
   GpuMesh* g = findMesh(mesh);
   if (!g) return Status::invalidArgument("updateMesh: mesh handle " + std::to_string(mesh.id) + " is not a live mesh of this renderer");
   const size_t n = g->vertex_count;
@@ -1783,6 +1800,7 @@ Status VulkanRenderer::updateMesh(MeshHandle mesh, const MeshUpdate& u) {
 }
 
 Status VulkanRenderer::destroyMesh(MeshHandle mesh) {
+  FIG_RETURN_IF_ERROR(finishFrame());
   GpuMesh* g = findMesh(mesh);
   if (!g) return Status::invalidArgument("destroyMesh: mesh handle " + std::to_string(mesh.id) + " is not a live mesh of this renderer");
   // Frames are complete when drawFrame returns; the wait covers uploads and a windowed present.
@@ -1802,6 +1820,7 @@ Status VulkanRenderer::destroyMesh(MeshHandle mesh) {
 }
 
 Status VulkanRenderer::setLines(std::span<const LineStrip> lines) {
+  FIG_RETURN_IF_ERROR(finishFrame());  // the line buffer is rewritten below
   std::vector<LineVertex> verts;
   for (const LineStrip& s : lines) {
     const size_t n = s.points.size();
@@ -1992,7 +2011,9 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
   vkCmdEndRenderPass(cmd);
 }
 
-Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawItem> draws) {
+Status VulkanRenderer::submitFrame(const FrameDesc& frame, std::span<const DrawItem> draws) {
+  // The previous frame's command buffer, uniforms, arena and host-skinned buffers are reused.
+  FIG_RETURN_IF_ERROR(finishFrame());
   // Validate the draws before touching anything.
   for (size_t i = 0; i < draws.size(); ++i) {
     const DrawItem& d = draws[i];
@@ -2307,8 +2328,26 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
     si.signalSemaphoreCount = 1;
     si.pSignalSemaphores = &m_rendered;
   }
+  PendingFrame& p = m_pending;
+  p.readback = want_readback;
+  p.depth = want_depth;
+  p.shadow_pass = shadow_pass;
+  p.shadow_key = std::move(shadow_key);
+  p.shadow_rect = shadow_rect;
+  p.stats = {};
+  p.stats.shadow_pass = shadow_pass;
+  p.stats.host_skinned_vertices = host_skinned_vertices;
+  p.stats.shadow_taps = soft_shadow ? 4u : 1u;
+  p.stats.ground_shadow_pixels = static_cast<std::uint64_t>(shadow_box.extent.width) * shadow_box.extent.height;
+  for (const DrawItem& d : draws) {
+    const GpuMesh& g = meshOf(d.mesh);
+    p.stats.triangles += g.index_count / 3;
+    if (shadow_pass) p.stats.shadow_triangles += (g.shadow_index_count ? g.shadow_index_count : g.index_count) / 3;
+    ++p.stats.draws;
+  }
   FIG_VK(vkResetFences(m_device, 1, &m_fence));
   FIG_VK(vkQueueSubmit(m_queue, 1, &si, m_fence));
+  p.in_flight = true;
   if (m_window) {
     auto pi = make<VkPresentInfoKHR>(VK_STRUCTURE_TYPE_PRESENT_INFO_KHR);
     pi.waitSemaphoreCount = 1;
@@ -2321,29 +2360,27 @@ Status VulkanRenderer::drawFrame(const FrameDesc& frame, std::span<const DrawIte
       FIG_RETURN_IF_ERROR(vk::check(r, "vkQueuePresentKHR"));
     }
   }
+  return Status::ok();
+}
+
+Status VulkanRenderer::finishFrame() {
+  if (!m_pending.in_flight) return Status::ok();
+  PendingFrame& p = m_pending;
+  p.in_flight = false;  // a failed wait is reported once; the device is then lost anyway
   FIG_VK(vkWaitForFences(m_device, 1, &m_fence, VK_TRUE, UINT64_MAX));
-  if (want_readback) m_has_frame = true;
-  if (want_depth) m_has_depth = true;
-  if (shadow_pass) {
-    m_shadow_key = std::move(shadow_key);
-    m_shadow_rect = shadow_rect;
+  if (p.readback) m_has_frame = true;
+  if (p.depth) m_has_depth = true;
+  if (p.shadow_pass) {
+    m_shadow_key = std::move(p.shadow_key);
+    m_shadow_rect = p.shadow_rect;
     m_shadow_valid = true;
   }
-  m_stats = {};
-  m_stats.shadow_pass = shadow_pass;
-  m_stats.host_skinned_vertices = host_skinned_vertices;
-  m_stats.shadow_taps = soft_shadow ? 4u : 1u;
-  m_stats.ground_shadow_pixels = static_cast<std::uint64_t>(shadow_box.extent.width) * shadow_box.extent.height;
-  for (const DrawItem& d : draws) {
-    const GpuMesh& g = meshOf(d.mesh);
-    m_stats.triangles += g.index_count / 3;
-    if (shadow_pass) m_stats.shadow_triangles += (g.shadow_index_count ? g.shadow_index_count : g.index_count) / 3;
-    ++m_stats.draws;
-  }
+  m_stats = p.stats;
   return Status::ok();
 }
 
 Result<Rgba8Image> VulkanRenderer::readback() {
+  FIG_RETURN_IF_ERROR(finishFrame());
   if (!m_has_frame) return Status::invalidArgument("readback(): no frame rendered with readback yet");
   Rgba8Image img;
   img.width = static_cast<int>(m_extent.width);
@@ -2354,6 +2391,7 @@ Result<Rgba8Image> VulkanRenderer::readback() {
 }
 
 Result<DepthImage> VulkanRenderer::readbackDepth() {
+  FIG_RETURN_IF_ERROR(finishFrame());
   if (!m_has_depth) return Status::invalidArgument("readbackDepth(): no frame rendered with readback_depth yet");
   DepthImage img;
   img.width = static_cast<int>(m_extent.width);

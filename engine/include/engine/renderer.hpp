@@ -228,6 +228,18 @@ class Renderer {
   /// Renders one frame. Offscreen, it waits for the GPU; windowed, it presents (recreating the
   /// swapchain on resize, skipping frames while minimised).
   virtual core::Status drawFrame(const FrameDesc& frame, std::span<const DrawItem> draws) = 0;
+  /// The first half of drawFrame: records and submits the frame (and presents, windowed), then
+  /// returns without waiting for the device, so that the caller's own work for the next frame
+  /// (pose, cloth, ...) runs while this one renders. `draws` and the spans it holds are read during
+  /// the call only. The frame completes in finishFrame(), which every other call that needs it
+  /// (submitFrame, drawFrame, readback, readbackDepth, createMesh, updateMesh, destroyMesh,
+  /// setLines, resize) runs first; lastFrameStats() describes the last finished frame.
+  virtual core::Status submitFrame(const FrameDesc& frame, std::span<const DrawItem> draws) = 0;
+  /// Waits for the frame submitted last and makes its readback and statistics current; does
+  /// nothing when no frame is in flight.
+  virtual core::Status finishFrame() = 0;
+  /// Whether a submitted frame has not been finished yet.
+  virtual bool frameInFlight() const = 0;
   /// The last frame rendered with `readback = true`.
   virtual core::Result<Rgba8Image> readback() = 0;
   /// The depth buffer of the last frame rendered with `readback_depth = true` (sample 0 with MSAA).
