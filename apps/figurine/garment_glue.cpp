@@ -201,12 +201,9 @@ core::Status writeDressedGltf(const std::filesystem::path& figurine_glb,
         md.mesh.positions.push_back(g.positions_m[r]);
         md.mesh.uvs.push_back(g.mesh.points_cm[r] * 0.01f);
         if (fit_map) {
-          // Stretch round the body (cross strain), 0 → blue, 0.02 → green, ≥ 0.06 → red.
-          const float s = g.cross_strain.size() == g.strain.size() ? g.cross_strain[r] : g.strain[r];
-          const float t = std::clamp(s / 0.06f, 0.0f, 1.0f);
-          const glm::vec3 c = t < 1.0f / 3.0f ? glm::mix(glm::vec3(0.1f, 0.3f, 1.0f), glm::vec3(0.1f, 0.9f, 0.2f), t * 3.0f)
-                                              : glm::mix(glm::vec3(0.1f, 0.9f, 0.2f), glm::vec3(1.0f, 0.1f, 0.05f), (t - 1.0f / 3.0f) * 1.5f);
-          md.mesh.colors.emplace_back(c, 1.0f);
+          // Stretch round the body (fit strain), coloured by the verdict's girth-strain threshold.
+          const float s = g.fit_strain.size() == g.strain.size() ? g.fit_strain[r] : g.strain[r];
+          md.mesh.colors.emplace_back(garment::fitMapColour(s), 1.0f);
         }
         if (skinned) {
           const std::uint32_t nb = nearest(g.positions_m[r]);

@@ -34,8 +34,8 @@ std::vector<std::string> shippedGarments();
 /// Writes the dressed figurine: the figurine's glTF with its body mesh renamed "body" and one
 /// mesh per draped garment, named after the garment, skinned to the body's skeleton (each garment
 /// vertex takes the joints and weights of the nearest body vertex). With `fit_map`, garment vertex
-/// colours show the stretch round the body (DrapedGarment::cross_strain: blue 0 % → green 2 % →
-/// red ≥ 6 %).
+/// colours show the stretch round the body (DrapedGarment::fit_strain, garment::fitMapColour:
+/// blue 0 % → green 2-4 % → orange above the 4 % too-tight threshold → red at 8 %).
 core::Status writeDressedGltf(const std::filesystem::path& figurine_glb,
                               const std::vector<garment::DrapedGarment>& garments, bool fit_map,
                               const std::filesystem::path& out);

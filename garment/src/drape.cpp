@@ -643,6 +643,8 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
   // edges. Compression (wrinkles) is not tightness, so it does not count.
   g.strain.assign(g.positions_m.size(), 0.0f);
   g.cross_strain.assign(g.positions_m.size(), 0.0f);
+  std::vector<float> fit_sum(g.positions_m.size(), 0.0f);
+  std::vector<int> fit_n(g.positions_m.size(), 0);
   for (const cloth::DistanceConstraint& c : g.fabric->constraints(cloth::Phase::kStretch)) {
     if (c.rest_length_m <= 0.0f) continue;
     const float e = glm::length(g.positions_m[c.i] - g.positions_m[c.j]) / c.rest_length_m - 1.0f;
@@ -652,8 +654,31 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
     if (std::abs(d.x) >= std::abs(d.y)) {
       g.cross_strain[c.i] = std::max(g.cross_strain[c.i], e);
       g.cross_strain[c.j] = std::max(g.cross_strain[c.j], e);
+      for (const std::uint32_t v : {g.weld[c.i], g.weld[c.j]}) {
+        fit_sum[v] += e;
+        ++fit_n[v];
+      }
     }
   }
+  // Two smoothing passes over the welded mesh (each vertex: the mean of itself and its stretch
+  // neighbours), so the map shows the stretch of a region rather than one edge's solver error.
+  std::vector<float> fit(g.positions_m.size(), 0.0f), next(g.positions_m.size(), 0.0f);
+  for (std::size_t v = 0; v < fit.size(); ++v) fit[v] = fit_n[v] > 0 ? fit_sum[v] / static_cast<float>(fit_n[v]) : 0.0f;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<int> nb(fit.size(), 1);
+    next = fit;
+    for (const cloth::DistanceConstraint& c : g.fabric->constraints(cloth::Phase::kStretch)) {
+      const std::uint32_t a = g.weld[c.i], b = g.weld[c.j];
+      if (a == b) continue;
+      next[a] += fit[b];
+      next[b] += fit[a];
+      ++nb[a];
+      ++nb[b];
+    }
+    for (std::size_t v = 0; v < fit.size(); ++v) fit[v] = next[v] / static_cast<float>(nb[v]);
+  }
+  g.fit_strain.resize(g.positions_m.size());
+  for (std::size_t v = 0; v < g.fit_strain.size(); ++v) g.fit_strain[v] = fit[g.weld[v]];
   return g;
 }
 
@@ -773,6 +798,16 @@ FitReport measureFit(const DrapedGarment& draped, const Pattern& pattern, const 
   for (float s : sd) deepest = std::min(deepest, s);
   rep.max_penetration_mm = deepest < 0.0f ? -deepest * 1000.0f : 0.0f;
   return rep;
+}
+
+glm::vec3 fitMapColour(float s, const FitThresholds& th) {
+  const glm::vec3 blue(0.1f, 0.3f, 1.0f), green(0.1f, 0.85f, 0.2f), orange(1.0f, 0.55f, 0.05f),
+      red(0.9f, 0.05f, 0.05f);
+  const float t = std::max(th.tight_girth_strain, 1e-4f);
+  if (!(s > 0.0f)) return blue;  // also NaN
+  if (s < 0.5f * t) return glm::mix(blue, green, s / (0.5f * t));
+  if (s <= t) return green;
+  return glm::mix(orange, red, std::min(1.0f, (s - t) / t));
 }
 
 std::string fitReportJson(const std::vector<FitReport>& reports) {

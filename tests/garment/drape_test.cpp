@@ -259,6 +259,28 @@ TEST(Drape, FitReportJsonHasTheDocumentedShape) {
   EXPECT_DOUBLE_EQ(j[0]["max_penetration_mm"].get<double>(), 1.3);
 }
 
+// The fit map's colours follow the too-tight girth strain threshold: blue without stretch, green
+// up to the threshold (fits), orange just beyond it, red at twice it; a tighter threshold moves them.
+TEST(Drape, FitMapColoursFollowTheVerdictThreshold) {
+  const FitThresholds th;
+  const float t = th.tight_girth_strain;
+  auto isBlue = [](glm::vec3 c) { return c.b > 0.8f && c.r < 0.2f; };
+  auto isGreen = [](glm::vec3 c) { return c.g > 0.8f && c.r < 0.2f && c.b < 0.3f; };
+  auto isRed = [](glm::vec3 c) { return c.r > 0.8f && c.g < 0.1f; };
+  EXPECT_TRUE(isBlue(fitMapColour(-0.02f, th)));
+  EXPECT_TRUE(isBlue(fitMapColour(0.0f, th)));
+  EXPECT_TRUE(isBlue(fitMapColour(std::nanf(""), th)));
+  EXPECT_TRUE(isGreen(fitMapColour(0.5f * t, th)));
+  EXPECT_TRUE(isGreen(fitMapColour(t, th)));
+  const glm::vec3 above = fitMapColour(t * 1.01f, th);
+  EXPECT_GT(above.r, 0.9f) << "just beyond the threshold must not look green";
+  EXPECT_TRUE(isRed(fitMapColour(2.0f * t, th)));
+  EXPECT_TRUE(isRed(fitMapColour(10.0f * t, th)));
+  FitThresholds strict = th;
+  strict.tight_girth_strain = 0.5f * t;
+  EXPECT_GT(fitMapColour(t, strict).r, 0.8f);
+}
+
 TEST(Drape, RejectsBadOptions) {
   DrapeOptions o = fastOptions();
   o.dt_s = 0.0f;

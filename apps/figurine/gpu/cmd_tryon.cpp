@@ -27,7 +27,10 @@ void printHelp() {
       "lists them on stdout. Garments are layered as in `figurine drape` (by the layer of their\n"
       "garment file: a T-shirt over a skirt's waistband).\n"
       "Person options as in `figurine fill --help` (default: women's size 38).\n"
-      "  --fit-map  colour garments by their stretch round the body (blue 0 %%, green 2 %%, red >= 6 %%)\n");
+      "  --fit-map  colour garments by their stretch round the body (mean of the edges round it at\n"
+      "             each vertex), on the verdict's scale: blue = no stretch (slack), blending to\n"
+      "             green at 2 %%, green up to 4 %% (fits), orange above 4 %% (the too_tight girth\n"
+      "             strain) turning red at 8 %% and beyond\n");
 }
 
 int run(std::vector<std::string> argv_s) {

@@ -109,6 +109,11 @@ struct DrapedGarment {
   /// Per vertex: the same over its edges within 45° of the pattern's horizontal (round the body:
   /// the stretch a too-small garment shows; what the fit map draws).
   std::vector<float> cross_strain;
+  /// Per vertex: the mean stretch len/rest − 1 (signed: negative = slack) of the edges within 45°
+  /// of the pattern's horizontal at it, pooled over welded vertices: the local counterpart of
+  /// RegionFit::girth_strain (a mean, not a maximum, so one stretched edge does not colour a band
+  /// that fits), smoothed twice over the mesh neighbours. What the fit map draws (fitMapColour).
+  std::vector<float> fit_strain;
   int frames = 0;                       ///< frames simulated (sewing + settling)
   bool settled = false;                 ///< reached rest before max_settle_frames
   double wall_s = 0.0;                  ///< wall time of the simulation
@@ -238,6 +243,12 @@ struct FitReport {
 /// strain from the draped edges. Verdicts: see FitThresholds and assets/garments/README.md.
 FitReport measureFit(const DrapedGarment& draped, const Pattern& pattern, const Body& body,
                      const FitThresholds& thresholds = {});
+
+/// Fit-map colour (linear RGB) of a vertex's fit strain (DrapedGarment::fit_strain), tied to the
+/// too-tight girth strain t = thresholds.tight_girth_strain (4 %): blue at 0 or less (slack, no
+/// strain), blending to green at t/2, green up to t (fits), then orange just above t turning red
+/// at 2t and beyond (stretched past the too-tight threshold).
+glm::vec3 fitMapColour(float fit_strain, const FitThresholds& thresholds = {});
 
 /// The fit reports as JSON text: [{"garment", "size", "regions": [...], "max_penetration_mm"}].
 std::string fitReportJson(const std::vector<FitReport>& reports);
