@@ -736,6 +736,7 @@ namespace {
 
 constexpr std::uint32_t kNoAnchor = std::numeric_limits<std::uint32_t>::max();
 constexpr float kAnchorLiftM = 0.001f;
+constexpr std::uint8_t kBuriedUnknown = 0, kNotBuried = 1, kBuried = 2;
 
 // Segment p + t d, t in [0, 1], against triangle (a, b, c), both sides. Returns t or a negative
 // value.
@@ -755,6 +756,8 @@ Status MotionCheckOptions::validate() const {
     return bad("tunnel_min_thickness_m", tunnel_min_thickness_m, "in 0..0.1");
   if (!(tunnel_min_depth_m >= 0.0f && tunnel_min_depth_m <= 0.05f))
     return bad("tunnel_min_depth_m", tunnel_min_depth_m, "in 0..0.05");
+  if (!(tunnel_min_depth_fraction >= 0.0f && tunnel_min_depth_fraction <= 1.0f))
+    return bad("tunnel_min_depth_fraction", tunnel_min_depth_fraction, "in 0..1");
   return Status::ok();
 }
 
@@ -875,25 +878,29 @@ glm::vec3 MotionCheck::triangleNormal(std::span<const glm::vec3> body, std::uint
   return l > 1e-20f ? n / l : glm::vec3(0.0f);
 }
 
-void MotionCheck::findBuried(std::span<const glm::vec3> body) {
+void MotionCheck::findBuried(std::span<const glm::vec3> /*body*/) {
+  // Buried or not is decided on demand (isBuried) for the triangles the check meets, cached for
+  // the frame: evaluating every body triangle each frame was 61 % of `figurine animate`'s CPU.
+  m_buried.assign(m_triangles.size() / 3, kBuriedUnknown);
+  m_buried_count = 0;
+}
+
+bool MotionCheck::isBuried(std::span<const glm::vec3> body, std::uint32_t t) {
   // A triangle is buried when a point 1 mm above its centroid lies inside another part of the
   // body: skinning made two parts overlap there (armpit, groin). Cloth cannot be outside such a
   // surface, so contacts with it are not counted against the garment.
-  const std::size_t n = m_triangles.size() / 3;
-  m_buried.assign(n, 0);
-  m_buried_count = 0;
-  if (!m_options.ignore_self_intersections) return;
-  for (std::size_t t = 0; t < n; ++t) {
-    const glm::vec3 nt = triangleNormal(body, static_cast<std::uint32_t>(t));
+  if (!m_options.ignore_self_intersections) return false;
+  if (m_buried[t] == kBuriedUnknown) {
+    const glm::vec3 nt = triangleNormal(body, t);
     const glm::vec3 c = (body[m_triangles[3 * t]] + body[m_triangles[3 * t + 1]] + body[m_triangles[3 * t + 2]]) / 3.0f +
                         nt * kAnchorLiftM;
     glm::vec3 q(0.0f);
-    const std::uint32_t o = closest(body, c, 0.03f, static_cast<std::uint32_t>(t), q);
-    if (o != kNoAnchor && glm::dot(c - q, triangleNormal(body, o)) < 0.0f) {
-      m_buried[t] = 1;
-      ++m_buried_count;
-    }
+    const std::uint32_t o = closest(body, c, 0.03f, t, q);
+    const bool buried = o != kNoAnchor && glm::dot(c - q, triangleNormal(body, o)) < 0.0f;
+    m_buried[t] = buried ? kBuried : kNotBuried;
+    m_buried_count += buried ? 1 : 0;
   }
+  return m_buried[t] == kBuried;
 }
 
 void MotionCheck::anchor(std::span<const glm::vec3> body, std::span<const glm::vec3> garment) {
@@ -910,12 +917,57 @@ void MotionCheck::anchor(std::span<const glm::vec3> body, std::span<const glm::v
   }
 }
 
-float MotionCheck::insideDepth(std::span<const glm::vec3> body, const glm::vec3& p) {
+float MotionCheck::insideDepth(std::span<const glm::vec3> body, const glm::vec3& p, glm::vec3* q_out) {
   // Distance to the closest body triangle (Ericson 2005 §5.1.5) from a point known to be inside:
   // its depth. Searched within 5 cm; deeper counts as 5 cm.
   glm::vec3 q(0.0f);
   constexpr float kReachM = 0.05f;
-  return closest(body, p, kReachM, kNoAnchor, q) == kNoAnchor ? kReachM : glm::length(q - p);
+  const bool found = closest(body, p, kReachM, kNoAnchor, q) != kNoAnchor;
+  if (q_out) *q_out = found ? q : p;
+  return found ? glm::length(q - p) : kReachM;
+}
+
+float MotionCheck::rayExit(std::span<const glm::vec3> body, const glm::vec3& o, const glm::vec3& dir, float max_m) {
+  // The first body triangle the ray o + t dir (unit dir, 0 < t <= max_m) meets (Möller & Trumbore
+  // 1997): the grid cells of points a quarter cell apart along it, each triangle tested once.
+  float best = max_m;
+  ++m_query;
+  const int samples = std::max(1, static_cast<int>(std::ceil(max_m / (0.25f * m_cell_m))));
+  std::size_t last_cell = std::numeric_limits<std::size_t>::max();
+  for (int k = 0; k <= samples; ++k) {
+    const float t = max_m * static_cast<float>(k) / static_cast<float>(samples);
+    if (t > best + m_cell_m) break;
+    const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor((o + dir * t - m_grid_min) / m_cell_m)), glm::ivec3(0),
+                                    glm::ivec3(m_nx - 1, m_ny - 1, m_nz - 1));
+    const std::size_t cell = (std::size_t(c.z) * m_ny + c.y) * m_nx + c.x;
+    if (cell == last_cell) continue;
+    last_cell = cell;
+    for (std::uint32_t e = m_cell_start[cell]; e < m_cell_start[cell + 1]; ++e) {
+      const std::uint32_t tri = m_cell_tris[e];
+      if (m_stamp[tri] == m_query) continue;
+      m_stamp[tri] = m_query;
+      const float th = detail::rayTriangle(o, dir, body[m_triangles[3 * tri]], body[m_triangles[3 * tri + 1]],
+                                           body[m_triangles[3 * tri + 2]], 1e-20f);
+      if (th > 1e-6f && th < best) best = th;
+    }
+  }
+  return best;
+}
+
+// Whether the middle m of an inside stretch lies in the core of the body part: its depth d, and
+// the distance e from m on through the part, away from the nearest surface point, to the far
+// surface; the part is d + e thick there, and m is in its core when 2d / (d + e) reaches the
+// option's fraction. Also deeper than tunnel_min_depth_m.
+bool MotionCheck::deepInside(std::span<const glm::vec3> body, const glm::vec3& m) {
+  glm::vec3 q(0.0f);
+  const float d = insideDepth(body, m, &q);
+  if (!(d > m_options.tunnel_min_depth_m)) return false;
+  if (m_options.tunnel_min_depth_fraction <= 0.0f) return true;
+  const glm::vec3 away = m - q;
+  const float l = glm::length(away);
+  if (!(l > 1e-7f)) return true;
+  const float e = rayExit(body, m, away / l, 0.5f);
+  return 2.0f * d / (d + e) >= m_options.tunnel_min_depth_fraction;
 }
 
 int MotionCheck::passes(std::span<const glm::vec3> body, const glm::vec3& a, const glm::vec3& b, float min_inside_m) {
@@ -953,8 +1005,8 @@ int MotionCheck::passes(std::span<const glm::vec3> body, const glm::vec3& a, con
   for (const Hit& h : m_hits) {
     if (n == 0 || (h.t - last) * len > 5e-5f) {
       if (n % 2 == 0) entered = h;
-      else if ((h.t - entered.t) * len > min_inside_m && !m_buried[entered.tri] && !m_buried[h.tri] &&
-               insideDepth(body, a + d * (0.5f * (entered.t + h.t))) > m_options.tunnel_min_depth_m)
+      else if ((h.t - entered.t) * len > min_inside_m && !isBuried(body, entered.tri) && !isBuried(body, h.tri) &&
+               deepInside(body, a + d * (0.5f * (entered.t + h.t))))
         ++through;
       ++n;
     }
@@ -995,12 +1047,11 @@ core::Result<FrameCheck> MotionCheck::check(std::span<const glm::vec3> body_posi
       posed, std::vector<glm::vec3>(garment_positions_m.begin(), garment_positions_m.end()), 0.1f);
   buildGrid(body_positions_m);
   findBuried(body_positions_m);
-  fc.buried_triangles = m_buried_count;
   for (std::size_t g = 0; g < sd.size(); ++g) {
     if (!(sd[g] < 0.0f)) continue;
     glm::vec3 q(0.0f);
     const std::uint32_t t = closest(body_positions_m, garment_positions_m[g], 0.1f, kNoAnchor, q);
-    if (t != kNoAnchor && m_buried[t]) continue;  // inside where the body overlaps itself
+    if (t != kNoAnchor && isBuried(body_positions_m, t)) continue;  // inside where the body overlaps itself
     fc.max_penetration_m = std::max(fc.max_penetration_m, -sd[g]);
     if (-sd[g] > m_options.allowed_depth_m) {
       ++fc.penetrating;
@@ -1026,6 +1077,7 @@ core::Result<FrameCheck> MotionCheck::check(std::span<const glm::vec3> body_posi
       fc.tunnelled_vertices.push_back(static_cast<std::uint32_t>(g));
     }
   }
+  fc.buried_triangles = m_buried_count;
   anchor(body_positions_m, garment_positions_m);
   return fc;
 }

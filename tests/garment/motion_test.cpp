@@ -202,12 +202,49 @@ TEST(MotionCheck, ASlideRoundTheLimbIsNotATunnel) {
   EXPECT_EQ(fc->penetrating, 0);
   MotionCheckOptions lengths_only;
   lengths_only.tunnel_min_depth_m = 0.0f;
+  lengths_only.tunnel_min_depth_fraction = 0.0f;
   auto strict = MotionCheck::create(body.triangles, nullptr, lengths_only);
   ASSERT_TRUE(strict.isOk());
   ASSERT_TRUE(strict->begin(body.positions_m, start).isOk());
   auto fs = strict->check(body.positions_m, slid);
   ASSERT_TRUE(fs.isOk());
   EXPECT_EQ(fs->tunnelled, 1);
+}
+
+TEST(MotionCheck, ALongSlideRoundTheLimbIsNotATunnelAPassThroughItIs) {
+  // A point 3 mm outside the limb slides 100 degrees round it between two frames: its straight
+  // path's inside stretch is ~1.8 cm deep in the middle (over tunnel_min_depth_m), but that is
+  // 2d / (d + e) = 1 - cos(50 deg) = 0.36 of the limb's half-thickness: a chord, not a pass.
+  const Body body = limb();
+  const float r = 0.053f, a = 100.0f * kPi / 180.0f;
+  const std::vector<glm::vec3> start = {{r, 0.8f, 0.0f}, {-0.08f, 0.8f, 0.0f}};
+  const std::vector<glm::vec3> slid = {{r * std::cos(a), 0.8f, r * std::sin(a)}, {-0.08f, 0.8f, 0.0f}};
+  auto check = MotionCheck::create(body.triangles, nullptr);
+  ASSERT_TRUE(check.isOk());
+  ASSERT_TRUE(check->begin(body.positions_m, start).isOk());
+  auto fc = check->check(body.positions_m, slid);
+  ASSERT_TRUE(fc.isOk()) << fc.status().message();
+  EXPECT_EQ(fc->tunnelled, 0);
+  // The depth rule alone (fraction 0) counts the same chord.
+  MotionCheckOptions depth_only;
+  depth_only.tunnel_min_depth_fraction = 0.0f;
+  auto strict = MotionCheck::create(body.triangles, nullptr, depth_only);
+  ASSERT_TRUE(strict.isOk());
+  ASSERT_TRUE(strict->begin(body.positions_m, start).isOk());
+  auto fs = strict->check(body.positions_m, slid);
+  ASSERT_TRUE(fs.isOk());
+  EXPECT_EQ(fs->tunnelled, 1);
+  // The limb moves 16 cm left through the second point, a quarter radius off its axis (z = 1.25
+  // cm): the path's middle is 3.75 cm deep of a 5 cm half-thickness (ratio 0.75), a tunnel.
+  const std::vector<glm::vec3> beside = {{r, 0.8f, 0.0f}, {-0.08f, 0.8f, 0.0125f}};
+  ASSERT_TRUE(check->begin(body.positions_m, beside).isOk());
+  const auto moved = transformed(body.positions_m, glm::translate(glm::mat4(1.0f), {-0.16f, 0.0f, 0.0f}));
+  const std::vector<glm::vec3> after = {{r - 0.16f, 0.8f, 0.0f}, {-0.08f, 0.8f, 0.0125f}};
+  auto through = check->check(moved, after);
+  ASSERT_TRUE(through.isOk());
+  EXPECT_EQ(through->tunnelled, 1);
+  ASSERT_EQ(through->tunnelled_vertices.size(), 1u);
+  EXPECT_EQ(through->tunnelled_vertices[0], 1u);
 }
 
 TEST(MotionCheck, FindsAnExplodedGarment) {
@@ -248,6 +285,11 @@ TEST(MotionCheck, RejectsBadInput) {
   r = MotionCheck::create(body.triangles, nullptr, o);
   ASSERT_FALSE(r.isOk());
   EXPECT_NE(r.status().message().find("tunnel_min_depth_m"), std::string::npos) << r.status().message();
+  o = {};
+  o.tunnel_min_depth_fraction = 1.5f;
+  r = MotionCheck::create(body.triangles, nullptr, o);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_NE(r.status().message().find("tunnel_min_depth_fraction = 1.5"), std::string::npos) << r.status().message();
   auto empty = MotionCheck::create({}, nullptr);
   ASSERT_FALSE(empty.isOk());
   EXPECT_NE(empty.status().message().find("multiple of 3"), std::string::npos) << empty.status().message();

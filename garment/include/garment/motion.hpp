@@ -142,6 +142,13 @@ struct MotionCheckOptions {
   /// a path through the thinnest part a garment meets, a finger (~1 cm), is ~5 mm deep in its
   /// middle, through a wrist (~4 cm) ~2 cm.
   float tunnel_min_depth_m = 0.004f;
+  /// ... and that middle must lie nearer the body part's core than its surface: its depth is at
+  /// least this fraction (0..1) of the part's half-thickness there (depth d to the nearest
+  /// surface, plus the distance e on through the part to its far surface: ratio 2d / (d + e)).
+  /// Cloth sliding by an angle θ round a round limb between two frames cuts a chord of ratio
+  /// 1 − cos(θ/2) (0.5 at 120 degrees); a pass through the limb near its axis approaches 1.
+  /// 0 turns this test off.
+  float tunnel_min_depth_fraction = 0.5f;
   /// Skinning can make two body parts overlap (armpit, groin); with this on, garment vertices
   /// inside the body at such a buried surface, and paths entering or leaving through one, are not
   /// counted (FrameCheck::buried_triangles says how much of the body overlaps).
@@ -156,11 +163,14 @@ struct FrameCheck {
   int penetrating = 0;             ///< vertices deeper than allowed_depth_m
   /// Vertices whose straight path from their anchor (the closest body point of the previous
   /// frame, carried along with the body) to their new position enters and leaves the body, inside
-  /// for more than tunnel_min_thickness_m and deeper than tunnel_min_depth_m in the middle of that
-  /// stretch: the vertex went through a body part (e.g. an arm).
+  /// for more than tunnel_min_thickness_m and deeper than tunnel_min_depth_m (and than
+  /// tunnel_min_depth_fraction of the part's half-thickness) in the middle of that stretch: the vertex went through a body part (e.g. an arm).
   int tunnelled = 0;
   float max_edge_ratio = 1.0f;     ///< longest stretch edge / its rest length
-  int buried_triangles = 0;        ///< body triangles inside another part of the body
+  /// Body triangles found inside another part of the body, among those the check looked at (the
+  /// closest triangle of each vertex inside the body, the ends of each tunnel candidate's inside
+  /// stretches): buried status is decided on demand.
+  int buried_triangles = 0;
   bool finite = true;              ///< every garment position finite
   bool exploded = false;           ///< !finite or max_edge_ratio above the option's bound
 
@@ -196,11 +206,14 @@ class MotionCheck {
   void buildGrid(std::span<const glm::vec3> body);
   void anchor(std::span<const glm::vec3> body, std::span<const glm::vec3> garment);
   int passes(std::span<const glm::vec3> body, const glm::vec3& a, const glm::vec3& b, float min_inside_m);
-  float insideDepth(std::span<const glm::vec3> body, const glm::vec3& p);
+  float insideDepth(std::span<const glm::vec3> body, const glm::vec3& p, glm::vec3* q_out = nullptr);
+  float rayExit(std::span<const glm::vec3> body, const glm::vec3& o, const glm::vec3& dir, float max_m);
+  bool deepInside(std::span<const glm::vec3> body, const glm::vec3& m);
   std::uint32_t closest(std::span<const glm::vec3> body, const glm::vec3& p, float radius_m, std::uint32_t skip,
                         glm::vec3& q_out);
   glm::vec3 triangleNormal(std::span<const glm::vec3> body, std::uint32_t t) const;
   void findBuried(std::span<const glm::vec3> body);
+  bool isBuried(std::span<const glm::vec3> body, std::uint32_t t);
 
   std::vector<std::uint32_t> m_triangles;
   std::shared_ptr<const cloth::Fabric> m_fabric;
