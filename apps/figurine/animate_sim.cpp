@@ -275,7 +275,10 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
       double coll = 0.0, cl = 0.0;
       FIG_RETURN_IF_ERROR(advanceGarments(k, t));
       for (std::size_t g = 0; g < motions.size(); ++g) {
-        coll += motions[g].lastTimings().collider_ms;
+        // The collider stage: moving the body collider, and the per-step selections of the
+        // pinch pass (with the waistband pins) and of the body-point pass.
+        const garment::MotionTimings& mt = motions[g].lastTimings();
+        coll += mt.collider_ms + mt.pinch_ms + mt.contact_ms;
         cl += motions[g].lastTimings().cloth_ms;
         FIG_ASSIGN_OR_RETURN(const garment::FrameCheck fc, checks[g].check(body_x, motions[g].positions()));
         GarmentMotionFigures& f = an.figures[g];

@@ -159,12 +159,13 @@ void expectGarmentsStayOn(const nlohmann::json& report, double tunnel_fraction =
 TEST(AnimateCli, DressedWalkStaysOnAndExportsAPlayableGltf) {
   const Played p = play("walk", "walk", "1.1");
   // KNOWN SHORTFALL (see bench/README.md, animation): in the walk the swinging hands and thighs
-  // still pass through the coarse (5 cm) skirt and T-shirt in 1-4 % of vertex-frames and edges
-  // stretch up to ~3x; this bounds it so a regression (or an explosion) fails, it does not meet
-  // the zero-tunnelling contract. With the reshaped female pool (acf2bd5: rounder hips)
-  // the 5 cm skirt's edges between the thighs reach 3.1x at full stride, over MotionCheck's
-  // 3.0 explosion flag; no numbers blow up (a real explosion goes far beyond 4).
-  expectGarmentsStayOn(p.report, 0.06, 4.0);
+  // still pass through the coarse (5 cm) skirt and T-shirt in 1-4 % of vertex-frames; this
+  // bounds it so a regression (or an explosion) fails, it does not meet the issue's
+  // zero-tunnelling contract. The stretch is held to MotionCheck's explosion flag (3.0) again:
+  // the 3.1x of the fourth session's 5 cm skirt between the thighs is gone with today's drape
+  // (70067a9's collision proxy): 2.3x with the waistband free, 2.6x pinned to the waist
+  // (MotionOptions::pin_waistband), T-shirt 2.7-2.9x (bench/README.md, animation).
+  expectGarmentsStayOn(p.report, 0.06, 3.0);
   EXPECT_EQ(p.report["clip"], "walk");
   EXPECT_EQ(p.report["frames"].get<int>(), 18);  // round(1.1 * 15) + 1
   for (const char* stage : {"sampling", "skinning", "collider", "cloth"})
@@ -214,11 +215,10 @@ TEST(AnimateCli, DressedWalkStaysOnAndExportsAPlayableGltf) {
   EXPECT_EQ(j["errors"].get<int>(), 0) << out;
 }
 
-// KNOWN SHORTFALL (fourth session): the turn kept every vertex within the skin offset until the
-// garment and cloth changes of this session (3.57 mm on the previous pool, 3.2 mm on acf2bd5's:
-// 2-7 of ~10,400 T-shirt vertex-frames, at spine_02 where the upper arm presses the cloth onto
-// the torso). Bounded at 0.1 % of vertex-frames until the pinch is resolved (bench/README.md).
-TEST(AnimateCli, DressedTurnStaysOn) { expectGarmentsStayOn(play("turn", "turn", "2").report, 0.001); }
+// The full contract. The T-shirt cloth the upper arm presses onto the torso at spine_02 (2-7 of
+// ~10,400 vertex-frames 3.2-3.8 mm deep in the fourth session) is solved against both surfaces by
+// GarmentMotion's pinch pass (MotionOptions::resolve_pinches).
+TEST(AnimateCli, DressedTurnStaysOn) { expectGarmentsStayOn(play("turn", "turn", "2").report); }
 
 // Raising the arms: at most 0.1 % of T-shirt vertex-frames cross at the armpit, where skinning
 // folds the body into itself (1 of 5,865 measured).
