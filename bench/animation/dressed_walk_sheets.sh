@@ -6,7 +6,7 @@
 # FIGURINE_BINARY: a build's apps/figurine with the renderer (FIGURINE_BUILD_ENGINE=ON).
 set -euo pipefail
 bin=$1 which=${2:-both}
-root=$(cd "$(dirname "$0")/.." && pwd)
+root=$(cd "$(dirname "$0")/../.." && pwd)
 sheet() {  # POOL OUT GARMENT...
   local pool=$1 out=$2
   shift 2
