@@ -239,6 +239,7 @@ class FigurineRun final : public ClothRun {
     if (const char* e = std::getenv("FIGURINE_BENCH_REST_SPEED")) prm.rest_speed_m_s = std::strtof(e, nullptr);
     if (const char* e = std::getenv("FIGURINE_BENCH_SLEEP_SPEED")) prm.sleep_speed_m_s = std::strtof(e, nullptr);
     if (const char* e = std::getenv("FIGURINE_BENCH_STRAIN_LIMIT")) prm.strain_limit_iterations = std::atoi(e);
+    if (const char* e = std::getenv("FIGURINE_BENCH_MAX_STRETCH")) prm.max_stretch = std::strtof(e, nullptr);
     if (!allow_sleep) prm.sleep_speed_m_s = 0.0f;
     if (!m_instance->setParams(prm).isOk()) std::abort();
     m_solver.emplace(std::move(cloth::Solver::create({threads})).value());

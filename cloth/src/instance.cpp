@@ -55,6 +55,7 @@ Status SimParams::validate() const {
     return Status::invalidArgument("strain_limit_iterations = " +
                                    std::to_string(strain_limit_iterations) +
                                    ": must be within [0, 16]");
+  FIG_RETURN_IF_ERROR(rangeCheck("max_stretch", max_stretch, 0.0f, 1.0f));
   FIG_RETURN_IF_ERROR(rangeCheck("stretch_compliance", stretch_compliance, 0.0f, 1e3f));
   FIG_RETURN_IF_ERROR(rangeCheck("shear_compliance", shear_compliance, 0.0f, 1e3f));
   FIG_RETURN_IF_ERROR(rangeCheck("bend_compliance", bend_compliance, 0.0f, 1e3f));

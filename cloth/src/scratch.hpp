@@ -81,6 +81,14 @@ struct Instance::Scratch {
   };
   PhaseSoa phase[kPhaseCount];
   std::vector<float> stretch_rigid_inv_den;  // 1/(w_i + w_j) per stretch constraint
+  // Per-substep strain limit: stretch constraints of each particle (CSR, built once) and the
+  // heap of edges above the limit, keyed by the height of their higher end.
+  std::vector<std::uint32_t> stretch_adj_first, stretch_adj;
+  struct LimitItem {
+    float height;
+    std::uint32_t edge;
+  };
+  std::vector<LimitItem> limit_heap;
   std::vector<std::vector<float>> batch_tmp;  // per thread, 4 floats per constraint of a colour
 };
 

@@ -205,6 +205,92 @@ bool isSeam(const Instance::Scratch& s, std::uint32_t a, std::uint32_t b) {
   return std::binary_search(s.seam_keys.begin(), s.seam_keys.end(), key);
 }
 
+// Per-substep strain limit (SimParams::max_stretch): strain limiting after Provot 1995 ("Deformation
+// Constraints in a Mass-Spring Model to Describe Rigid Cloth Behavior", §5: an edge longer than
+// (1 + τ_c)·rest is shortened to that length), ordered and weighted as shock propagation
+// (Guendelman, Bridson & Fedkiw 2003, "Nonconvex Rigid Bodies with Stacking", §7: the supporting
+// body is treated as immovable while the one it supports is projected, processed from the support
+// outwards). Here the support of a hanging cloth is upwards: for an edge (i, j) above the limit
+// the higher particle along −g (a pinned one always) stays and the lower one moves by the whole
+// excess along the edge, x_low ← x_low + (len − L)·(x_high − x_low)/len, and the edges are taken
+// from a max-heap on the height of their higher end, an edge re-entering the heap when a move
+// pushes it over the limit; so one pass straightens a whole chain top-down, where a Gauss-Seidel
+// sweep in colour order moves a correction one or two edges. Only edges above the limit are
+// touched (the XPBD stretch phase before it does the physics; this removes its residual, which
+// grows with the chain length at a fixed iteration count). Without gravity both ends move by
+// their inverse masses. Serial, in a fixed order: the same for any thread count.
+void limitStretch(Instance::Scratch& s, std::vector<glm::vec3>& x, const std::vector<float>& w,
+                  const glm::vec3& gravity, float limit_ratio) {
+  const auto& soa = s.phase[static_cast<int>(Phase::kStretch)];
+  const std::size_t ne = soa.i.size();
+  const float g_len = glm::length(gravity);
+  const glm::vec3 up = g_len > 0.0f ? -gravity / g_len : glm::vec3(0.0f);
+  auto height = [&](std::uint32_t k) {
+    return w[k] == 0.0f ? std::numeric_limits<float>::max() : glm::dot(x[k], up);
+  };
+  auto over = [&](std::uint32_t e) {
+    const glm::vec3 d = x[soa.j[e]] - x[soa.i[e]];
+    const float lim = limit_ratio * soa.rest[e];
+    return glm::dot(d, d) > lim * lim;
+  };
+  auto less = [](const Instance::Scratch::LimitItem& a, const Instance::Scratch::LimitItem& b) {
+    return a.height < b.height || (a.height == b.height && a.edge > b.edge);
+  };
+  auto& heap = s.limit_heap;
+  heap.clear();
+  for (std::uint32_t e = 0; e < ne; ++e)
+    if (over(e)) heap.push_back({std::max(height(soa.i[e]), height(soa.j[e])), e});
+  if (heap.empty()) return;
+  std::make_heap(heap.begin(), heap.end(), less);
+  // Bounded work: where the limit cannot be met (pins farther apart than the limit allows, a
+  // level chain pulled at both ends), the excess would be handed back and forth.
+  std::size_t budget = std::min(4 * ne, 2 * heap.size() + 64);
+  while (!heap.empty() && budget > 0) {
+    --budget;
+    std::pop_heap(heap.begin(), heap.end(), less);
+    const std::uint32_t e = heap.back().edge;
+    heap.pop_back();
+    const std::uint32_t i = soa.i[e], j = soa.j[e];
+    const glm::vec3 d = x[j] - x[i];
+    const float len2 = glm::dot(d, d);
+    const float lim = limit_ratio * soa.rest[e];
+    if (!(len2 > lim * lim) || (w[i] == 0.0f && w[j] == 0.0f)) continue;
+    const float len = std::sqrt(len2);
+    const glm::vec3 corr = d * ((len - lim) / len);  // the whole excess, from i towards j
+    // Shares of the excess: by inverse mass for a level edge, all of it to the lower end for an
+    // edge steeper than 30° (elevation e = min(1, 2 |Δh| / len)), blended in between; a pinned
+    // end never moves.
+    const bool i_high = height(i) >= height(j);
+    const std::uint32_t hi_k = i_high ? i : j, lo_k = i_high ? j : i;  // higher / lower end
+    const float dh = std::abs(glm::dot(d, up));
+    const float elev = std::min(1.0f, 2.0f * dh / len);
+    const float mass_share = w[lo_k] / (w[lo_k] + w[hi_k]);
+    const float lo_share = w[lo_k] == 0.0f ? 0.0f : mass_share + elev * (1.0f - mass_share);
+    const float share_i = i_high ? 1.0f - lo_share : lo_share;
+    std::uint32_t moved[2];
+    int nm = 0;
+    if (share_i > 0.0f) {
+      x[i] += corr * share_i;
+      moved[nm++] = i;
+    }
+    if (share_i < 1.0f) {
+      x[j] -= corr * (1.0f - share_i);
+      moved[nm++] = j;
+    }
+    for (int m = 0; m < nm; ++m) {
+      const std::uint32_t k = moved[m];
+      for (std::uint32_t a = s.stretch_adj_first[k]; a < s.stretch_adj_first[k + 1]; ++a) {
+        const std::uint32_t e2 = s.stretch_adj[a];
+        // Downwards only: the edges that k now hangs below it (without gravity, none).
+        const std::uint32_t other = soa.i[e2] == k ? soa.j[e2] : soa.i[e2];
+        if (e2 == e || !(height(k) > height(other)) || !over(e2)) continue;
+        heap.push_back({std::max(height(soa.i[e2]), height(soa.j[e2])), e2});
+        std::push_heap(heap.begin(), heap.end(), less);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 // The step, as in [Small] Algorithm 1 with collision detection hoisted out of the substep loop
@@ -668,6 +754,23 @@ Status Solver::step(Instance& inst, float dt_s) {
       s.stretch_rigid_inv_den[k] = den > 0.0f ? 1.0f / den : 0.0f;
     }
   }
+  // Stretch constraints per particle, for the per-substep strain limit (built once).
+  const bool limit_on = prm.max_stretch > 0.0f;
+  if (limit_on && s.stretch_adj_first.size() != n + 1) {
+    const auto& soa = s.phase[static_cast<int>(Phase::kStretch)];
+    s.stretch_adj_first.assign(n + 1, 0);
+    for (std::size_t k = 0; k < soa.i.size(); ++k) {
+      ++s.stretch_adj_first[soa.i[k] + 1];
+      ++s.stretch_adj_first[soa.j[k] + 1];
+    }
+    for (std::size_t k = 0; k < n; ++k) s.stretch_adj_first[k + 1] += s.stretch_adj_first[k];
+    s.stretch_adj.resize(2 * soa.i.size());
+    std::vector<std::uint32_t> cur(s.stretch_adj_first.begin(), s.stretch_adj_first.end() - 1);
+    for (std::uint32_t k = 0; k < soa.i.size(); ++k) {
+      s.stretch_adj[cur[soa.i[k]]++] = k;
+      s.stretch_adj[cur[soa.j[k]]++] = k;
+    }
+  }
   s.batch_tmp.resize(static_cast<std::size_t>(pool.threads));
   for (auto& t : s.batch_tmp) t.resize(4 * largest_colour);
 
@@ -766,6 +869,9 @@ Status Solver::step(Instance& inst, float dt_s) {
     if (sub == substeps - 1)
       for (int it = 0; it < prm.strain_limit_iterations; ++it)
         projectPhase(Phase::kStretch, s.stretch_rigid_inv_den);
+
+    if (limit_on)
+      limitStretch(s, x, w, prm.gravity_m_s2, 1.0f + prm.max_stretch);
 
     // Tethers, seams and attachments (few; serial).
     if (prm.tethers) {

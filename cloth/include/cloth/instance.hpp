@@ -46,6 +46,17 @@ struct SimParams {
   /// Rigid stretch-only sweeps in the last substep of each step (strain limiting, Provot 1995),
   /// 0..16.
   int strain_limit_iterations = 2;
+  /// Per-substep strain limit on the stretch edges (largest len/rest − 1 kept after each
+  /// substep's stretch phase, 0..1; 0 = off): every stretch edge found longer than
+  /// (1 + max_stretch) · rest is shortened to that length by moving the particle lower along
+  /// gravity towards the higher one (the higher one carries the lower: shock propagation), edges
+  /// taken from the highest down so one pass straightens a whole hanging chain. Pinned particles
+  /// are always the higher end; without gravity both ends move by their inverse masses.
+  /// Off by default: on the 128² drape, 0.08 holds the largest edge ratio at 1.09 (1.14 without),
+  /// but costs +20 % per moving frame and delays sleeping (bench/README.md); a limit far below
+  /// the XPBD residual (0.05 against 0.32, or 0.06 on the 128² drape) fights the stretch sweep
+  /// and swings the cloth.
+  float max_stretch = 0.0f;
   /// Linear velocity damping (1/s, ≥ 0): v ← v · max(0, 1 − damping·Δt) each substep. Lumps
   /// the fabric's internal friction and the viscous part of air resistance; 3/s settles a draped
   /// 2 m cloth in about 3-4 s and slows a free fall of 0.25 m by under 10 %.
