@@ -106,6 +106,8 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < x.size() * sizeof(glm::vec3); ++i) h = (h ^ b[i]) * 1099511628211ull;
     return static_cast<unsigned long long>(h);
   };
+  std::printf("ms per frame (wall): sampling %.3f, skinning %.3f, collider %.2f (incl. pinch/pin/point selection), cloth %.1f\n",
+              an->sampling.mean_ms, an->skinning_cpu.mean_ms, an->collider.mean_ms, an->cloth.mean_ms);
   for (std::size_t g = 0; g < an->draped.size(); ++g)
     std::printf("hash %s: draped %016llx, frame 1 %016llx, last %016llx\n", an->figures[g].garment.c_str(),
                 hash(an->draped[g].positions_m), hash(an->garment_frames[g][1]), hash(an->garment_frames[g].back()));

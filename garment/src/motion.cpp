@@ -180,6 +180,9 @@ struct GarmentMotion::State {
   std::vector<std::uint32_t> pinch_tri;  // per step: pinch-capable triangles near the cloth
   std::vector<glm::vec3> pinch_lo, pinch_hi;  // their boxes over the step
   std::vector<float> pinch_motion;       // farthest corner motion over the step
+  std::vector<glm::vec3> pinch_n;        // their unit normals at the step's end
+  std::vector<std::uint32_t> pinch_cand_entry;  // scratch: the current particle's candidates
+  std::vector<float> pinch_cand_d;              // and its distances to their planes
   std::vector<std::uint32_t> pinch_p, pinch_first, pinch_cand, pinch_stamp;
   std::uint32_t pinch_query = 0;
   std::span<const glm::vec3> step_end;  // the body at the end of the current step
@@ -206,6 +209,9 @@ namespace {
 // Pinch pass: two body triangles oppose each other when their normals are more than ~107
 // degrees apart; the body triangles within kReachM of the draped garment's box take part.
 constexpr float kOpposedCos = -0.3f;
+// Two parts skinning pushed into each other by more than this are not a pinch (MotionCheck
+// treats such overlaps as buried surfaces).
+constexpr float kMaxOverlapM = 0.004f;
 constexpr float kReachM = 0.4f;
 constexpr float kPinchCellM = 0.02f;
 // Anchors farther than this from the rest body are left free.
@@ -257,6 +263,11 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
     pinch_motion.push_back(std::sqrt(m2));
   }
   if (pinch_tri.empty()) return;
+  pinch_n.resize(pinch_tri.size());
+  for (std::size_t e = 0; e < pinch_tri.size(); ++e) {
+    const std::uint32_t t = 3 * pinch_tri[e];
+    pinch_n[e] = unitNormal(end[body_triangles[t]], end[body_triangles[t + 1]], end[body_triangles[t + 2]]);
+  }
   pinch_grid.build(pinch_lo, pinch_hi, kPinchCellM);
   pinch_stamp.assign(pinch_tri.size(), 0);
   pinch_query = 0;
@@ -276,22 +287,32 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
                                                         body_step_start[body_triangles[3 * t + 1]],
                                                         body_step_start[body_triangles[3 * t + 2]]);
       const float r = reach + pinch_motion[e];
-      if (glm::dot(q - x[p], q - x[p]) <= r * r) pinch_cand.push_back(t);
+      if (glm::dot(q - x[p], q - x[p]) <= r * r) {
+        pinch_cand.push_back(t);
+        pinch_cand_entry.push_back(e);
+        pinch_cand_d.push_back(glm::dot(x[p] - q, pinch_n[e]));
+      }
     });
-    // Keep the particle only if two of its triangles face each other.
+    // Keep the particle only if two of its triangles face each other (normals at the step's end,
+    // computed once per triangle and step).
+    // ... with the particle between them: the sum of its two distances is the gap between the
+    // surfaces, from a small overlap (-kMaxOverlapM) to what the particle and body can close
+    // over the step (a slab, both distances negative, is a thin part with the particle inside).
     bool opposed = false;
-    for (std::size_t i = first; i < pinch_cand.size() && !opposed; ++i) {
-      const std::uint32_t ti = 3 * pinch_cand[i];
-      const glm::vec3 ni = unitNormal(end[body_triangles[ti]], end[body_triangles[ti + 1]], end[body_triangles[ti + 2]]);
-      for (std::size_t j = i + 1; j < pinch_cand.size(); ++j) {
-        const std::uint32_t tj = 3 * pinch_cand[j];
-        if (glm::dot(ni, unitNormal(end[body_triangles[tj]], end[body_triangles[tj + 1]], end[body_triangles[tj + 2]])) <
-            kOpposedCos) {
+    const std::size_t found = pinch_cand_entry.size();
+    for (std::size_t i = 0; i < found && !opposed; ++i) {
+      const glm::vec3& ni = pinch_n[pinch_cand_entry[i]];
+      for (std::size_t j = i + 1; j < found; ++j) {
+        const float gap = pinch_cand_d[i] + pinch_cand_d[j];
+        if (glm::dot(ni, pinch_n[pinch_cand_entry[j]]) < kOpposedCos && gap > -kMaxOverlapM &&
+            gap < 2.0f * (offset + reach)) {
           opposed = true;
           break;
         }
       }
     }
+    pinch_cand_entry.clear();
+    pinch_cand_d.clear();
     if (!opposed) {
       pinch_cand.resize(first);
       continue;
@@ -348,7 +369,9 @@ void GarmentMotion::State::resolvePinches(std::span<glm::vec3> x, std::span<cons
     float d_b = 1e30f, k = 0.0f;
     for (std::size_t j = 0; j < m; ++j) {
       const float c = glm::dot(n_a, nrm[j]);
-      if (c < kOpposedCos && dist[j] < d_b) {
+      // Facing A across a gap (or a small overlap), not the far side of a thin part the particle
+      // is inside (there both distances are negative and their sum is minus its thickness).
+      if (c < kOpposedCos && dist[j] < d_b && d_a + dist[j] > -kMaxOverlapM) {
         d_b = dist[j];
         k = -c;
       }
