@@ -183,8 +183,8 @@ struct GarmentMotion::State {
   std::vector<glm::vec3> pinch_n;        // their unit normals at the step's end
   std::vector<std::uint32_t> pinch_cand_entry;  // scratch: the current particle's candidates
   std::vector<float> pinch_cand_d;              // and its distances to their planes
-  std::vector<std::uint32_t> pinch_p, pinch_first, pinch_cand, pinch_stamp;
-  std::uint32_t pinch_query = 0;
+  std::vector<glm::vec3> pinch_ctr;      // their centroids at the step's start (grid keys)
+  std::vector<std::uint32_t> pinch_p, pinch_first, pinch_cand;
   std::span<const glm::vec3> step_end;  // the body at the end of the current step
   // Waistband anchors pinned to the body (MotionOptions::pin_waistband): particle, body triangle,
   // barycentrics of its rest closest point and height above it along the triangle's normal.
@@ -246,6 +246,8 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
   pinch_lo.clear();
   pinch_hi.clear();
   pinch_motion.clear();
+  pinch_ctr.clear();
+  float loose = 0.0f;
   for (const std::uint32_t t : pinch_capable) {
     glm::vec3 a(1e30f), b(-1e30f);
     float m2 = 0.0f;
@@ -257,9 +259,17 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
       m2 = std::max(m2, glm::dot(p1 - p0, p1 - p0));
     }
     if (b.x < lo.x || b.y < lo.y || b.z < lo.z || a.x > hi.x || a.y > hi.y || a.z > hi.z) continue;
+    // Each triangle enters the grid once, at its centroid at the step's start (a loose grid:
+    // queries grow by the farthest any triangle's box reaches from its centroid), which keeps
+    // the grid to one entry per triangle instead of one per cell its swept box covers.
+    const glm::vec3 c = (body_step_start[body_triangles[3 * t]] + body_step_start[body_triangles[3 * t + 1]] +
+                         body_step_start[body_triangles[3 * t + 2]]) / 3.0f;
+    const glm::vec3 reach_c = glm::max(b - c, c - a);
+    loose = std::max({loose, reach_c.x, reach_c.y, reach_c.z});
     pinch_tri.push_back(t);
     pinch_lo.push_back(a);
     pinch_hi.push_back(b);
+    pinch_ctr.push_back(c);
     pinch_motion.push_back(std::sqrt(m2));
   }
   if (pinch_tri.empty()) return;
@@ -268,18 +278,13 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
     const std::uint32_t t = 3 * pinch_tri[e];
     pinch_n[e] = unitNormal(end[body_triangles[t]], end[body_triangles[t + 1]], end[body_triangles[t + 2]]);
   }
-  pinch_grid.build(pinch_lo, pinch_hi, kPinchCellM);
-  pinch_stamp.assign(pinch_tri.size(), 0);
-  pinch_query = 0;
+  pinch_grid.build(pinch_ctr, pinch_ctr, kPinchCellM);
   for (std::size_t p = 0; p < x.size(); ++p) {
     if (w[p] == 0.0f) continue;
     const float reach = 2.0f * offset + 0.005f + glm::length(v[p]) * h;
     const glm::vec3 qlo = x[p] - glm::vec3(reach), qhi = x[p] + glm::vec3(reach);
     const std::size_t first = pinch_cand.size();
-    ++pinch_query;
-    pinch_grid.visit(qlo, qhi, [&](std::uint32_t e) {
-      if (pinch_stamp[e] == pinch_query) return;
-      pinch_stamp[e] = pinch_query;
+    pinch_grid.visit(qlo - glm::vec3(loose), qhi + glm::vec3(loose), [&](std::uint32_t e) {
       const glm::vec3 &a = pinch_lo[e], &b = pinch_hi[e];
       if (b.x < qlo.x || b.y < qlo.y || b.z < qlo.z || a.x > qhi.x || a.y > qhi.y || a.z > qhi.z) return;
       const std::uint32_t t = pinch_tri[e];
