@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <glm/ext/vector_int3.hpp>
@@ -60,6 +61,7 @@ struct Instance::Scratch {
   std::vector<glm::vec3> cluster_plo, cluster_phi;  // swept boxes of the cluster's particles
   std::vector<glm::vec3> cluster_tlo, cluster_thi;  // swept boxes of the cluster's triangles
   std::vector<glm::vec3> particle_lo, particle_hi;  // per particle: swept box of this step
+  std::vector<float> particle_reach;                // per particle: |v|·Δt of this step
   std::vector<glm::vec3> tri_lo, tri_hi, tri_v;     // per triangle: box and mean velocity
   std::vector<glm::vec3> tri_glo, tri_ghi;          // ... box grown by the largest pair reach
   std::vector<std::uint32_t> cluster_order;
@@ -80,6 +82,11 @@ struct Instance::Scratch {
     std::vector<float> rest, inv_den;
   };
   PhaseSoa phase[kPhaseCount];
+  // What the denominators were computed for: the inverse masses and α̃ per phase (NaN = never).
+  std::vector<float> den_w;
+  float den_alpha[kPhaseCount] = {std::numeric_limits<float>::quiet_NaN(),
+                                  std::numeric_limits<float>::quiet_NaN(),
+                                  std::numeric_limits<float>::quiet_NaN()};
   std::vector<float> stretch_rigid_inv_den;  // 1/(w_i + w_j) per stretch constraint
   // Per-substep strain limit: stretch constraints of each particle (CSR, built once) and the
   // heap of edges above the limit, keyed by the height of their higher end.

@@ -356,7 +356,9 @@ Status Solver::step(Instance& inst, float dt_s) {
     const float grow_p = 0.75f * self_h;
     s.particle_lo.resize(n);
     s.particle_hi.resize(n);
+    s.particle_reach.resize(n);  // |v|·Δt, read by every cluster pair the particle is in
     for (std::size_t k = 0; k < n; ++k) {
+      s.particle_reach[k] = glm::length(v[k]) * dt_s;
       const glm::vec3 xe = x[k] + v[k] * dt_s + prm.gravity_m_s2 * (dt_s * dt_s);
       s.particle_lo[k] = glm::min(x[k], xe) - glm::vec3(grow_p);
       s.particle_hi[k] = glm::max(x[k], xe) + glm::vec3(grow_p);
@@ -465,7 +467,7 @@ Status Solver::step(Instance& inst, float dt_s) {
               // Only the nearest triangle of the other cluster: neighbouring triangles of a curved
               // layer would otherwise disagree about which side the particle is on.
               const glm::vec3 xi = x[i];
-              const float reach_i = glm::length(v[i]) * dt_s;
+              const float reach_i = s.particle_reach[i];
               const glm::vec3 plo = xi - glm::vec3(reach_i), phi = xi + glm::vec3(reach_i);
               float best = std::numeric_limits<float>::max();
               Instance::Scratch::SelfPair pick{0, 0, 0.0f};
@@ -723,6 +725,15 @@ Status Solver::step(Instance& inst, float dt_s) {
                                     prm.bend_compliance * inv_h2};
   int contacts = 0;
   // Per-constraint denominators 1/(w_i + w_j + α̃) of [XPBD] eq. 18 for this step's α̃ and pins.
+  // They depend on the inverse masses and α̃ only, so they are kept from step to step until
+  // either changes (a pin, a parameter or the step length): the same values, without ~4 divisions
+  // per particle and step.
+  const bool den_fresh = s.den_w == w && s.den_alpha[0] == alpha[0] && s.den_alpha[1] == alpha[1] &&
+                         s.den_alpha[2] == alpha[2];
+  if (!den_fresh) {
+    s.den_w = w;
+    for (int p = 0; p < kPhaseCount; ++p) s.den_alpha[p] = alpha[p];
+  }
   std::size_t largest_colour = 0;
   for (int p = 0; p < kPhaseCount; ++p) {
     const auto cs = fabric.constraints(static_cast<Phase>(p));
@@ -737,10 +748,12 @@ Status Solver::step(Instance& inst, float dt_s) {
         soa.rest[k] = cs[k].rest_length_m;
       }
     }
-    soa.inv_den.resize(cs.size());
-    for (std::size_t k = 0; k < cs.size(); ++k) {
-      const float den = w[cs[k].i] + w[cs[k].j] + alpha[p];
-      soa.inv_den[k] = den > 0.0f ? 1.0f / den : 0.0f;
+    if (!den_fresh || soa.inv_den.size() != cs.size()) {
+      soa.inv_den.resize(cs.size());
+      for (std::size_t k = 0; k < cs.size(); ++k) {
+        const float den = w[cs[k].i] + w[cs[k].j] + alpha[p];
+        soa.inv_den[k] = den > 0.0f ? 1.0f / den : 0.0f;
+      }
     }
     const auto off = fabric.colourOffsets(static_cast<Phase>(p));
     for (std::size_t c = 0; c + 1 < off.size(); ++c)
@@ -748,10 +761,12 @@ Status Solver::step(Instance& inst, float dt_s) {
   }
   {  // rigid (α̃ = 0) stretch denominators for the strain-limiting sweeps
     const auto& soa = s.phase[static_cast<int>(Phase::kStretch)];
-    s.stretch_rigid_inv_den.resize(soa.i.size());
-    for (std::size_t k = 0; k < soa.i.size(); ++k) {
-      const float den = w[soa.i[k]] + w[soa.j[k]];
-      s.stretch_rigid_inv_den[k] = den > 0.0f ? 1.0f / den : 0.0f;
+    if (!den_fresh || s.stretch_rigid_inv_den.size() != soa.i.size()) {
+      s.stretch_rigid_inv_den.resize(soa.i.size());
+      for (std::size_t k = 0; k < soa.i.size(); ++k) {
+        const float den = w[soa.i[k]] + w[soa.j[k]];
+        s.stretch_rigid_inv_den[k] = den > 0.0f ? 1.0f / den : 0.0f;
+      }
     }
   }
   // Stretch constraints per particle, for the per-substep strain limit (built once).
