@@ -220,11 +220,10 @@ TEST(AnimateCli, DressedWalkStaysOnAndExportsAPlayableGltf) {
 // GarmentMotion's pinch pass (MotionOptions::resolve_pinches).
 TEST(AnimateCli, DressedTurnStaysOn) { expectGarmentsStayOn(play("turn", "turn", "2").report); }
 
-// Raising the arms: at most 0.1 % of T-shirt vertex-frames cross at the armpit, where skinning
-// folds the body into itself (1 of 5,865 measured).
-TEST(AnimateCli, DressedArmsRaisedStaysOn) {
-  expectGarmentsStayOn(play("arms_raised", "arms_raised", "1.5").report, 0.001);
-}
+// Raising the arms: the full contract. The armpit, where skinning folds the body into itself,
+// had 1 of 5,865 T-shirt vertex-frames across (tolerated at 0.1 % until the pinch pass; 0 of
+// 7,981 since).
+TEST(AnimateCli, DressedArmsRaisedStaysOn) { expectGarmentsStayOn(play("arms_raised", "arms_raised", "1.5").report); }
 
 TEST(AnimateCli, RendersFrames) {
   const fs::path dir = scratchDir("animate_frames");
