@@ -19,13 +19,14 @@ constexpr const char* kCommand = "tryon";
 void printHelp() {
   std::printf(
       "usage: figurine tryon [person options] --garment NAME:SIZE [--garment NAME:SIZE]...\n"
-      "                      --out DIR [--fit-map] [--edge-cm CM] [--threads N] [--quiet]\n"
+      "                      --out DIR [--fit-map] [--edge-cm CM] [--threads N] [--no-layers]\n"
+      "                      [--quiet]\n"
       "\n"
       "Builds the person's figurine (as `figurine build`), drapes the garments on it (as\n"
       "`figurine drape`) and renders the dressed figurine (as `figurine render`). Writes into DIR:\n"
       "figurine.glb, dressed.glb, fit.json and dressed_{front,side,back,three-quarter}.png, and\n"
       "lists them on stdout. Garments are layered as in `figurine drape` (by the layer of their\n"
-      "garment file: a T-shirt over a skirt's waistband).\n"
+      "garment file: a T-shirt over a skirt's waistband); --no-layers drapes each on the body alone.\n"
       "Person options as in `figurine fill --help` (default: women's size 38).\n"
       "  --fit-map  colour garments by their stretch round the body (mean of the edges round it at\n"
       "             each vertex), on the verdict's scale: blue = no stretch (slack), blending to\n"
@@ -51,7 +52,7 @@ int cmdTryon(int argc, const char* const* argv) {
   for (const char* o : {"out", "edge-cm", "threads"}) spec.value_options.push_back(o);
   spec.multi_options = personMultiOptions();
   spec.multi_options.push_back("garment");
-  spec.flags = {"fit-map", "quiet", "help"};
+  spec.flags = {"fit-map", "quiet", "help", "no-layers"};
   spec.min_positional = 0;
   spec.max_positional = 0;
   int exit_code = 0;
@@ -87,6 +88,7 @@ int cmdTryon(int argc, const char* const* argv) {
   for (const char* o : {"edge-cm", "threads"})
     if (auto v = args->value(o)) drape.insert(drape.end(), {std::string("--") + o, *v});
   if (args->has("fit-map")) drape.push_back("--fit-map");
+  if (args->has("no-layers")) drape.push_back("--no-layers");
   if (args->has("quiet")) drape.push_back("--quiet");
   if (const int rc = run(drape)) return rc;
 
