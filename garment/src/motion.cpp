@@ -181,6 +181,7 @@ struct GarmentMotion::State {
   std::vector<glm::vec3> pinch_lo, pinch_hi;  // their boxes over the step
   std::vector<float> pinch_motion;       // farthest corner motion over the step
   std::vector<glm::vec3> pinch_n;        // their unit normals at the step's end
+  std::vector<glm::vec3> pinch_cand_n;   // per candidate (pinch_cand): that normal
   std::vector<std::uint32_t> pinch_cand_entry;  // scratch: the current particle's candidates
   std::vector<float> pinch_cand_d;              // and its distances to their planes
   std::vector<glm::vec3> pinch_ctr;      // their centroids at the step's start (grid keys)
@@ -226,6 +227,7 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
   pinch_p.clear();
   pinch_first.assign(1, 0);
   pinch_cand.clear();
+  pinch_cand_n.clear();
   if (pinch_capable.empty()) return;
   const float offset = instance.params().skin_offset_m;
   const auto x = instance.positions();
@@ -294,6 +296,7 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
       const float r = reach + pinch_motion[e];
       if (glm::dot(q - x[p], q - x[p]) <= r * r) {
         pinch_cand.push_back(t);
+        pinch_cand_n.push_back(pinch_n[e]);
         pinch_cand_entry.push_back(e);
         pinch_cand_d.push_back(glm::dot(x[p] - q, pinch_n[e]));
       }
@@ -301,16 +304,19 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
     // Keep the particle only if two of its triangles face each other (normals at the step's end,
     // computed once per triangle and step).
     // ... with the particle between them: the sum of its two distances is the gap between the
-    // surfaces, from a small overlap (-kMaxOverlapM) to what the particle and body can close
-    // over the step (a slab, both distances negative, is a thin part with the particle inside).
+    // surfaces, from a small overlap (-kMaxOverlapM) to twice the skin offset plus what the two
+    // can close over the step (a slab, both distances negative, is a thin part with the
+    // particle inside).
     bool opposed = false;
     const std::size_t found = pinch_cand_entry.size();
     for (std::size_t i = 0; i < found && !opposed; ++i) {
       const glm::vec3& ni = pinch_n[pinch_cand_entry[i]];
       for (std::size_t j = i + 1; j < found; ++j) {
+        // The gap can close during the step by at most the two triangles' motions.
         const float gap = pinch_cand_d[i] + pinch_cand_d[j];
+        const float closing = pinch_motion[pinch_cand_entry[i]] + pinch_motion[pinch_cand_entry[j]];
         if (glm::dot(ni, pinch_n[pinch_cand_entry[j]]) < kOpposedCos && gap > -kMaxOverlapM &&
-            gap < 2.0f * (offset + reach)) {
+            gap < 2.0f * offset + 0.002f + closing) {
           opposed = true;
           break;
         }
@@ -320,6 +326,7 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
     pinch_cand_d.clear();
     if (!opposed) {
       pinch_cand.resize(first);
+      pinch_cand_n.resize(first);
       continue;
     }
     pinch_p.push_back(static_cast<std::uint32_t>(p));
@@ -353,9 +360,15 @@ void GarmentMotion::State::resolvePinches(std::span<glm::vec3> x, std::span<cons
     for (std::uint32_t c = pinch_first[i]; c < pinch_first[i + 1] && m < kMax; ++c) {
       const std::uint32_t t = 3 * pinch_cand[c];
       glm::vec3 corner[3];
-      for (int k = 0; k < 3; ++k) {
-        const glm::vec3& s0 = body_step_start[body_triangles[t + k]];
-        corner[k] = s0 + (end[body_triangles[t + k]] - s0) * t1;
+      const glm::vec3& s0 = body_step_start[body_triangles[t]];
+      corner[0] = s0 + (end[body_triangles[t]] - s0) * t1;
+      // Cheap rejection first: the distance to the plane with the step-end normal (a step turns
+      // a triangle by a few degrees: 2 mm of slack), then the exact frame for the rest.
+      const float d_est = glm::dot(xp - corner[0], pinch_cand_n[c]);
+      if (d_est > 2.0f * offset + 0.002f || d_est < -max_depth - 0.002f) continue;
+      for (int k = 1; k < 3; ++k) {
+        const glm::vec3& sk = body_step_start[body_triangles[t + k]];
+        corner[k] = sk + (end[body_triangles[t + k]] - sk) * t1;
       }
       const cloth::TriangleFrame f = cloth::makeTriangleFrame(corner[0], corner[1], corner[2]);
       if (glm::dot(f.n, f.n) < 0.5f) continue;
