@@ -40,8 +40,8 @@ def tshirt():
     # Front/back: 0 hem L, 1 hem R, 2 armpit R, 3 shoulder tip R, 4 neck R, 5 centre neck,
     # 6 neck L, 7 shoulder tip L, 8 armpit L ("R" = +x; seen from outside).
     def body(neck_drop):
-        pts = [[-25.5, 0], [25.5, 0], [24, 42], [19, 60], [10, 62], [0, 62 - neck_drop], [-10, 62],
-               [-19, 60], [-24, 42]]
+        pts = [[-27.5, 0], [27.5, 0], [23.7, 42], [19, 60], [10, 62], [0, 62 - neck_drop], [-10, 62],
+               [-19, 60], [-23.7, 42]]
         g = [[-1, 0], [1, 0], [1, 0], [0.5, 0.7], [0.25, 0.7], [0, 0.7], [-0.25, 0.7],
              [-0.5, 0.7], [-1, 0]]
         return pts, g
@@ -71,8 +71,8 @@ def tshirt():
                  "panels": ["front", "back"]},
                 {"name": "hip", "region": "hip", "y_cm": 2, "panels": ["front", "back"]},
                 {"name": "upper_arm", "region": "upper_arm", "y_cm": 8, "panels": ["left_sleeve"]}]
-    return {"name": "tshirt", "description": "Short-sleeved T-shirt, set-in sleeves, straight body, "
-            "crew neck; about 8 cm chest ease.", "fabric": JERSEY, "panels": panels, "seams": seams,
+    return {"name": "tshirt", "description": "Short-sleeved T-shirt, set-in sleeves, body flared slightly to the hem, "
+            "crew neck; about 8 cm chest and 10 cm hip ease.", "fabric": JERSEY, "panels": panels, "seams": seams,
             "measures": measures}
 
 
