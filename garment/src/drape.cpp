@@ -50,6 +50,29 @@ struct TriangleGrid {
            (static_cast<std::uint64_t>(y + 32768) << 20) | static_cast<std::uint64_t>(z + 32768);
   }
   int c(float v) const { return static_cast<int>(std::floor(v / cell)); }
+  // Files each triangle (index of its first corner in T) in every cell its bounding box touches.
+  void insert(const std::vector<glm::vec3>& P, const std::vector<std::uint32_t>& T) {
+    for (std::uint32_t t = 0; t + 2 < T.size(); t += 3) {
+      const glm::vec3 lo = glm::min(glm::min(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
+      const glm::vec3 hi = glm::max(glm::max(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
+      for (int x = c(lo.x); x <= c(hi.x); ++x)
+        for (int y = c(lo.y); y <= c(hi.y); ++y)
+          for (int z = c(lo.z); z <= c(hi.z); ++z) cells[key(x, y, z)].push_back(t);
+    }
+  }
+  // Calls f(t) for the triangles filed in the 3x3x3 cells around p: with cell >= the search
+  // radius, every triangle within it (a triangle in two cells is visited twice).
+  template <class F>
+  void forEachNear(const glm::vec3& p, F&& f) const {
+    const int cx = c(p.x), cy = c(p.y), cz = c(p.z);
+    for (int x = cx - 1; x <= cx + 1; ++x)
+      for (int y = cy - 1; y <= cy + 1; ++y)
+        for (int z = cz - 1; z <= cz + 1; ++z) {
+          const auto it = cells.find(key(x, y, z));
+          if (it == cells.end()) continue;
+          for (std::uint32_t t : it->second) f(t);
+        }
+  }
 };
 
 // Nearest ray hit on the body within max_t (metres), or a negative value.
@@ -289,37 +312,23 @@ std::vector<float> signedDistanceToBody(const Body& body, const std::vector<glm:
   grid.cell = std::max(search_m, 0.01f);
   const auto& P = body.positions_m;
   const auto& T = body.triangles;
-  for (std::uint32_t t = 0; t + 2 < T.size(); t += 3) {
-    glm::vec3 lo = glm::min(glm::min(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
-    glm::vec3 hi = glm::max(glm::max(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
-    for (int x = grid.c(lo.x); x <= grid.c(hi.x); ++x)
-      for (int y = grid.c(lo.y); y <= grid.c(hi.y); ++y)
-        for (int z = grid.c(lo.z); z <= grid.c(hi.z); ++z)
-          grid.cells[TriangleGrid::key(x, y, z)].push_back(t);
-  }
+  grid.insert(P, T);
   std::vector<float> out(points.size(), search_m);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const glm::vec3 p = points[i];
     float best = search_m * search_m;
     float sign = 1.0f;
-    const int cx = grid.c(p.x), cy = grid.c(p.y), cz = grid.c(p.z);
-    for (int x = cx - 1; x <= cx + 1; ++x)
-      for (int y = cy - 1; y <= cy + 1; ++y)
-        for (int z = cz - 1; z <= cz + 1; ++z) {
-          const auto it = grid.cells.find(TriangleGrid::key(x, y, z));
-          if (it == grid.cells.end()) continue;
-          for (std::uint32_t t : it->second) {
-            const glm::vec3 a = P[T[t]], b = P[T[t + 1]], c = P[T[t + 2]];
-            const glm::vec3 q = cloth::closestPointOnTriangle(p, a, b, c);
-            const glm::vec3 d = p - q;
-            const float d2 = glm::dot(d, d);
-            if (d2 < best) {
-              best = d2;
-              const glm::vec3 n = glm::cross(b - a, c - a);
-              sign = glm::dot(d, n) < 0.0f ? -1.0f : 1.0f;
-            }
-          }
-        }
+    grid.forEachNear(p, [&](std::uint32_t t) {
+      const glm::vec3 a = P[T[t]], b = P[T[t + 1]], c = P[T[t + 2]];
+      const glm::vec3 q = cloth::closestPointOnTriangle(p, a, b, c);
+      const glm::vec3 d = p - q;
+      const float d2 = glm::dot(d, d);
+      if (d2 < best) {
+        best = d2;
+        const glm::vec3 n = glm::cross(b - a, c - a);
+        sign = glm::dot(d, n) < 0.0f ? -1.0f : 1.0f;
+      }
+    });
     if (best < search_m * search_m) out[i] = sign * std::sqrt(best);
   }
   return out;
@@ -382,13 +391,7 @@ LayerPenetration layerPenetration(const DrapedGarment& outer, const DrapedGarmen
   grid.cell = std::max(search_m, 0.005f);
   const auto& P = surf.positions_m;
   const auto& T = surf.triangles;
-  for (std::uint32_t t = 0; t + 2 < T.size(); t += 3) {
-    const glm::vec3 lo = glm::min(glm::min(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
-    const glm::vec3 hi = glm::max(glm::max(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
-    for (int x = grid.c(lo.x); x <= grid.c(hi.x); ++x)
-      for (int y = grid.c(lo.y); y <= grid.c(hi.y); ++y)
-        for (int z = grid.c(lo.z); z <= grid.c(hi.z); ++z) grid.cells[TriangleGrid::key(x, y, z)].push_back(t);
-  }
+  grid.insert(P, T);
   auto onSegment = [](const glm::vec3& q, const glm::vec3& a, const glm::vec3& b) {
     const glm::vec3 ab = b - a;
     const float l2 = glm::dot(ab, ab);
@@ -402,18 +405,11 @@ LayerPenetration layerPenetration(const DrapedGarment& outer, const DrapedGarmen
     float best = search_m * search_m;
     std::uint32_t best_t = 0xffffffffu;
     glm::vec3 best_q(0.0f);
-    const int cx = grid.c(p.x), cy = grid.c(p.y), cz = grid.c(p.z);
-    for (int x = cx - 1; x <= cx + 1; ++x)
-      for (int y = cy - 1; y <= cy + 1; ++y)
-        for (int z = cz - 1; z <= cz + 1; ++z) {
-          const auto it = grid.cells.find(TriangleGrid::key(x, y, z));
-          if (it == grid.cells.end()) continue;
-          for (std::uint32_t t : it->second) {
-            const glm::vec3 q = cloth::closestPointOnTriangle(p, P[T[t]], P[T[t + 1]], P[T[t + 2]]);
-            const float d2 = glm::dot(p - q, p - q);
-            if (d2 < best) { best = d2; best_t = t; best_q = q; }
-          }
-        }
+    grid.forEachNear(p, [&](std::uint32_t t) {
+      const glm::vec3 q = cloth::closestPointOnTriangle(p, P[T[t]], P[T[t + 1]], P[T[t + 2]]);
+      const float d2 = glm::dot(p - q, p - q);
+      if (d2 < best) { best = d2; best_t = t; best_q = q; }
+    });
     if (best_t == 0xffffffffu) continue;
     bool open_edge = false;
     for (int e = 0; e < 3 && !open_edge; ++e) {
