@@ -10,6 +10,7 @@
 #include <glm/geometric.hpp>
 
 #include "cloth/constraints.hpp"
+#include "triangle_grid.hpp"
 
 namespace figurine::garment {
 namespace {
@@ -49,28 +50,6 @@ struct Candidate {
 glm::vec3 faceNormal(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
   return glm::cross(b - a, c - a);
 }
-
-// Uniform grid of triangles (cells of `cell` metres) for closest-triangle queries.
-struct TriGrid {
-  float inv_cell = 1.0f;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
-  static std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) {
-    return (static_cast<std::uint64_t>(x & 0x1fffff) << 42) | (static_cast<std::uint64_t>(y & 0x1fffff) << 21) |
-           static_cast<std::uint64_t>(z & 0x1fffff);
-  }
-  std::int64_t c(float v) const { return static_cast<std::int64_t>(std::floor(v * inv_cell)); }
-  void build(const std::vector<glm::vec3>& P, const std::vector<std::uint32_t>& T, float cell) {
-    inv_cell = 1.0f / cell;
-    cells.clear();
-    for (std::uint32_t t = 0; 3 * t + 2 < T.size(); ++t) {
-      const glm::vec3 lo = glm::min(glm::min(P[T[3 * t]], P[T[3 * t + 1]]), P[T[3 * t + 2]]);
-      const glm::vec3 hi = glm::max(glm::max(P[T[3 * t]], P[T[3 * t + 1]]), P[T[3 * t + 2]]);
-      for (std::int64_t x = c(lo.x); x <= c(hi.x); ++x)
-        for (std::int64_t y = c(lo.y); y <= c(hi.y); ++y)
-          for (std::int64_t z = c(lo.z); z <= c(hi.z); ++z) cells[key(x, y, z)].push_back(t);
-    }
-  }
-};
 
 }  // namespace
 
@@ -282,19 +261,14 @@ core::Result<BodyProxy> buildBodyProxy(std::span<const glm::vec3> positions_m,
   const std::size_t np = X.size();
   std::vector<std::uint32_t> cand_first(1, 0), cand;
   {
-    TriGrid grid;
-    grid.build(X, PT, cell);
+    detail::TriangleGrid grid;
+    grid.cell = cell;
+    grid.insert(X, PT);
     for (std::size_t i = 0; i < samples.size(); ++i) {
       if (i >= nv || used[i]) {
         const glm::vec3& p = samples[i];
         const std::size_t start = cand.size();
-        const std::int64_t cx = grid.c(p.x), cy = grid.c(p.y), cz = grid.c(p.z);
-        for (std::int64_t x = cx - 1; x <= cx + 1; ++x)
-          for (std::int64_t y = cy - 1; y <= cy + 1; ++y)
-            for (std::int64_t z = cz - 1; z <= cz + 1; ++z) {
-              const auto it = grid.cells.find(TriGrid::key(x, y, z));
-              if (it != grid.cells.end()) cand.insert(cand.end(), it->second.begin(), it->second.end());
-            }
+        grid.forEachNear(p, [&](std::uint32_t t) { cand.push_back(t); });
         std::sort(cand.begin() + static_cast<std::ptrdiff_t>(start), cand.end());
         cand.erase(std::unique(cand.begin() + static_cast<std::ptrdiff_t>(start), cand.end()), cand.end());
       }

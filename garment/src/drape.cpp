@@ -15,6 +15,7 @@
 #include "garment/body_collider.hpp"
 #include "garment/body_proxy.hpp"
 #include "ray_triangle.hpp"
+#include "triangle_grid.hpp"
 
 namespace figurine::garment {
 namespace {
@@ -41,39 +42,7 @@ glm::vec3 outward(const BodyRegion& r, const std::string& side) {
   return r.front;
 }
 
-// Uniform grid of body triangles for closest-point queries.
-struct TriangleGrid {
-  float cell = 0.03f;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
-  static std::uint64_t key(int x, int y, int z) {
-    return (static_cast<std::uint64_t>(x + 32768) << 40) |
-           (static_cast<std::uint64_t>(y + 32768) << 20) | static_cast<std::uint64_t>(z + 32768);
-  }
-  int c(float v) const { return static_cast<int>(std::floor(v / cell)); }
-  // Files each triangle (index of its first corner in T) in every cell its bounding box touches.
-  void insert(const std::vector<glm::vec3>& P, const std::vector<std::uint32_t>& T) {
-    for (std::uint32_t t = 0; t + 2 < T.size(); t += 3) {
-      const glm::vec3 lo = glm::min(glm::min(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
-      const glm::vec3 hi = glm::max(glm::max(P[T[t]], P[T[t + 1]]), P[T[t + 2]]);
-      for (int x = c(lo.x); x <= c(hi.x); ++x)
-        for (int y = c(lo.y); y <= c(hi.y); ++y)
-          for (int z = c(lo.z); z <= c(hi.z); ++z) cells[key(x, y, z)].push_back(t);
-    }
-  }
-  // Calls f(t) for the triangles filed in the 3x3x3 cells around p: with cell >= the search
-  // radius, every triangle within it (a triangle in two cells is visited twice).
-  template <class F>
-  void forEachNear(const glm::vec3& p, F&& f) const {
-    const int cx = c(p.x), cy = c(p.y), cz = c(p.z);
-    for (int x = cx - 1; x <= cx + 1; ++x)
-      for (int y = cy - 1; y <= cy + 1; ++y)
-        for (int z = cz - 1; z <= cz + 1; ++z) {
-          const auto it = cells.find(key(x, y, z));
-          if (it == cells.end()) continue;
-          for (std::uint32_t t : it->second) f(t);
-        }
-  }
-};
+using detail::TriangleGrid;
 
 // Nearest ray hit on the body within max_t (metres), or a negative value.
 float nearestHit(const Body& body, const glm::vec3& o, const glm::vec3& d, float max_t) {
@@ -318,7 +287,8 @@ std::vector<float> signedDistanceToBody(const Body& body, const std::vector<glm:
     const glm::vec3 p = points[i];
     float best = search_m * search_m;
     float sign = 1.0f;
-    grid.forEachNear(p, [&](std::uint32_t t) {
+    grid.forEachNear(p, [&](std::uint32_t k) {
+      const std::uint32_t t = 3 * k;  // first corner in T
       const glm::vec3 a = P[T[t]], b = P[T[t + 1]], c = P[T[t + 2]];
       const glm::vec3 q = cloth::closestPointOnTriangle(p, a, b, c);
       const glm::vec3 d = p - q;
@@ -405,7 +375,8 @@ LayerPenetration layerPenetration(const DrapedGarment& outer, const DrapedGarmen
     float best = search_m * search_m;
     std::uint32_t best_t = 0xffffffffu;
     glm::vec3 best_q(0.0f);
-    grid.forEachNear(p, [&](std::uint32_t t) {
+    grid.forEachNear(p, [&](std::uint32_t k) {
+      const std::uint32_t t = 3 * k;  // first corner in T
       const glm::vec3 q = cloth::closestPointOnTriangle(p, P[T[t]], P[T[t + 1]], P[T[t + 2]]);
       const float d2 = glm::dot(p - q, p - q);
       if (d2 < best) { best = d2; best_t = t; best_q = q; }
