@@ -100,6 +100,34 @@ struct TriangleGrid {
   }
 };
 
+// Counting sort of (cell, entry) pairs into CSR (count, prefix sum, fill): entry i covers the
+// cells of the box of cell coordinates [a, b] that range(i, a, b) gives; cells are numbered
+// (z * ny + y) * nx + x, entries within a cell in increasing order. Keeps its arrays' capacity.
+template <class Range>
+void fillCellLists(const glm::ivec3& dim, std::size_t entries, Range&& range, std::vector<std::uint32_t>& start,
+                   std::vector<std::uint32_t>& items, std::vector<std::uint32_t>& cursor) {
+  const std::size_t cells = std::size_t(dim.x) * dim.y * dim.z;
+  auto index = [&](int x, int y, int z) { return (std::size_t(z) * dim.y + y) * dim.x + x; };
+  start.assign(cells + 1, 0);
+  for (std::size_t i = 0; i < entries; ++i) {
+    glm::ivec3 a, b;
+    range(i, a, b);
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) ++start[index(x, y, z) + 1];
+  }
+  for (std::size_t c = 1; c <= cells; ++c) start[c] += start[c - 1];
+  items.resize(start[cells]);
+  cursor.assign(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < entries; ++i) {
+    glm::ivec3 a, b;
+    range(i, a, b);
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) items[cursor[index(x, y, z)]++] = static_cast<std::uint32_t>(i);
+  }
+}
+
 void TriangleGrid::build(std::span<const glm::vec3> lo_box, std::span<const glm::vec3> hi_box, float cell_m) {
   glm::vec3 lo(1e30f), hi(-1e30f);
   for (std::size_t i = 0; i < lo_box.size(); ++i) {
@@ -113,23 +141,13 @@ void TriangleGrid::build(std::span<const glm::vec3> lo_box, std::span<const glm:
   cell = std::max(cell, std::cbrt(ext.x * ext.y * ext.z / 1e6f));
   origin = lo;
   dim = glm::max(glm::ivec3(glm::ceil(ext / cell)), glm::ivec3(1));
-  const std::size_t cells = std::size_t(dim.x) * dim.y * dim.z;
-  start.assign(cells + 1, 0);
-  for (std::size_t i = 0; i < lo_box.size(); ++i) {
-    const glm::ivec3 a = cellOf(lo_box[i]), b = cellOf(hi_box[i]);
-    for (int z = a.z; z <= b.z; ++z)
-      for (int y = a.y; y <= b.y; ++y)
-        for (int x = a.x; x <= b.x; ++x) ++start[index(x, y, z) + 1];
-  }
-  for (std::size_t c = 1; c <= cells; ++c) start[c] += start[c - 1];
-  items.resize(start[cells]);
-  cursor.assign(start.begin(), start.end() - 1);
-  for (std::size_t i = 0; i < lo_box.size(); ++i) {
-    const glm::ivec3 a = cellOf(lo_box[i]), b = cellOf(hi_box[i]);
-    for (int z = a.z; z <= b.z; ++z)
-      for (int y = a.y; y <= b.y; ++y)
-        for (int x = a.x; x <= b.x; ++x) items[cursor[index(x, y, z)]++] = static_cast<std::uint32_t>(i);
-  }
+  fillCellLists(
+      dim, lo_box.size(),
+      [&](std::size_t i, glm::ivec3& a, glm::ivec3& b) {
+        a = cellOf(lo_box[i]);
+        b = cellOf(hi_box[i]);
+      },
+      start, items, cursor);
 }
 
 }  // namespace
@@ -843,8 +861,6 @@ void MotionCheck::buildGrid(std::span<const glm::vec3> body) {
   m_nx = dim(ext.x);
   m_ny = dim(ext.y);
   m_nz = dim(ext.z);
-  const std::size_t cells = std::size_t(m_nx) * m_ny * m_nz;
-  m_cell_start.assign(cells + 1, 0);
   const std::size_t tri_count = m_triangles.size() / 3;
   auto range = [&](std::size_t t, glm::ivec3& a, glm::ivec3& b) {
     const glm::vec3& p0 = body[m_triangles[3 * t]];
@@ -855,25 +871,7 @@ void MotionCheck::buildGrid(std::span<const glm::vec3> body) {
     a = glm::clamp(glm::ivec3(glm::floor(mn)), glm::ivec3(0), glm::ivec3(m_nx - 1, m_ny - 1, m_nz - 1));
     b = glm::clamp(glm::ivec3(glm::floor(mx)), glm::ivec3(0), glm::ivec3(m_nx - 1, m_ny - 1, m_nz - 1));
   };
-  auto cellIndex = [&](int x, int y, int z) { return (std::size_t(z) * m_ny + y) * m_nx + x; };
-  // Counting sort of (cell, triangle) pairs into CSR: count, prefix sum, fill.
-  for (std::size_t t = 0; t < tri_count; ++t) {
-    glm::ivec3 a, b;
-    range(t, a, b);
-    for (int z = a.z; z <= b.z; ++z)
-      for (int y = a.y; y <= b.y; ++y)
-        for (int x = a.x; x <= b.x; ++x) ++m_cell_start[cellIndex(x, y, z) + 1];
-  }
-  for (std::size_t c = 1; c <= cells; ++c) m_cell_start[c] += m_cell_start[c - 1];
-  m_cell_tris.resize(m_cell_start[cells]);
-  m_cursor.assign(m_cell_start.begin(), m_cell_start.end() - 1);
-  for (std::size_t t = 0; t < tri_count; ++t) {
-    glm::ivec3 a, b;
-    range(t, a, b);
-    for (int z = a.z; z <= b.z; ++z)
-      for (int y = a.y; y <= b.y; ++y)
-        for (int x = a.x; x <= b.x; ++x) m_cell_tris[m_cursor[cellIndex(x, y, z)]++] = static_cast<std::uint32_t>(t);
-  }
+  fillCellLists(glm::ivec3(m_nx, m_ny, m_nz), tri_count, range, m_cell_start, m_cell_tris, m_cursor);
 }
 
 std::uint32_t MotionCheck::closest(std::span<const glm::vec3> body, const glm::vec3& p, float radius_m,
