@@ -13,6 +13,7 @@
 #include "engine/camera.hpp"
 #include "engine/renderer.hpp"
 #include "image_compare.hpp"
+#include "test_tube.hpp"
 
 namespace figurine::engine {
 namespace {
@@ -24,40 +25,13 @@ constexpr double kBigShareTolerance = 0.0005;
 // A vertical capsule-like tube (rings x segments), 1.2 m tall, two joints blended over the middle
 // third (so most vertices have two non-zero weights), and two morph targets: a bulge (positions
 // and normals) and a shift in +x.
-struct Tube {
-  std::vector<glm::vec3> positions, normals, bulge, bulge_normals, shift;
-  std::vector<glm::u16vec4> joints;
-  std::vector<glm::vec4> weights;
-  std::vector<std::uint32_t> indices;
-};
-
-Tube makeTube(int rings, int segments) {
-  Tube t;
-  for (int r = 0; r <= rings; ++r) {
-    const float s = static_cast<float>(r) / static_cast<float>(rings);
-    const float y = 1.2f * s;
-    const float radius = 0.15f + 0.05f * std::sin(6.2831853f * s);
-    const float w1 = std::clamp((s - 1.0f / 3.0f) * 3.0f, 0.0f, 1.0f);
-    for (int c = 0; c < segments; ++c) {
-      const float a = 6.2831853f * static_cast<float>(c) / static_cast<float>(segments);
-      const glm::vec3 n(std::cos(a), 0.0f, std::sin(a));
-      t.positions.push_back(glm::vec3(radius * n.x, y, radius * n.z));
-      t.normals.push_back(n);
-      t.bulge.push_back(0.08f * std::sin(3.14159265f * s) * n);
-      t.bulge_normals.push_back(glm::vec3(0.0f, 0.2f * std::cos(3.14159265f * s), 0.0f));
-      t.shift.push_back(glm::vec3(0.1f, 0.0f, 0.0f));
-      t.joints.emplace_back(0, 1, 0, 0);
-      t.weights.emplace_back(1.0f - w1, w1, 0.0f, 0.0f);
-    }
-  }
-  for (int r = 0; r < rings; ++r) {
-    for (int c = 0; c < segments; ++c) {
-      const auto at = [&](int rr, int cc) { return static_cast<std::uint32_t>(rr * segments + (cc % segments)); };
-      // Counter-clockwise seen from outside.
-      t.indices.insert(t.indices.end(), {at(r, c), at(r + 1, c), at(r, c + 1), at(r, c + 1), at(r + 1, c), at(r + 1, c + 1)});
-    }
-  }
-  return t;
+Tube makeSkinningTube(int rings, int segments) {
+  TubeShape shape;
+  shape.wave_m = 0.05f;
+  shape.wave_freq = 6.2831853f;
+  shape.blend_start = 1.0f / 3.0f;
+  shape.blend_scale = 3.0f;
+  return makeTube(rings, segments, shape);
 }
 
 // Joint 1 bent about z at the middle of the tube, and the whole tube turned about y.
@@ -88,7 +62,7 @@ FrameDesc camera() {
 
 class HostSkinning : public ::testing::Test {
  protected:
-  Tube tube = makeTube(48, 40);
+  Tube tube = makeSkinningTube(48, 40);
 
   std::unique_ptr<Renderer> make(SkinningMode mode, int msaa = 4, bool validation = false) {
     RendererDesc desc;
@@ -178,7 +152,7 @@ TEST_F(HostSkinning, HostAndDeviceSkinningGiveTheSameImage) {
 // 24,600 vertices: skinned in three parts with 3 threads (8192 vertices per thread at least), the
 // image must be bit-identical to one thread's and agree with the device's.
 TEST_F(HostSkinning, ThreadsSplitALargeMeshWithoutChangingTheImage) {
-  tube = makeTube(204, 120);
+  tube = makeSkinningTube(204, 120);
   ASSERT_EQ(tube.positions.size(), 24600u);
   auto device = make(SkinningMode::kDevice, 1);
   ASSERT_TRUE(device);

@@ -10,6 +10,7 @@
 #include "engine/camera.hpp"
 #include "engine/renderer.hpp"
 #include "image_compare.hpp"
+#include "test_tube.hpp"
 
 namespace figurine::engine {
 namespace {
@@ -38,24 +39,14 @@ Scene makeScene(bool validation) {
     return s;
   }
   s.renderer = std::move(r).value();
-  constexpr int kRings = 16, kSegments = 24;
-  for (int i = 0; i <= kRings; ++i) {
-    const float t = static_cast<float>(i) / kRings;
-    const float w1 = std::clamp((t - 0.4f) * 5.0f, 0.0f, 1.0f);
-    for (int c = 0; c < kSegments; ++c) {
-      const float a = 6.2831853f * static_cast<float>(c) / kSegments;
-      s.positions.emplace_back(0.15f * std::cos(a), 1.4f * t, 0.15f * std::sin(a));
-      s.normals.emplace_back(std::cos(a), 0.0f, std::sin(a));
-      s.joints.emplace_back(0, 1, 0, 0);
-      s.weights.emplace_back(1.0f - w1, w1, 0.0f, 0.0f);
-    }
-  }
-  for (int i = 0; i < kRings; ++i) {
-    for (int c = 0; c < kSegments; ++c) {
-      const auto at = [&](int rr, int cc) { return static_cast<std::uint32_t>(rr * kSegments + cc % kSegments); };
-      s.indices.insert(s.indices.end(), {at(i, c), at(i + 1, c), at(i, c + 1), at(i, c + 1), at(i + 1, c), at(i + 1, c + 1)});
-    }
-  }
+  TubeShape shape;
+  shape.height_m = 1.4f;
+  const Tube tube = makeTube(16, 24, shape);
+  s.positions = tube.positions;
+  s.normals = tube.normals;
+  s.joints = tube.joints;
+  s.weights = tube.weights;
+  s.indices = tube.indices;
   MeshDesc d;
   d.positions = s.positions;
   d.normals = s.normals;

@@ -14,6 +14,7 @@
 #include "engine/camera.hpp"
 #include "engine/renderer.hpp"
 #include "image_compare.hpp"
+#include "test_tube.hpp"
 
 namespace figurine::engine {
 namespace {
@@ -23,35 +24,13 @@ constexpr double kMeanAbsTolerance = 0.25;
 constexpr double kBigShareTolerance = 0.0005;
 
 // A dense vertical tube (1.6 m, rings x segments quads) with two joints blended over its middle.
-struct Tube {
-  std::vector<glm::vec3> positions, normals;
-  std::vector<glm::u16vec4> joints;
-  std::vector<glm::vec4> weights;
-  std::vector<std::uint32_t> indices;
-};
-
-Tube makeTube(int rings, int segments) {
-  Tube t;
-  for (int r = 0; r <= rings; ++r) {
-    const float s = static_cast<float>(r) / static_cast<float>(rings);
-    const float radius = 0.12f + 0.04f * std::sin(9.0f * s);
-    const float w1 = std::clamp((s - 0.4f) * 5.0f, 0.0f, 1.0f);
-    for (int c = 0; c < segments; ++c) {
-      const float a = 6.2831853f * static_cast<float>(c) / static_cast<float>(segments);
-      const glm::vec3 n(std::cos(a), 0.0f, std::sin(a));
-      t.positions.push_back(glm::vec3(radius * n.x, 1.6f * s, radius * n.z));
-      t.normals.push_back(n);
-      t.joints.emplace_back(0, 1, 0, 0);
-      t.weights.emplace_back(1.0f - w1, w1, 0.0f, 0.0f);
-    }
-  }
-  for (int r = 0; r < rings; ++r) {
-    for (int c = 0; c < segments; ++c) {
-      const auto at = [&](int rr, int cc) { return static_cast<std::uint32_t>(rr * segments + (cc % segments)); };
-      t.indices.insert(t.indices.end(), {at(r, c), at(r + 1, c), at(r, c + 1), at(r, c + 1), at(r + 1, c), at(r + 1, c + 1)});
-    }
-  }
-  return t;
+Tube makeCasterTube(int rings, int segments) {
+  TubeShape shape;
+  shape.height_m = 1.6f;
+  shape.radius_m = 0.12f;
+  shape.wave_m = 0.04f;
+  shape.wave_freq = 9.0f;
+  return makeTube(rings, segments, shape);
 }
 
 std::vector<glm::mat4> pose(float bend_deg) {
@@ -116,8 +95,8 @@ Render render(const Tube& tube, int cells, SkinningMode skinning, float bend_deg
 }
 
 TEST(ShadowCaster, LargeMeshesCastFewerTrianglesSmallOnesAll) {
-  const Tube big = makeTube(160, 96);    // 30,720 triangles
-  const Tube small = makeTube(40, 48);   // 3,840 triangles
+  const Tube big = makeCasterTube(160, 96);    // 30,720 triangles
+  const Tube small = makeCasterTube(40, 48);   // 3,840 triangles
   const Render simplified = render(big, 0, SkinningMode::kAuto, 0.0f);
   EXPECT_EQ(simplified.stats.triangles, 30720u);
   EXPECT_LT(simplified.stats.shadow_triangles, simplified.stats.triangles * 9 / 10);
@@ -130,7 +109,7 @@ TEST(ShadowCaster, LargeMeshesCastFewerTrianglesSmallOnesAll) {
 }
 
 TEST(ShadowCaster, SimplifiedShadowAgreesWithTheFullOneOnBothSkinningPaths) {
-  const Tube tube = makeTube(160, 96);
+  const Tube tube = makeCasterTube(160, 96);
   for (const SkinningMode mode : {SkinningMode::kDevice, SkinningMode::kHost}) {
     const Render full = render(tube, -1, mode, 40.0f);
     const Render simplified = render(tube, 0, mode, 40.0f);
@@ -155,7 +134,7 @@ TEST(ShadowCaster, ValidationLayerReportsNothingForASimplifiedCaster) {
     GTEST_SKIP() << created.status().message();
   }
   ASSERT_TRUE(created.isOk()) << created.status().message();
-  const Tube tube = makeTube(160, 96);
+  const Tube tube = makeCasterTube(160, 96);
   for (const SkinningMode mode : {SkinningMode::kDevice, SkinningMode::kHost}) {
     EXPECT_LT(render(tube, 0, mode, 20.0f, true).stats.shadow_triangles, 30720u);
   }

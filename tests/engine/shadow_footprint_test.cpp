@@ -14,44 +14,16 @@
 #include "engine/camera.hpp"
 #include "engine/renderer.hpp"
 #include "image_compare.hpp"
+#include "test_tube.hpp"
 
 namespace figurine::engine {
 namespace {
 
 constexpr int kWidth = 320, kHeight = 240;
 
-struct Shape {
-  std::vector<glm::vec3> positions, normals, zero;
-  std::vector<glm::u16vec4> joints;
-  std::vector<glm::vec4> weights;
-  std::vector<std::uint32_t> indices;
-};
-
 // A vertical tube (rings x segments quads), height 1.2 m, radius 0.15 m, two joints blended over
 // its middle.
-Shape makeTube(int rings, int segments) {
-  Shape t;
-  for (int r = 0; r <= rings; ++r) {
-    const float s = static_cast<float>(r) / static_cast<float>(rings);
-    const float w1 = std::clamp((s - 0.4f) * 5.0f, 0.0f, 1.0f);
-    for (int c = 0; c < segments; ++c) {
-      const float a = 6.2831853f * static_cast<float>(c) / static_cast<float>(segments);
-      const glm::vec3 n(std::cos(a), 0.0f, std::sin(a));
-      t.positions.push_back(glm::vec3(0.15f * n.x, 1.2f * s, 0.15f * n.z));
-      t.normals.push_back(n);
-      t.joints.emplace_back(0, 1, 0, 0);
-      t.weights.emplace_back(1.0f - w1, w1, 0.0f, 0.0f);
-    }
-  }
-  for (int r = 0; r < rings; ++r) {
-    for (int c = 0; c < segments; ++c) {
-      const auto at = [&](int rr, int cc) { return static_cast<std::uint32_t>(rr * segments + (cc % segments)); };
-      t.indices.insert(t.indices.end(), {at(r, c), at(r + 1, c), at(r, c + 1), at(r, c + 1), at(r + 1, c), at(r + 1, c + 1)});
-    }
-  }
-  t.zero.assign(t.positions.size(), glm::vec3(0.0f));
-  return t;
-}
+Tube makeFootprintTube(int rings, int segments) { return makeTube(rings, segments, TubeShape{}); }
 
 struct Render {
   Rgba8Image image;
@@ -64,7 +36,7 @@ struct Render {
 // the side so that both shadows fall far across the ground. `device_deformed`: both meshes get a
 // zero morph target and are deformed on the device. `draw_meshes` false: the ground alone.
 Render render(bool device_deformed, bool draw_meshes = true, bool validation = false) {
-  const Shape tube = makeTube(24, 32);
+  const Tube tube = makeFootprintTube(24, 32);
   RendererDesc desc;
   desc.width = kWidth;
   desc.height = kHeight;
