@@ -10,6 +10,8 @@
 // the vertex shaders, and the host/device ratio is printed too. *_CallerWork8ms_* add 8 ms of caller
 // CPU per frame (standing for the application's pose and cloth work) before drawFrame
 // (Sequential) or between submitFrame and finishFrame (Pipelined), and print the ratio.
+// *_TwoInFlight render with RendererDesc::frames_in_flight = 2 (each frame submitted, then the
+// previous one finished and read back: one frame of latency); the two/one ratios are printed.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -30,7 +32,7 @@ std::map<std::string, double> g_fps, g_cpu_ms;
 
 void runFrames(benchmark::State& state, bool tuned, bool skinned, int msaa,
                engine::SkinningMode skinning = engine::SkinningMode::kAuto, double caller_work_ms = 0.0,
-               bool pipelined = false) {
+               bool pipelined = false, int frames_in_flight = 0) {
   if (tuned) engine::applyMallocTuning();
   // Experiment knobs (unset for the reported runs): shadow map size and ground plane on/off, to
   // see where a frame's time goes (bench_render_probe splits the time by thread).
@@ -40,6 +42,7 @@ void runFrames(benchmark::State& state, bool tuned, bool skinned, int msaa,
   scene.skinning = skinning;
   scene.caller_work_ms = caller_work_ms;
   scene.pipelined = pipelined;
+  scene.frames_in_flight = frames_in_flight;
   if (const core::Status s = scene.init(msaa, skinned, shadow_map); !s) {
     state.SkipWithError(s.message().c_str());
     return;
@@ -78,6 +81,9 @@ void runFrames(benchmark::State& state, bool tuned, bool skinned, int msaa,
 void BM_Skinned100k_Msaa4_MallocDefault(benchmark::State& s) { runFrames(s, false, true, 4); }
 void BM_Skinned100k_Msaa1_MallocDefault(benchmark::State& s) { runFrames(s, false, true, 1); }
 void BM_Static1M_Msaa4_MallocDefault(benchmark::State& s) { runFrames(s, false, false, 4); }
+void BM_Skinned100k_Msaa1_TwoInFlight_MallocDefault(benchmark::State& s) {
+  runFrames(s, false, true, 1, engine::SkinningMode::kAuto, 0.0, false, 2);
+}
 void BM_Skinned100k_Msaa4_MallocTuned(benchmark::State& s) { runFrames(s, true, true, 4); }
 void BM_Skinned100k_Msaa1_MallocTuned(benchmark::State& s) { runFrames(s, true, true, 1); }
 void BM_Static1M_Msaa4_MallocTuned(benchmark::State& s) { runFrames(s, true, false, 4); }
@@ -93,10 +99,23 @@ void BM_Skinned100k_Msaa1_CallerWork8ms_Sequential_MallocTuned(benchmark::State&
 void BM_Skinned100k_Msaa1_CallerWork8ms_Pipelined_MallocTuned(benchmark::State& s) {
   runFrames(s, true, true, 1, engine::SkinningMode::kAuto, 8.0, true);
 }
+void BM_Skinned100k_Msaa1_TwoInFlight_MallocTuned(benchmark::State& s) {
+  runFrames(s, true, true, 1, engine::SkinningMode::kAuto, 0.0, false, 2);
+}
+void BM_Skinned100k_Msaa4_TwoInFlight_MallocTuned(benchmark::State& s) {
+  runFrames(s, true, true, 4, engine::SkinningMode::kAuto, 0.0, false, 2);
+}
+void BM_Static1M_Msaa4_TwoInFlight_MallocTuned(benchmark::State& s) {
+  runFrames(s, true, false, 4, engine::SkinningMode::kAuto, 0.0, false, 2);
+}
+void BM_Skinned100k_Msaa1_CallerWork8ms_TwoInFlight_MallocTuned(benchmark::State& s) {
+  runFrames(s, true, true, 1, engine::SkinningMode::kAuto, 8.0, false, 2);
+}
 
 BENCHMARK(BM_Skinned100k_Msaa4_MallocDefault)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Skinned100k_Msaa1_MallocDefault)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Static1M_Msaa4_MallocDefault)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Skinned100k_Msaa1_TwoInFlight_MallocDefault)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Skinned100k_Msaa4_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Skinned100k_Msaa1_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Static1M_Msaa4_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
@@ -104,6 +123,10 @@ BENCHMARK(BM_Skinned100k_Msaa4_DeviceSkinning_MallocTuned)->Unit(benchmark::kMil
 BENCHMARK(BM_Skinned100k_Msaa1_DeviceSkinning_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Skinned100k_Msaa1_CallerWork8ms_Sequential_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Skinned100k_Msaa1_CallerWork8ms_Pipelined_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Skinned100k_Msaa1_TwoInFlight_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Skinned100k_Msaa4_TwoInFlight_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Static1M_Msaa4_TwoInFlight_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Skinned100k_Msaa1_CallerWork8ms_TwoInFlight_MallocTuned)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 // Collects fps per benchmark to print the tuned / default ratios.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -150,6 +173,33 @@ int main(int argc, char** argv) {
       std::printf("BM_Skinned100k_Msaa1 with 8 ms caller work: sequential %.1f fps, pipelined %.1f fps, ratio %.2f\n",
                   q->second, p->second, p->second / q->second);
     }
+  }
+  auto fps = [](const std::string& n) {
+    const auto it = g_fps.find(n + "/min_time:2.000/real_time");
+    return it == g_fps.end() ? 0.0 : it->second;
+  };
+  auto cpu = [](const std::string& n) {
+    const auto it = g_cpu_ms.find(n + "/min_time:2.000/real_time");
+    return it == g_cpu_ms.end() ? 0.0 : it->second;
+  };
+  for (const char* name : {"BM_Skinned100k_Msaa1_%s_MallocDefault", "BM_Skinned100k_Msaa1_%s_MallocTuned",
+                           "BM_Skinned100k_Msaa4_%s_MallocTuned", "BM_Static1M_Msaa4_%s_MallocTuned",
+                           "BM_Skinned100k_Msaa1_CallerWork8ms_%s_MallocTuned"}) {
+    char one[160], two[160];
+    std::snprintf(one, sizeof one, name, "X");
+    std::string a = one, b;
+    a.erase(a.find("_X"), 2);  // one frame in flight: the same name without the infix
+    if (a.find("CallerWork8ms") != std::string::npos) a.insert(a.find("_MallocTuned"), "_Sequential");
+    std::snprintf(two, sizeof two, name, "TwoInFlight");
+    b = two;
+    if (fps(a) > 0 && fps(b) > 0) {
+      std::printf("%s: one frame in flight %.1f fps (%.1f cpu ms/frame), two %.1f fps (%.1f), ratio two/one %.2f\n",
+                  b.c_str(), fps(a), cpu(a), fps(b), cpu(b), fps(b) / fps(a));
+    }
+  }
+  {
+    const double d = fps("BM_Skinned100k_Msaa1_TwoInFlight_MallocDefault"), t = fps("BM_Skinned100k_Msaa1_TwoInFlight_MallocTuned");
+    if (d > 0 && t > 0) std::printf("BM_Skinned100k_Msaa1_TwoInFlight: ratio tuned/default malloc %.2f\n", t / d);
   }
   benchmark::Shutdown();
   return 0;

@@ -6,7 +6,9 @@
 //                      [--no-mesh] [--tiled] [--malloc-tuning] [--shadow-map N] [--update-mesh]
 //                      [--skinning auto|device|host] [--skinning-threads N] [--save FILE.png]
 //                      [--shadow-caster-cells N]   (RendererDesc::shadow_caster_cells; -1 = full caster)
-//                      [--caller-work-ms X] [--pipelined]
+//                      [--caller-work-ms X] [--pipelined] [--frames-in-flight 1|2]
+// --frames-in-flight 2: RendererDesc::frames_in_flight = 2; each frame is submitted, then the
+// previous one is finished and read back (finishOldestFrame), so one renders while the next bins.
 // --caller-work-ms: X ms of caller CPU per frame (a busy loop standing for the application's pose
 // and cloth work) before drawFrame; with --pipelined between submitFrame and finishFrame instead,
 // where it overlaps the rendering.
@@ -84,6 +86,7 @@ int main(int argc, char** argv) {
   std::string save;
   double scene_work_ms = 0.0;
   bool pipelined = false;
+  int in_flight = 0;
   bool is_static = false, ground = true, readback = true, tuned = false, mesh = true, tiled = false, small = false,
        update = false;
   for (int i = 1; i < argc; ++i) {
@@ -105,6 +108,7 @@ int main(int argc, char** argv) {
     else if (a == "--save" && i + 1 < argc) save = argv[++i];
     else if (a == "--caller-work-ms" && i + 1 < argc) scene_work_ms = std::atof(argv[++i]);
     else if (a == "--pipelined") pipelined = true;
+    else if (a == "--frames-in-flight") in_flight = next();
     else if (a == "--skinning" && i + 1 < argc) {
       const std::string m = argv[++i];
       if (m == "auto") skinning = engine::SkinningMode::kAuto;
@@ -127,6 +131,7 @@ int main(int argc, char** argv) {
   scene.shadow_caster_cells = caster_cells;
   scene.caller_work_ms = scene_work_ms;
   scene.pipelined = pipelined;
+  scene.frames_in_flight = in_flight;
   const core::Status s = scene.init(msaa, !is_static, shadow, tiled ? 8 : 0, tiled ? 16 : 0, small);
   if (!s) {
     std::fprintf(stderr, "bench_render_probe: %s\n", s.message().c_str());
@@ -168,10 +173,11 @@ int main(int argc, char** argv) {
   if (scene_work_ms > 0.0 || pipelined) {
     std::printf("caller work %.1f ms/frame, %s\n", scene_work_ms, pipelined ? "pipelined (submitFrame, work, finishFrame)" : "sequential (work, drawFrame)");
   }
-  std::printf("%s %s msaa %d%s%s%s%s%s: %.1f fps, wall %.2f ms/frame, cpu %.2f ms/frame, load %.2f\n",
+  std::printf("%s %s msaa %d%s%s%s%s%s%s: %.1f fps, wall %.2f ms/frame, cpu %.2f ms/frame, load %.2f\n",
               is_static ? "static" : "skinned", is_static && !small ? "1M" : "100k", msaa,
               scene.renderer->hostSkinning() ? " host-skinning" : "", ground ? "" : " no-ground",
-              readback ? "" : " no-readback", mesh ? "" : " no-mesh", tuned ? " malloc-tuned" : "", 1.0 / wall, 1e3 * wall, 1e3 * cpu,
+              readback ? "" : " no-readback", mesh ? "" : " no-mesh", tuned ? " malloc-tuned" : "",
+              in_flight == 2 ? " 2-in-flight" : "", 1.0 / wall, 1e3 * wall, 1e3 * cpu,
               load[0]);
   if (!save.empty()) {
     scene.frame.readback = true;

@@ -80,6 +80,9 @@ struct RenderScene {
   /// it overlaps the rendering.
   double caller_work_ms = 0.0;
   bool pipelined = false;
+  /// RendererDesc::frames_in_flight (set before init()). With 2, step() submits this frame and then
+  /// finishes (and reads back) the previous one, which rendered meanwhile: one frame of latency.
+  int frames_in_flight = 0;
 
   /// msaa 1 or 4; skinned: 100k skinned triangles, else 1M static (100k with `small_static`);
   /// shadow_map 0 = default size; tile_rows/cols > 0: tiled triangle order (experiment).
@@ -94,6 +97,7 @@ struct RenderScene {
     desc.skinning = skinning;
     desc.skinning_threads = skinning_threads;
     desc.shadow_caster_cells = shadow_caster_cells;
+    desc.frames_in_flight = frames_in_flight;
     auto r = engine::Renderer::create(desc);
     if (!r) return r.status();
     renderer = std::move(r).value();
@@ -150,6 +154,15 @@ struct RenderScene {
     }
     ++frame_index;
     const std::span<const engine::DrawItem> draws(&item, draw_mesh ? 1 : 0);
+    if (frames_in_flight == 2) {
+      FIG_RETURN_IF_ERROR(renderer->submitFrame(frame, draws));
+      callerWork();
+      if (frame_index == 1) return core::Status::ok();  // nothing older to finish yet
+      auto img = renderer->finishOldestFrame();
+      if (!img) return img.status();
+      last_pixel = img->pixels.empty() ? 0 : img->pixels[img->pixels.size() / 2];
+      return core::Status::ok();
+    }
     if (pipelined) {
       FIG_RETURN_IF_ERROR(renderer->submitFrame(frame, draws));
       callerWork();

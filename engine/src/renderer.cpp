@@ -10,17 +10,20 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <limits>
 #include <map>
 #include <mutex>
+#include <thread>
 #include <unordered_map>
 
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "engine/window.hpp"
 #include "host_skinning.hpp"
+#include "two_slot_renderer.hpp"
 #include "line_frag.spv.h"
 #include "line_vert.spv.h"
 #include "mesh_frag.spv.h"
@@ -264,6 +267,13 @@ class VulkanRenderer final : public Renderer {
   Status submitFrame(const FrameDesc& frame, std::span<const DrawItem> draws) override;
   Status finishFrame() override;
   bool frameInFlight() const override { return m_pending.in_flight; }
+  Result<Rgba8Image> finishOldestFrame() override {
+    if (!m_pending.in_flight) return Status::invalidArgument("finishOldestFrame(): no frame is in flight");
+    const bool has_image = m_pending.readback;
+    FIG_RETURN_IF_ERROR(finishFrame());
+    if (!has_image) return Rgba8Image{};
+    return readback();
+  }
   Result<Rgba8Image> readback() override;
   Result<DepthImage> readbackDepth() override;
   FrameStats lastFrameStats() const override { return m_stats; }
@@ -2514,10 +2524,48 @@ Result<std::vector<DeviceInfo>> listDevices() {
   return out;
 }
 
+/// Sets LP_NUM_THREADS for the renderer created in its lifetime, unless the environment sets it
+/// (llvmpipe reads it when the device's screen is created, during VulkanRenderer::init).
+class RasterThreadsScope {
+ public:
+  explicit RasterThreadsScope(int threads) {
+    if (threads <= 0 || std::getenv("LP_NUM_THREADS")) return;
+    m_set = setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 0) == 0;
+  }
+  ~RasterThreadsScope() {
+    if (m_set) unsetenv("LP_NUM_THREADS");
+  }
+  RasterThreadsScope(const RasterThreadsScope&) = delete;
+  RasterThreadsScope& operator=(const RasterThreadsScope&) = delete;
+
+ private:
+  bool m_set = false;
+};
+
 Result<std::unique_ptr<Renderer>> Renderer::create(const RendererDesc& desc, Window* window) {
-  auto r = std::make_unique<VulkanRenderer>(desc, window);
-  FIG_RETURN_IF_ERROR(r->init());
-  return std::unique_ptr<Renderer>(std::move(r));
+  if (desc.frames_in_flight < 0 || desc.frames_in_flight > 2) {
+    return Status::invalidArgument("frames_in_flight = " + std::to_string(desc.frames_in_flight) +
+                                   ": must be 0 (one), 1 or 2");
+  }
+  if (desc.cpu_raster_threads < 0 || desc.cpu_raster_threads > 64) {
+    return Status::invalidArgument("cpu_raster_threads = " + std::to_string(desc.cpu_raster_threads) +
+                                   ": must be within 0..64 (0 = default)");
+  }
+  const bool two = desc.frames_in_flight == 2 && !window;
+  int threads = desc.cpu_raster_threads;
+  if (threads == 0 && two) threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2);
+  std::unique_ptr<VulkanRenderer> first, second;
+  {
+    const RasterThreadsScope scope(threads);
+    first = std::make_unique<VulkanRenderer>(desc, window);
+    FIG_RETURN_IF_ERROR(first->init());
+    if (!two) return std::unique_ptr<Renderer>(std::move(first));
+    // The second slot: its own logical device (and, on lavapipe, its own queue thread), so one
+    // frame can be binned while the other rasterises (RendererDesc::frames_in_flight).
+    second = std::make_unique<VulkanRenderer>(desc, nullptr);
+    FIG_RETURN_IF_ERROR(second->init());
+  }
+  return makeTwoSlotRenderer(std::move(first), std::move(second));
 }
 
 }  // namespace figurine::engine

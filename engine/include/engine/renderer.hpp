@@ -66,6 +66,18 @@ struct RendererDesc {
   /// apply). 0 = the default, 128 (13 mm cells on a 1.7 m figure); negative = every mesh casts
   /// its full triangle list. Chosen at createMesh from the rest shape.
   int shadow_caster_cells = 0;
+  /// Frames that may be rendering at once, offscreen: 0 or 1 = one (submitFrame's next call
+  /// finishes it); 2 = two, each in its own slot (a second logical device with its own copy of
+  /// every mesh, lines and targets, so twice the device memory), which submitFrame and
+  /// finishOldestFrame take turns on. On lavapipe one device's queue thread (vertex stage and
+  /// binning) and its rasterisers wait for each other at every barrier, so a second device lets
+  /// the next frame's binning run while this one rasterises. Ignored with a window (one frame).
+  int frames_in_flight = 0;
+  /// Rasteriser threads of a CPU device (lavapipe's LP_NUM_THREADS), per slot; used only when the
+  /// environment does not set LP_NUM_THREADS. 0 = lavapipe's default (one per CPU) with one frame
+  /// in flight, and half the CPUs per slot (at least 1) with two, so that the two slots' threads
+  /// do not outnumber the cores. Ignored by GPUs.
+  int cpu_raster_threads = 0;
 };
 
 /// The device the renderer runs on.
@@ -240,6 +252,14 @@ class Renderer {
   virtual core::Status finishFrame() = 0;
   /// Whether a submitted frame has not been finished yet.
   virtual bool frameInFlight() const = 0;
+  /// Streaming frames (RendererDesc::frames_in_flight = 2): waits for the oldest frame in flight
+  /// only, while the newer one keeps rendering, makes lastFrameStats() describe it and returns its
+  /// image (empty when it was submitted with `readback = false`). With one frame in flight it is
+  /// finishFrame() then readback(). Fails when no frame is in flight. Use:
+  ///   submitFrame(f0); for n = 1..: { submitFrame(fn); img(n-1) = finishOldestFrame(); }
+  /// (submitFrame finishes the oldest itself when two are in flight). readback(), readbackDepth()
+  /// and every other call that needs the frames finish all of them, as with one.
+  virtual core::Result<Rgba8Image> finishOldestFrame() = 0;
   /// The last frame rendered with `readback = true`.
   virtual core::Result<Rgba8Image> readback() = 0;
   /// The depth buffer of the last frame rendered with `readback_depth = true` (sample 0 with MSAA).
