@@ -18,3 +18,10 @@ add_executable(layer_diag layer_diag.cpp ${CMAKE_SOURCE_DIR}/apps/figurine/garme
 target_include_directories(layer_diag PRIVATE ${CMAKE_SOURCE_DIR}/apps/figurine)
 target_compile_definitions(layer_diag PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(layer_diag PRIVATE figurine::garment figurine::avatar figurine::core nlohmann_json::nlohmann_json)
+
+# fit_check: verdicts, penetration and layer penetration of garments under given drape settings
+# (the quality gate for the drape's speed settings: substeps, self-collision, edge).
+add_executable(fit_check fit_check.cpp ${CMAKE_SOURCE_DIR}/apps/figurine/garment_glue.cpp)
+target_include_directories(fit_check PRIVATE ${CMAKE_SOURCE_DIR}/apps/figurine)
+target_compile_definitions(fit_check PRIVATE FIGURINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(fit_check PRIVATE figurine::garment figurine::avatar figurine::core nlohmann_json::nlohmann_json)

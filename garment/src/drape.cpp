@@ -184,6 +184,72 @@ AnchorPlan planAnchors(const Pattern& pattern, const std::string& size, const st
   return plan;
 }
 
+// A bend pair across a seam: the vertices opposite a seam edge in the triangles on its two sides.
+struct SeamBend {
+  std::uint32_t a = 0, b = 0;
+  float rest_m = 0.0f;  // their distance with the two triangles unfolded flat across the seam
+};
+
+// The fabric's bend pairs (opposite vertices of two triangles sharing an edge, cloth/fabric.cpp)
+// stop at a panel's edge, because the solver's mesh is not welded: a sewn seam would be a free
+// hinge. Welded, the seam edge (u, v) on one side and (pu, pv) on the other are one edge, so the
+// vertices opposite them form the same kind of bend pair; its rest length is their distance with
+// both triangles unfolded into one plane across the seam (each opposite vertex at its own
+// along-edge fraction and height from its side's flat pattern). Only seams within one body region
+// (side seams, a centre back, a leg's inseam) are meant to continue flat; a seam between regions
+// (a sleeve into its armhole, the crotch between the legs) is a designed corner and stays a hinge:
+// held flat, the sleeve caps were pressed into the arm (T-shirt 36, 39 mm inside the upper arm).
+std::vector<SeamBend> seamBendPairs(const PatternMesh& mesh, const std::vector<Panel>& panels) {
+  const std::size_t n = mesh.points_cm.size();
+  auto key = [](std::uint32_t x, std::uint32_t y) {
+    return (static_cast<std::uint64_t>(std::min(x, y)) << 32) | std::max(x, y);
+  };
+  // Edge -> opposite vertex, or kShared when two triangles use the edge (not a boundary edge).
+  constexpr std::uint32_t kShared = 0xffffffffu;
+  std::unordered_map<std::uint64_t, std::uint32_t> opposite;
+  const auto& T = mesh.triangles;
+  for (std::size_t t = 0; t + 2 < T.size(); t += 3)
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t u = T[t + static_cast<std::size_t>(e)], v = T[t + static_cast<std::size_t>((e + 1) % 3)];
+      const std::uint32_t o = T[t + static_cast<std::size_t>((e + 2) % 3)];
+      auto [it, fresh] = opposite.emplace(key(u, v), o);
+      if (!fresh) it->second = kShared;
+    }
+  std::vector<std::vector<std::uint32_t>> partners(n);
+  for (const auto& pr : mesh.seam_pairs) {
+    partners[pr[0]].push_back(pr[1]);
+    partners[pr[1]].push_back(pr[0]);
+  }
+  // Flat (along-edge fraction, height) of vertex o over edge (u, v), cm.
+  auto local = [&](std::uint32_t u, std::uint32_t v, std::uint32_t o) {
+    const glm::vec2 e = mesh.points_cm[v] - mesh.points_cm[u];
+    const float l = glm::length(e);
+    const glm::vec2 d = mesh.points_cm[o] - mesh.points_cm[u];
+    if (!(l > 0.0f)) return glm::vec3(0.0f);
+    return glm::vec3(glm::dot(d, e) / (l * l), std::abs(e.x * d.y - e.y * d.x) / l, l);
+  };
+  std::vector<SeamBend> out;
+  for (const auto& [k, o] : opposite) {
+    if (o == kShared) continue;
+    const auto u = static_cast<std::uint32_t>(k >> 32), v = static_cast<std::uint32_t>(k & 0xffffffffu);
+    for (const std::uint32_t pu : partners[u])
+      for (const std::uint32_t pv : partners[v]) {
+        if (pu == pv || key(pu, pv) <= k) continue;  // each welded edge once
+        const auto it = opposite.find(key(pu, pv));
+        if (it == opposite.end() || it->second == kShared) continue;
+        const std::uint32_t po = it->second;
+        if (panels[mesh.panel[o]].placement.region != panels[mesh.panel[po]].placement.region) continue;
+        if (po == o || partners[o].end() != std::find(partners[o].begin(), partners[o].end(), po)) continue;
+        const glm::vec3 la = local(u, v, o), lb = local(pu, pv, po);
+        const float len_cm = 0.5f * (la.z + lb.z);
+        const float along_cm = (la.x - lb.x) * len_cm;
+        const float rest_cm = std::sqrt(along_cm * along_cm + (la.y + lb.y) * (la.y + lb.y));
+        if (rest_cm > 0.0f) out.push_back({o, po, rest_cm * 0.01f});
+      }
+  }
+  return out;
+}
+
 }  // namespace
 
 core::Status DrapeOptions::validate() const {
@@ -450,6 +516,7 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
   params.tether_slack = options.tether_slack;
   params.strain_limit_iterations = options.strain_limit_iterations;
   params.damping_per_s = 6.0f;
+  params.self_collision = options.self_collision;
   const glm::vec3 gravity = params.gravity_m_s2;
   // The fabric's skin offset from the real body (pins stand off by it; the collider's may be less
   // with a proxy that stands off itself).
@@ -519,6 +586,18 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
     seams.push_back(id);
     start_len.push_back(len);
   }
+  // Bending across the seams (seamBendPairs), at the fabric's bend compliance; their targets go
+  // from the placed distance to the flat one as the seams close.
+  std::vector<std::uint32_t> bend_seams;
+  std::vector<float> bend_start, bend_rest;
+  if (options.seam_bending)
+    for (const SeamBend& sb : seamBendPairs(g.mesh, panels)) {
+      const float len = std::min(glm::length(placed[sb.a] - placed[sb.b]), 10.0f);
+      FIG_ASSIGN_OR_RETURN(std::uint32_t id, inst.addSeam(sb.a, sb.b, len, params.bend_compliance));
+      bend_seams.push_back(id);
+      bend_start.push_back(len);
+      bend_rest.push_back(sb.rest_m);
+    }
   FIG_ASSIGN_OR_RETURN(cloth::Solver solver, cloth::Solver::create({options.threads}));
   const int anchor_frames = options.anchor ? options.anchor_frames : 0;
   const int planned = options.sew_frames + anchor_frames + options.max_settle_frames;
@@ -535,6 +614,7 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
     frame_speed = std::sqrt(d2) / options.dt_s;
     ++g.frames;
     if (options.progress) options.progress(g.frames, planned);
+    if (options.observe) options.observe(g.frames, inst.positions());
     return Status::ok();
   };
   const auto t0 = std::chrono::steady_clock::now();
@@ -544,6 +624,8 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
     const float k = 1.0f - static_cast<float>(f) / options.sew_frames;
     for (std::size_t s = 0; s < seams.size(); ++s)
       FIG_RETURN_IF_ERROR(inst.setSeamLength(seams[s], start_len[s] * k));
+    for (std::size_t s = 0; s < bend_seams.size(); ++s)
+      FIG_RETURN_IF_ERROR(inst.setSeamLength(bend_seams[s], bend_rest[s] + (bend_start[s] - bend_rest[s]) * k));
     FIG_RETURN_IF_ERROR(stepFrame("sewing"));
   }
   params.gravity_m_s2 = options.gravity ? gravity : glm::vec3(0.0f);

@@ -157,10 +157,10 @@ TEST(DrapeCli, TshirtIsLayeredOverTheSkirt) {
   const auto fig = dir / "female38.glb";
   const CliResult b = runFigurine({"build", "--sex", "female", "--size", "38", "--out", fig.string(), "--quiet"});
   ASSERT_EQ(b.exit_code, 0) << b.err;
-  auto run = [&](bool layers) {
+  auto run = [&](bool layers, const char* edge = "3") {
     const auto rep = dir / "fit.json";
     std::vector<std::string> args = {"drape", fig.string(), "--garment", "tshirt:38", "--garment", "skirt:38",
-                                     "--edge-cm", "3", "--report", rep.string(), "--quiet"};
+                                     "--edge-cm", edge, "--report", rep.string(), "--quiet"};
     if (!layers) args.push_back("--no-layers");
     const CliResult r = runFigurine(args);
     EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -183,6 +183,17 @@ TEST(DrapeCli, TshirtIsLayeredOverTheSkirt) {
       << "unlayered, the T-shirt hem should pass through the skirt (else this test cannot fail)";
   // The inner garment is draped exactly as alone: layering changes only the garments over it.
   EXPECT_EQ(layered[1]["regions"].dump(), separate[1]["regions"].dump());
+  // At the drape's default 2 cm edges too. With the seams as free hinges (before
+  // DrapeOptions::seam_bending) the skirt's side seams stood out as ridges and the T-shirt's hem
+  // corners caught on them: dragged 19-28 mm into the skirt, or held out with the T-shirt's hip
+  // stretched 9 % (too_tight).
+  const nlohmann::json fine = run(true, "2");
+  ASSERT_EQ(fine.size(), 2u);
+  EXPECT_EQ(fine[0]["under_penetration_mm"].get<double>(), 0.0) << "T-shirt vertices inside the skirt at 2 cm";
+  for (const auto& g : fine) {
+    EXPECT_LE(g["max_penetration_mm"].get<double>(), 3.0) << g["garment"];
+    for (const auto& reg : g["regions"]) EXPECT_EQ(reg["verdict"], "fits") << g["garment"] << " at 2 cm: " << reg.dump();
+  }
 }
 
 }  // namespace

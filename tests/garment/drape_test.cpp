@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
@@ -223,6 +224,56 @@ TEST(Drape, IsDeterministicForAnyThreadCount) {
     ASSERT_EQ(a->positions_m[v], b->positions_m[v]) << "vertex " << v << " differs between two runs";
     ASSERT_EQ(a->positions_m[v], c->positions_m[v]) << "vertex " << v << " differs between 1 and 2 threads";
   }
+}
+
+// Mean angle (degrees) between the normals of two welded triangles sharing an edge, over the
+// edges on a seam (seam = true) or inside the panels (false): how sharply the garment folds there.
+float meanFold(const DrapedGarment& g, bool seam) {
+  const auto& T = g.mesh.triangles;
+  const auto& X = g.positions_m;
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edges;  // welded edge -> triangles
+  std::vector<std::uint8_t> sewn(X.size(), 0);
+  for (const auto& pr : g.mesh.seam_pairs) sewn[g.weld[pr[0]]] = sewn[g.weld[pr[1]]] = 1;
+  for (std::size_t t = 0; t + 2 < T.size(); t += 3)
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t a = g.weld[T[t + e]], b = g.weld[T[t + (e + 1) % 3]];
+      edges[{std::min(a, b), std::max(a, b)}].push_back(t);
+    }
+  auto normal = [&](std::size_t t) {
+    return glm::normalize(glm::cross(X[T[t + 1]] - X[T[t]], X[T[t + 2]] - X[T[t]]));
+  };
+  float sum = 0.0f;
+  int count = 0;
+  for (const auto& [e, ts] : edges) {
+    if (ts.size() != 2) continue;
+    // A seam edge joins two panels: both its ends sewn and its triangles on different panels.
+    const bool on_seam = sewn[e.first] && sewn[e.second] &&
+                         g.mesh.panel[T[ts[0]]] != g.mesh.panel[T[ts[1]]];
+    if (on_seam != seam) continue;
+    const float c = std::clamp(glm::dot(normal(ts[0]), normal(ts[1])), -1.0f, 1.0f);
+    sum += std::acos(c) * 180.0f / 3.14159265f;
+    ++count;
+  }
+  return count > 0 ? sum / static_cast<float>(count) : 0.0f;
+}
+
+// Bending continues across a sewn seam (DrapeOptions::seam_bending): a loose tube hanging on the
+// body's cone folds at its side seams no more sharply than inside its panels. As free hinges the
+// seams folded into ridges standing out from the garment (a skirt's side seams 1.3 cm), which
+// caught a T-shirt's hem draped over them.
+TEST(Drape, SeamsBendLikeTheClothBesideThem) {
+  const Body body = revolvedBody();
+  const Pattern p = tube(140.0f);
+  DrapeOptions o = fastOptions();
+  o.edge_cm = 3.0f;
+  auto bent = drape(p, "S", body, o);
+  o.seam_bending = false;
+  auto hinged = drape(p, "S", body, o);
+  ASSERT_TRUE(bent.isOk()) << bent.status().message();
+  ASSERT_TRUE(hinged.isOk()) << hinged.status().message();
+  // Measured: 15.8° at the seams, 16.1° in the panels; hinged 58.8° against 18.1°.
+  EXPECT_LT(meanFold(*bent, true), 1.5f * meanFold(*bent, false));
+  EXPECT_GT(meanFold(*hinged, true), 2.0f * meanFold(*hinged, false)) << "the fold measure cannot see a hinge";
 }
 
 // A tube skirt pinned at the waist hangs and comes to rest: the drape stops before its frame

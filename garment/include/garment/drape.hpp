@@ -90,8 +90,18 @@ struct DrapeOptions {
   /// (down to half the fabric's), so the cloth rests about as far from the real body as on the
   /// exact subset. 0: the exact subset (every body triangle near the garment).
   float collision_proxy_edge_cm = 3.0f;
+  /// Bending across sewn seams: the fabric's bend pairs continued over every seam edge (the
+  /// vertices opposite it on its two sides, at the fabric's bend compliance), so a seam bends as
+  /// stiffly as the cloth beside it. Off: a seam is a free hinge and folds into a ridge standing
+  /// out from the garment (a skirt's side seams 1.3 cm; a T-shirt's hem corners catch on them).
+  bool seam_bending = true;
+  /// Cloth-cloth contact inside the garment (cloth::SimParams::self_collision).
+  bool self_collision = true;
   /// Called after every frame with (frame, total frames planned); may be empty.
   std::function<void(int, int)> progress;
+  /// Diagnostics: called after every frame with (frame, the particle positions in metres, one per
+  /// mesh vertex, valid during the call); may be empty.
+  std::function<void(int, std::span<const glm::vec3>)> observe;
 
   core::Status validate() const;
 };
