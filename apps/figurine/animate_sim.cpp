@@ -113,6 +113,97 @@ struct Poser {
 
 }  // namespace
 
+std::vector<BoneCapsule> limbCapsules(const avatar::Pool& pool, const garment::Body& rest_body) {
+  std::vector<BoneCapsule> out;
+  const avatar::Skeleton& sk = pool.skeleton;
+  const auto& x = rest_body.positions_m;
+  if (pool.mesh.joints.size() != x.size() || pool.mesh.weights.size() != x.size()) return out;
+  auto percentile = [](std::vector<float> v, float q) {
+    if (v.empty()) return 0.0f;
+    const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<float>(v.size() - 1) + 0.5f));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    return v[k];
+  };
+  for (std::size_t b = 0; b < sk.bones.size(); ++b) {
+    const std::string& name = sk.bones[b].name;
+    // Upper arms left out: their capsule's shoulder end reaches into the armpit, where it pushed
+    // T-shirt cloth lying on the torso into the torso (walk: 18 vertex-frames deeper than the
+    // skin offset instead of none).
+    if (name.rfind("lowerarm", 0) != 0 && name.rfind("hand", 0) != 0 && name.rfind("thumb", 0) != 0) continue;
+    const glm::vec3 head = sk.bones[b].head_m;
+    const glm::vec3 axis = sk.bones[b].direction();
+    const float len = glm::length(axis);
+    if (!(len > 1e-4f)) continue;
+    const glm::vec3 u = axis / len;
+    // Two directions across the axis.
+    const glm::vec3 e1 = glm::normalize(glm::cross(u, std::fabs(u.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0)));
+    const glm::vec3 e2 = glm::cross(u, e1);
+    std::vector<float> along;
+    std::vector<glm::vec2> across;
+    for (std::size_t v = 0; v < x.size(); ++v) {
+      float w = 0.0f;
+      for (int i = 0; i < 4; ++i)
+        if (pool.mesh.joints[v][i] == b) w += pool.mesh.weights[v][i];
+      if (w < 0.5f) continue;
+      const glm::vec3 r = x[v] - head;
+      along.push_back(glm::dot(r, u));
+      across.emplace_back(glm::dot(r, e1), glm::dot(r, e2));
+    }
+    if (across.size() < 20) continue;
+    // Centroid and principal axes of the offsets across the axis (closed-form eigenvectors of
+    // the symmetric 2 x 2 covariance).
+    glm::vec2 mean(0.0f);
+    for (const glm::vec2& c : across) mean += c;
+    mean /= static_cast<float>(across.size());
+    float sxx = 0.0f, sxy = 0.0f, syy = 0.0f;
+    for (const glm::vec2& c : across) {
+      const glm::vec2 d = c - mean;
+      sxx += d.x * d.x;
+      sxy += d.x * d.y;
+      syy += d.y * d.y;
+    }
+    const float angle = 0.5f * std::atan2(2.0f * sxy, sxx - syy);  // direction of the largest spread
+    const glm::vec2 wdir(std::cos(angle), std::sin(angle)), kdir(-wdir.y, wdir.x);
+    std::vector<float> aw, ak;
+    for (const glm::vec2& c : across) {
+      aw.push_back(std::fabs(glm::dot(c - mean, wdir)));
+      ak.push_back(std::fabs(glm::dot(c - mean, kdir)));
+    }
+    const float h = percentile(ak, 0.75f), half_w = std::max(h, percentile(aw, 0.75f));
+    if (!(h > 0.002f)) continue;
+    float t0 = percentile(along, 0.05f) + h, t1 = percentile(along, 0.95f) - h;
+    if (t1 < t0) t0 = t1 = 0.5f * (t0 + t1);
+    // Parallel capsules no farther apart than their core radius, so the cores overlap and leave
+    // no slit a particle could slip through between two of them.
+    const float core = 0.75f * h;
+    const int n = 1 + static_cast<int>(std::ceil(2.0f * (half_w - h) / core - 1e-3f));
+    const glm::vec3 centre = head + e1 * mean.x + e2 * mean.y;
+    const glm::vec3 wv = e1 * wdir.x + e2 * wdir.y;
+    for (int i = 0; i < n; ++i) {
+      const float off = n == 1 ? 0.0f : (half_w - h) * (2.0f * static_cast<float>(i) / static_cast<float>(n - 1) - 1.0f);
+      BoneCapsule bc;
+      bc.bone = static_cast<int>(b);
+      bc.rest.a = centre + u * t0 + wv * off;
+      bc.rest.b = centre + u * t1 + wv * off;
+      bc.rest.radius_m = h;
+      bc.rest.core_radius_m = core;
+      out.push_back(bc);
+    }
+  }
+  return out;
+}
+
+void poseCapsules(std::span<const BoneCapsule> capsules, std::span<const glm::mat4> skinning,
+                  std::vector<garment::LimbCapsule>& out) {
+  out.resize(capsules.size());
+  for (std::size_t c = 0; c < capsules.size(); ++c) {
+    const glm::mat4& k = skinning[static_cast<std::size_t>(capsules[c].bone)];
+    out[c] = capsules[c].rest;
+    out[c].a = glm::vec3(k * glm::vec4(capsules[c].rest.a, 1.0f));
+    out[c].b = glm::vec3(k * glm::vec4(capsules[c].rest.b, 1.0f));
+  }
+}
+
 void StageTime::add(double ms, int frames) {
   mean_ms += ms / std::max(1, frames);
   max_ms = std::max(max_ms, ms);
@@ -227,9 +318,13 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
   }
 
   const float dt = 1.0f / rq.fps;
+  if (rq.limb_capsules) an.capsules = limbCapsules(an.pool, an.rest_body);
+  std::vector<garment::LimbCapsule> posed_capsules;
   auto advanceGarments = [&](int k, float t) -> Status {
+    poseCapsules(an.capsules, poser.skin, posed_capsules);
     for (std::size_t g = 0; g < motions.size(); ++g) {
-      const Status s = motions[g].advance(body_x, dt);
+      const Status s = motions[g].advance(body_x, dt, posed_capsules);
+      an.figures[g].capsule_pushes += motions[g].lastTimings().capsule_pushes;
       if (!s) return s.withContext(an.figures[g].garment + ":" + an.figures[g].size + " at frame " + std::to_string(k) +
                                    " (t = " + num(t) + " s)");
     }
@@ -411,6 +506,7 @@ std::string animationReportJson(const AnimatedFigurine& an, double render_ms) {
   j["preroll_s"] = an.preroll_s;
   j["body_vertices"] = an.rest_body.positions_m.size();
   j["body_triangles"] = an.rest_body.triangles.size() / 3;
+  j["limb_capsules"] = an.capsules.size();
   nlohmann::json gs = nlohmann::json::array();
   for (std::size_t g = 0; g < an.figures.size(); ++g) {
     const GarmentMotionFigures& f = an.figures[g];
@@ -424,7 +520,8 @@ std::string animationReportJson(const AnimatedFigurine& an, double render_ms) {
                   {"max_edge_ratio", f.max_edge_ratio},
                   {"exploded", f.exploded},
                   {"vertex_frames", f.vertex_frames},
-                  {"max_buried_body_triangles", f.max_buried_triangles}});
+                  {"max_buried_body_triangles", f.max_buried_triangles},
+                  {"capsule_pushes", f.capsule_pushes}});
   }
   j["garments"] = gs;
   auto st = [](const StageTime& s) { return nlohmann::json{{"mean", s.mean_ms}, {"max", s.max_ms}}; };

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,11 @@ struct AnimateRequest {
   float edge_cm = 3.0f;                ///< garment mesh edge length
   int threads = 2;                     ///< cloth solver threads
   float blend_in_s = 0.3f;             ///< blend from the rest pose when the clip starts far from it
+  /// Limb capsules (garment::LimbCapsule) round the forearms, hands and thumbs, fitted to the
+  /// rest body (limbCapsules) and moved with their bones every frame. On the 5 cm walk they
+  /// leave the tunnelling where it was (skirt 58 -> 57 vertex-frames) but keep the skirt's
+  /// stretch at 2.2x instead of 3.3x (bench/README.md, animation).
+  bool limb_capsules = true;
   /// How each garment is simulated on the moving body (threads come from `threads`).
   garment::MotionOptions motion;
   /// Called with (stage, done, total): stage "drape NAME:SIZE" or "animate". May be empty.
@@ -58,6 +64,14 @@ struct GarmentMotionFigures {
   float skin_offset_mm = 0.0f;
   int vertex_frames = 0;            ///< garment vertices times checked frames
   int max_buried_triangles = 0;     ///< body triangles inside another body part (skinning overlap)
+  int capsule_pushes = 0;           ///< particle-substeps a limb capsule stopped (pre-roll included)
+};
+
+/// A limb capsule in the rest pose and the bone that carries it (posed by that bone's skinning
+/// matrix K_b, so it follows the skinned body).
+struct BoneCapsule {
+  int bone = -1;
+  garment::LimbCapsule rest;
 };
 
 /// The simulated animation.
@@ -77,8 +91,23 @@ struct AnimatedFigurine {
   std::vector<garment::DrapedGarment> draped;          ///< at rest
   std::vector<std::vector<std::vector<glm::vec3>>> garment_frames;  ///< [garment][frame][particle]
   std::vector<GarmentMotionFigures> figures;
+  std::vector<BoneCapsule> capsules;                   ///< limb capsules used (empty: off)
   StageTime sampling, skinning_cpu, collider, cloth;   ///< per frame (cloth: all garments)
 };
+
+/// Capsules fitted to the rest body round the core of the forearms, hands and thumbs:
+/// for each of those bones, the rest vertices skinned mostly to it (weight >= 0.5), in the frame
+/// of the bone's axis (head -> tail) and of the principal axes of their offsets across it (width
+/// w, thickness k; 2 x 2 covariance eigenvectors). Half thickness h = 75th percentile of |r.k|,
+/// half width the same of |r.w|; core radius 0.75 h. A flat part (the hand) gets parallel
+/// capsules of radius h spread across its width at most a core radius apart (overlapping cores:
+/// no slit between them), a round one one capsule; each spans the 5th-95th percentile of the
+/// vertices along the axis, inset by h. Bones with fewer than 20 such vertices get none.
+std::vector<BoneCapsule> limbCapsules(const avatar::Pool& pool, const garment::Body& rest_body);
+
+/// The capsules posed by the skinning matrices K_j of a frame (one per bone).
+void poseCapsules(std::span<const BoneCapsule> capsules, std::span<const glm::mat4> skinning,
+                  std::vector<garment::LimbCapsule>& out);
 
 /// Runs the whole simulation. Errors name the input (bad clip name, unreadable BVH, garment
 /// that cannot be draped, cloth that explodes at frame k).

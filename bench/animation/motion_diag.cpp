@@ -57,10 +57,11 @@ int main(int argc, char** argv) {
   if (argc > 8) rq.motion.body_point_contacts_per_substep = std::atoi(argv[8]) != 0;
   if (argc > 9) rq.motion.body_point_pinch_guard = std::atoi(argv[9]) != 0;
   // Environment switches for experiments: PINCH=0|1 (MotionOptions::resolve_pinches),
-  // PINS=0|1 (pin_waistband), FIGURINE=path, GARMENTS="tshirt:38,skirt:38".
+  // PINS=0|1 (pin_waistband), CAPS=0|1 (AnimateRequest::limb_capsules), FIGURINE=path, GARMENTS="tshirt:38,skirt:38".
   if (const char* e = std::getenv("PINCH")) rq.motion.resolve_pinches = std::atoi(e) != 0;
   if (const char* e = std::getenv("PINS")) rq.motion.pin_waistband = std::atoi(e) != 0;
   if (const char* e = std::getenv("FIGURINE")) rq.figurine = e;
+  if (const char* e = std::getenv("CAPS")) rq.limb_capsules = std::atoi(e) != 0;
   std::vector<std::string> garments = {"tshirt:38", "skirt:38"};
   if (const char* e = std::getenv("GARMENTS")) {
     garments.clear();
@@ -99,6 +100,42 @@ int main(int argc, char** argv) {
     job.out_positions = bodies[k];
     if (!job.run()) return 1;
   }
+  // How close the hands come to the hips and thighs: per frame, the signed distance of the hand
+  // and thumb vertices (skin weight >= 0.5) to the body made of the pelvis, spine and thigh
+  // triangles only (negative: the hand is inside the hip or thigh, so no cloth fits between).
+  {
+    garment::Body hips;
+    hips.triangles.clear();
+    for (std::size_t t = 0; t < tris.size() / 3; ++t) {
+      const std::string b = boneOf(static_cast<std::uint32_t>(t));
+      if (b == "pelvis" || b.rfind("spine", 0) == 0 || b.rfind("thigh", 0) == 0)
+        hips.triangles.insert(hips.triangles.end(), {tris[3 * t], tris[3 * t + 1], tris[3 * t + 2]});
+    }
+    std::vector<std::uint32_t> hand;
+    for (std::size_t v = 0; v < pool.mesh.joints.size(); ++v) {
+      float w = 0.0f;
+      for (int i = 0; i < 4; ++i) {
+        const std::string& n = pool.skeleton.bones[pool.mesh.joints[v][i]].name;
+        if (n.rfind("hand", 0) == 0 || n.rfind("thumb", 0) == 0) w += pool.mesh.weights[v][i];
+      }
+      if (w >= 0.5f) hand.push_back(static_cast<std::uint32_t>(v));
+    }
+    for (int k = 0; k < an->frames; ++k) {
+      hips.positions_m = bodies[k];
+      std::vector<glm::vec3> pts;
+      for (std::uint32_t v : hand) pts.push_back(bodies[k][v]);
+      const std::vector<float> sd = garment::signedDistanceToBody(hips, pts, 0.1f);
+      float lo = 1.0f;
+      int inside = 0, close = 0;
+      for (float d : sd) {
+        lo = std::min(lo, d);
+        inside += d < 0.0f ? 1 : 0;
+        close += d >= 0.0f && d < 0.006f ? 1 : 0;
+      }
+      std::printf("hands vs hips/thighs f%2d: nearest %+.1f mm, %d of %zu hand vertices inside, %d within 6 mm\n", k, lo * 1e3f,
+                  inside, hand.size(), close);
+    }
+  }
   // Bit hashes (FNV-1a) of the draped and the last simulated positions: equal runs, equal hashes.
   auto hash = [](const std::vector<glm::vec3>& x) {
     std::uint64_t h = 1469598103934665603ull;
@@ -108,14 +145,18 @@ int main(int argc, char** argv) {
   };
   std::printf("ms per frame (wall): sampling %.3f, skinning %.3f, collider %.2f (incl. pinch/pin/point selection), cloth %.1f\n",
               an->sampling.mean_ms, an->skinning_cpu.mean_ms, an->collider.mean_ms, an->cloth.mean_ms);
+  std::printf("limb capsules: %zu\n", an->capsules.size());
+  for (const app::BoneCapsule& c : an->capsules)
+    std::printf("  %-12s length %.0f mm, radius %.1f mm\n", pool.skeleton.bones[static_cast<std::size_t>(c.bone)].name.c_str(),
+                glm::length(c.rest.b - c.rest.a) * 1e3f, c.rest.radius_m * 1e3f);
   for (std::size_t g = 0; g < an->draped.size(); ++g)
     std::printf("hash %s: draped %016llx, frame 1 %016llx, last %016llx\n", an->figures[g].garment.c_str(),
                 hash(an->draped[g].positions_m), hash(an->garment_frames[g][1]), hash(an->garment_frames[g].back()));
   for (std::size_t g = 0; g < an->draped.size(); ++g) {
     const app::GarmentMotionFigures& f = an->figures[g];
-    std::printf("== %s: max pen %.1f mm, deep %d, tunnelled %d of %d vertex-frames, edge %.2f\n", f.garment.c_str(),
-                f.max_penetration_mm, f.penetrating_vertex_frames, f.tunnelled_vertex_frames, f.vertex_frames,
-                f.max_edge_ratio);
+    std::printf("== %s: max pen %.1f mm, deep %d, tunnelled %d of %d vertex-frames, edge %.2f, capsule pushes %d\n",
+                f.garment.c_str(), f.max_penetration_mm, f.penetrating_vertex_frames, f.tunnelled_vertex_frames,
+                f.vertex_frames, f.max_edge_ratio, f.capsule_pushes);
     garment::MotionCheckOptions co;
     auto mc = garment::MotionCheck::create(tris, an->draped[g].fabric, co);
     if (!mc || !mc->begin(bodies[0], an->garment_frames[g][0])) return 1;

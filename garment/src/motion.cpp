@@ -214,6 +214,10 @@ struct GarmentMotion::State {
   };
   std::vector<BodyPin> pins;
   bool hook_points = false;  // the body-point pass runs in the hook
+  // Limb capsules: at the previous and the coming frame's end, and at the current step's ends.
+  std::vector<LimbCapsule> caps_prev, caps_now, caps_step0, caps_step1;
+  void resolveCapsules(std::span<glm::vec3> x, std::span<const glm::vec3> x0, std::span<const float> w, float t0,
+                       float t1);
   void selectPinches(std::span<const glm::vec3> end, float h);
   void resolvePinches(std::span<glm::vec3> x, std::span<const float> w, float t1);
   Status movePins(std::span<const glm::vec3> end);
@@ -546,10 +550,110 @@ void GarmentMotion::State::guardPinched(std::span<glm::vec3> x, float t1) {
   }
 }
 
+namespace {
+// Squared distance between the segments [p1, q1] and [p2, q2]: closest points by clamping the
+// parameters of the infinite lines' solution (Ericson 2005, "Real-Time Collision Detection",
+// §5.1.9, ClosestPtSegmentSegment).
+float segmentSegmentDistance2(const glm::vec3& p1, const glm::vec3& q1, const glm::vec3& p2, const glm::vec3& q2) {
+  const glm::vec3 d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const float a = glm::dot(d1, d1), e = glm::dot(d2, d2), f = glm::dot(d2, r);
+  float s = 0.0f, t = 0.0f;
+  constexpr float kEps = 1e-12f;
+  if (a <= kEps && e <= kEps) return glm::dot(r, r);
+  if (a <= kEps) {
+    t = std::clamp(f / e, 0.0f, 1.0f);
+  } else {
+    const float c = glm::dot(d1, r);
+    if (e <= kEps) {
+      s = std::clamp(-c / a, 0.0f, 1.0f);
+    } else {
+      const float b = glm::dot(d1, d2), den = a * e - b * b;
+      s = den > kEps ? std::clamp((b * f - c * e) / den, 0.0f, 1.0f) : 0.0f;
+      t = (b * s + f) / e;
+      if (t < 0.0f) {
+        t = 0.0f;
+        s = std::clamp(-c / a, 0.0f, 1.0f);
+      } else if (t > 1.0f) {
+        t = 1.0f;
+        s = std::clamp((b - c) / a, 0.0f, 1.0f);
+      }
+    }
+  }
+  const glm::vec3 d = (p1 + d1 * s) - (p2 + d2 * t);
+  return glm::dot(d, d);
+}
+
+float segmentParameter(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b) {
+  const glm::vec3 ab = b - a;
+  const float l2 = glm::dot(ab, ab);
+  return l2 > 0.0f ? std::clamp(glm::dot(p - a, ab) / l2, 0.0f, 1.0f) : 0.0f;
+}
+}  // namespace
+
+// Limb capsules over one substep [t0, t1] of the step. The capsule moves from (a0, b0) to
+// (a1, b1); a particle's start x0 is carried along by the translation of the axis point nearest
+// it (the rotation over a substep, under 0.01 rad for a swinging forearm, is left out), so p0 ->
+// x is its path relative to the capsule at t1. A path that ends inside the core, or crosses it
+// (segment-segment distance below core_radius_m with the two ends on opposite sides of the axis),
+// went into or through the limb's middle: the particle goes back to the side it started on (its
+// radial offset mirrored across the plane through the axis normal to the start's), at the limb's
+// surface plus the skin offset. A particle that started inside the core takes the nearest way
+// out. Paths outside the core are left to the solver's body-mesh contacts.
+void GarmentMotion::State::resolveCapsules(std::span<glm::vec3> x, std::span<const glm::vec3> x0,
+                                           std::span<const float> w, float t0, float t1) {
+  if (x0.size() != x.size()) return;
+  const float offset = instance.params().skin_offset_m;
+  for (std::size_t c = 0; c < caps_step1.size(); ++c) {
+    const LimbCapsule &s0 = caps_step0[c], &s1 = caps_step1[c];
+    const glm::vec3 a0 = s0.a + (s1.a - s0.a) * t0, b0 = s0.b + (s1.b - s0.b) * t0;
+    const glm::vec3 a1 = s0.a + (s1.a - s0.a) * t1, b1 = s0.b + (s1.b - s0.b) * t1;
+    const float core = s0.core_radius_m + (s1.core_radius_m - s0.core_radius_m) * t1;
+    const float surface = s0.radius_m + (s1.radius_m - s0.radius_m) * t1 + offset;
+    const float motion = std::max(glm::length(a1 - a0), glm::length(b1 - b0));
+    const glm::vec3 lo = glm::min(glm::min(a0, b0), glm::min(a1, b1)) - glm::vec3(core + motion);
+    const glm::vec3 hi = glm::max(glm::max(a0, b0), glm::max(a1, b1)) + glm::vec3(core + motion);
+    for (std::size_t p = 0; p < x.size(); ++p) {
+      if (w[p] == 0.0f) continue;
+      const glm::vec3 pl = glm::min(x0[p], x[p]), ph = glm::max(x0[p], x[p]);
+      if (ph.x < lo.x || ph.y < lo.y || ph.z < lo.z || pl.x > hi.x || pl.y > hi.y || pl.z > hi.z) continue;
+      const float s = segmentParameter(x0[p], a0, b0);
+      const glm::vec3 p0 = x0[p] + (a1 + (b1 - a1) * s) - (a0 + (b0 - a0) * s);
+      const glm::vec3 n0 = p0 - cloth::closestPointOnSegment(p0, a1, b1);
+      const glm::vec3 q1 = cloth::closestPointOnSegment(x[p], a1, b1);
+      const glm::vec3 d1 = x[p] - q1;
+      const float l0 = glm::length(n0), l1 = glm::length(d1);
+      const bool started_out = l0 >= core && l0 > 1e-7f;
+      const bool ends_in = l1 < core;
+      if (!ends_in) {
+        if (!started_out || glm::dot(n0, d1) >= 0.0f) continue;
+        if (!(segmentSegmentDistance2(p0, x[p], a1, b1) < core * core)) continue;
+      }
+      glm::vec3 n;
+      if (started_out) {
+        const glm::vec3 u = n0 / l0;
+        n = d1;
+        const float along = glm::dot(n, u);
+        if (along < 0.0f) n -= 2.0f * along * u;
+        const float ln = glm::length(n);
+        n = ln > 1e-7f ? n / ln : u;
+      } else if (l1 > 1e-7f) {
+        n = d1 / l1;
+      } else if (l0 > 1e-7f) {
+        n = n0 / l0;
+      } else {
+        continue;  // on the axis from start to end: no side to choose
+      }
+      x[p] = q1 + n * surface;
+      ++timings.capsule_pushes;
+    }
+  }
+}
+
 // Inside the solver's substep loop (cloth::SubstepHook), after its particle-triangle collider
 // pass: the selected body points, linear over the step, from the substep's start to its end.
 void GarmentMotion::State::substepHook(cloth::Instance& inst, float t0, float t1) {
   if (!hook_status) return;
+  if (!caps_step1.empty()) resolveCapsules(inst.substepPositions(), inst.substepStartPositions(), inst.inverseMasses(), t0, t1);
   if (hook_points && !sel.empty()) pushWithBodyPoints(inst, t0, t1);
   if (options.resolve_pinches && !pinch_p.empty()) resolvePinches(inst.substepPositions(), inst.inverseMasses(), t1);
 }
@@ -710,7 +814,8 @@ core::Result<GarmentMotion> GarmentMotion::create(const DrapedGarment& draped, c
       if (!pinned.empty()) FIG_RETURN_IF_ERROR(s.instance.setPinned(pinned));
     }
   }
-  if ((s.contact && s.hook_points) || options.resolve_pinches) {
+  {
+    // Also for limb capsules, which any advance() may bring.
     State* sp = gm.m.get();  // the State stays put when the GarmentMotion is moved
     s.instance.setSubstepHook([sp](cloth::Instance& cloth_inst, int, int, float t0, float t1) { sp->substepHook(cloth_inst, t0, t1); });
   }
@@ -718,10 +823,35 @@ core::Result<GarmentMotion> GarmentMotion::create(const DrapedGarment& draped, c
 }
 
 Status GarmentMotion::advance(std::span<const glm::vec3> body_positions_m, float dt_s) {
+  return advance(body_positions_m, dt_s, {});
+}
+
+Status GarmentMotion::advance(std::span<const glm::vec3> body_positions_m, float dt_s,
+                              std::span<const LimbCapsule> limb_capsules) {
   if (!(dt_s > 0.0f && dt_s <= 1.0f)) return bad("dt_s", dt_s, "in (0, 1] s");
   FIG_RETURN_IF_ERROR(checkPositions(body_positions_m, m->body_now.size(), "body"));
+  for (std::size_t c = 0; c < limb_capsules.size(); ++c) {
+    const LimbCapsule& lc = limb_capsules[c];
+    const std::string where = "limb capsule " + std::to_string(c);
+    if (!finite(lc.a) || !finite(lc.b)) return Status::invalidArgument(where + ": end points must be finite");
+    if (!(lc.core_radius_m > 0.0f && lc.core_radius_m <= lc.radius_m))
+      return Status::invalidArgument(where + ": core_radius_m = " + std::to_string(lc.core_radius_m) +
+                                     " must be above 0 and at most radius_m = " + std::to_string(lc.radius_m));
+    if (!(lc.radius_m <= 0.2f)) return bad((where + ": radius_m").c_str(), lc.radius_m, "at most 0.2");
+  }
   State& s = *m;
   s.timings = {};
+  if (limb_capsules.size() != s.caps_now.size()) s.caps_now.assign(limb_capsules.begin(), limb_capsules.end());
+  s.caps_prev = s.caps_now;
+  s.caps_now.assign(limb_capsules.begin(), limb_capsules.end());
+  s.caps_step0.resize(limb_capsules.size());
+  s.caps_step1.resize(limb_capsules.size());
+  // A sleeping instance skips its steps and the hook with them: moving capsules wake it.
+  for (std::size_t c = 0; c < s.caps_now.size(); ++c)
+    if (s.caps_now[c].a != s.caps_prev[c].a || s.caps_now[c].b != s.caps_prev[c].b) {
+      s.instance.wake();
+      break;
+    }
   std::copy(s.body_now.begin(), s.body_now.end(), s.body_prev.begin());
   std::copy(body_positions_m.begin(), body_positions_m.end(), s.body_now.begin());
   const int steps = std::max(1, static_cast<int>(std::ceil(dt_s / s.options.max_step_s - 1e-4f)));
@@ -731,6 +861,15 @@ Status GarmentMotion::advance(std::span<const glm::vec3> body_positions_m, float
     // The body between two frames, linearly (its triangles are then swept over the substeps).
     const float a = static_cast<float>(k) / static_cast<float>(steps);
     std::span<const glm::vec3> target = s.body_now;
+    auto capsuleAt = [&](std::size_t c, float f) {
+      const LimbCapsule &p = s.caps_prev[c], &n = s.caps_now[c];
+      return LimbCapsule{p.a + (n.a - p.a) * f, p.b + (n.b - p.b) * f, p.core_radius_m + (n.core_radius_m - p.core_radius_m) * f,
+                         p.radius_m + (n.radius_m - p.radius_m) * f};
+    };
+    for (std::size_t c = 0; c < s.caps_now.size(); ++c) {
+      s.caps_step0[c] = capsuleAt(c, static_cast<float>(k - 1) / static_cast<float>(steps));
+      s.caps_step1[c] = capsuleAt(c, a);
+    }
     if (k < steps) {
       for (std::size_t i = 0; i < s.body_step.size(); ++i) s.body_step[i] = s.body_prev[i] + (s.body_now[i] - s.body_prev[i]) * a;
       target = s.body_step;

@@ -485,6 +485,79 @@ TEST(GarmentMotion, WaistbandPinnedToTheBodyRidesWithTheWaist) {
   EXPECT_GT(waistbandDrop(false), 0.02f);
 }
 
+// Limb capsules (LimbCapsule, swept per substep): a flat "hand", nine parallel capsules 8 mm
+// apart (surface 10 mm, core 8 mm: the cores overlap, so the plate has no slit between them),
+// sweeps at 24 m/s (20 mm per substep, more than its core's width) through a sleeve floating free
+// of the body, in 25 ms. No particle of its path (within 2.5 cm of its middle) may end behind it
+// inside its band (sliding round its edges is allowed); without the capsules it passes through.
+int particlesTheHandPassed(bool with_capsules) {
+  const Body body = limb();
+  const Pattern p = tube(28.0f, 20.0f);
+  DrapedGarment g = drapeTube(p, body, 2.5f);
+  for (glm::vec3& x : g.positions_m) x.x += 1.0f;  // away from the limb: only the capsules meet it
+  auto motion = GarmentMotion::create(g, p, body);
+  EXPECT_TRUE(motion.isOk()) << motion.status().message();
+  if (!motion.isOk()) return -1;
+  float yc = 0.0f;
+  for (const glm::vec3& x : g.positions_m) yc += x.y;
+  yc /= static_cast<float>(g.positions_m.size());
+  const float dt = 1.0f / 120.0f, x_start = 1.25f, x_end = 0.65f;
+  std::vector<std::uint32_t> in_path;
+  for (std::uint32_t i = 0; i < g.positions_m.size(); ++i)
+    if (std::fabs(g.positions_m[i].y - yc) < 0.025f) in_path.push_back(i);
+  EXPECT_GE(in_path.size(), 8u);
+  std::vector<LimbCapsule> caps(9);
+  for (int k = 0; k <= 3; ++k) {
+    const float rx = x_start + (x_end - x_start) * static_cast<float>(k) / 3.0f;
+    for (int c = 0; c < 9; ++c) {
+      const float y = yc + 0.008f * static_cast<float>(c - 4);
+      caps[c].a = {rx, y, -0.1f};
+      caps[c].b = {rx, y, 0.1f};
+      caps[c].core_radius_m = 0.008f;
+      caps[c].radius_m = 0.010f;
+    }
+    const core::Status s =
+        motion->advance(body.positions_m, dt, with_capsules ? std::span<const LimbCapsule>(caps) : std::span<const LimbCapsule>());
+    EXPECT_TRUE(s.isOk()) << s.message();
+    if (!s) return -1;
+  }
+  int behind = 0;
+  for (std::uint32_t i : in_path) {
+    const glm::vec3 q = motion->positions()[i];
+    if (q.x > x_end && std::fabs(q.y - yc) < 0.03f) ++behind;
+
+  }
+  return behind;
+}
+
+TEST(GarmentMotion, AFastFlatHandOfCapsulesCannotPassThroughTheCloth) {
+  EXPECT_EQ(particlesTheHandPassed(true), 0);
+  EXPECT_GT(particlesTheHandPassed(false), 0);
+}
+
+TEST(GarmentMotion, RejectsBadLimbCapsules) {
+  const Body body = limb();
+  const Pattern p = tube(28.0f, 20.0f);
+  const DrapedGarment g = drapeTube(p, body, 2.5f);
+  auto motion = GarmentMotion::create(g, p, body);
+  ASSERT_TRUE(motion.isOk()) << motion.status().message();
+  std::vector<LimbCapsule> caps(1);
+  caps[0].b = {0.0f, 0.1f, 0.0f};
+  caps[0].core_radius_m = 0.02f;
+  caps[0].radius_m = 0.01f;
+  core::Status s = motion->advance(body.positions_m, 1.0f / 30.0f, caps);
+  EXPECT_FALSE(s.isOk());
+  EXPECT_NE(s.message().find("core_radius_m"), std::string::npos) << s.message();
+  caps[0].core_radius_m = 0.005f;
+  caps[0].a.x = std::nanf("");
+  s = motion->advance(body.positions_m, 1.0f / 30.0f, caps);
+  EXPECT_NE(s.message().find("limb capsule 0"), std::string::npos) << s.message();
+  caps[0].a.x = 0.0f;
+  caps[0].radius_m = 0.5f;
+  s = motion->advance(body.positions_m, 1.0f / 30.0f, caps);
+  EXPECT_NE(s.message().find("radius_m"), std::string::npos) << s.message();
+}
+
 TEST(GarmentMotion, RejectsBadInput) {
   Body body = limb();
   const Pattern p = tube(28.0f, 20.0f);

@@ -73,6 +73,21 @@ struct MotionOptions {
   core::Status validate() const;
 };
 
+/// A capsule round the core of a limb (forearm, hand, thumb, upper arm), moved with the skeleton
+/// by the caller and passed to every GarmentMotion::advance() at the frame's end. The body mesh
+/// keeps the cloth off the limb's surface; the capsule stops what that discrete per-substep
+/// projection cannot: a particle carried into a thin part past its middle, which the nearest-
+/// triangle push then ejects through the far side. Swept per substep: the particle's start is
+/// taken relative to the capsule's motion over the substep (its translation at the closest axis
+/// point), and a particle whose path from there crosses the core, or ends in it, is put back on
+/// the side it came from, radius_m plus the skin offset from the axis.
+struct LimbCapsule {
+  glm::vec3 a{0.0f};            ///< axis end points (metres, finite)
+  glm::vec3 b{0.0f};
+  float core_radius_m = 0.0f;   ///< no particle path crosses within this of the axis (> 0)
+  float radius_m = 0.0f;        ///< the limb's surface round the axis (>= core_radius_m, <= 0.2)
+};
+
 /// Timings of the last advance() (milliseconds of wall time).
 struct MotionTimings {
   double collider_ms = 0.0;  ///< interpolating the body and Instance::updateBodyPositions
@@ -83,6 +98,7 @@ struct MotionTimings {
   double pinch_ms = 0.0;     ///< selecting the particles of the pinch pass (the pass itself runs
                              ///< inside cloth_ms) and moving the anchors with the body
   int pinched = 0;           ///< particle-substeps the pinch pass moved (resolve_pinches)
+  int capsule_pushes = 0;    ///< particle-substeps a limb capsule stopped (LimbCapsule)
   int crossings = 0;         ///< body vertices that passed through a cloth triangle (then pushed)
   int proximity = 0;         ///< body vertices that ended within the contact thickness
   int steps = 0;             ///< cloth steps taken
@@ -108,6 +124,12 @@ class GarmentMotion {
   /// naming the particle) when the cloth explodes; the garment then keeps its state before the
   /// failing cloth step.
   core::Status advance(std::span<const glm::vec3> body_positions_m, float dt_s);
+  /// The same with limb capsules at the frame's end (see LimbCapsule), interpolated linearly
+  /// from those of the previous advance() over the cloth steps and substeps (the first call, or
+  /// a call with a different count, starts them where they are). Empty: no capsules. Also fails
+  /// (kInvalidArgument, naming the capsule) on a non-finite end point or a bad radius.
+  core::Status advance(std::span<const glm::vec3> body_positions_m, float dt_s,
+                       std::span<const LimbCapsule> limb_capsules);
 
   /// Particle positions, one per garment mesh vertex (unwelded order, as DrapedGarment).
   std::span<const glm::vec3> positions() const;
