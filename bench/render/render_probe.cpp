@@ -6,7 +6,7 @@
 //                      [--no-mesh] [--tiled] [--malloc-tuning] [--shadow-map N] [--update-mesh]
 //                      [--skinning auto|device|host] [--skinning-threads N] [--save FILE.png]
 //                      [--shadow-caster-cells N]   (RendererDesc::shadow_caster_cells; -1 = full caster)
-//                      [--caller-work-ms X] [--pipelined] [--frames-in-flight 1|2]
+//                      [--caller-work-ms X] [--pipelined] [--frames-in-flight 1|2] [--no-ground-cache]
 // --frames-in-flight 2: RendererDesc::frames_in_flight = 2; each frame is submitted, then the
 // previous one is finished and read back (finishOldestFrame), so one renders while the next bins.
 // --caller-work-ms: X ms of caller CPU per frame (a busy loop standing for the application's pose
@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
   double scene_work_ms = 0.0;
   bool pipelined = false;
   int in_flight = 0;
+  bool no_ground_cache = false;
   bool is_static = false, ground = true, readback = true, tuned = false, mesh = true, tiled = false, small = false,
        update = false;
   for (int i = 1; i < argc; ++i) {
@@ -109,6 +110,7 @@ int main(int argc, char** argv) {
     else if (a == "--caller-work-ms" && i + 1 < argc) scene_work_ms = std::atof(argv[++i]);
     else if (a == "--pipelined") pipelined = true;
     else if (a == "--frames-in-flight") in_flight = next();
+    else if (a == "--no-ground-cache") no_ground_cache = true;
     else if (a == "--skinning" && i + 1 < argc) {
       const std::string m = argv[++i];
       if (m == "auto") skinning = engine::SkinningMode::kAuto;
@@ -132,6 +134,7 @@ int main(int argc, char** argv) {
   scene.caller_work_ms = scene_work_ms;
   scene.pipelined = pipelined;
   scene.frames_in_flight = in_flight;
+  scene.disable_ground_cache = no_ground_cache;
   const core::Status s = scene.init(msaa, !is_static, shadow, tiled ? 8 : 0, tiled ? 16 : 0, small);
   if (!s) {
     std::fprintf(stderr, "bench_render_probe: %s\n", s.message().c_str());
@@ -186,9 +189,11 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  std::printf("  triangles %llu, shadow pass triangles %llu\n",
+  std::printf("  triangles %llu, shadow pass triangles %llu, ground shadow-lookup pixels %llu of %d, ground %s\n",
               static_cast<unsigned long long>(scene.renderer->lastFrameStats().triangles),
-              static_cast<unsigned long long>(scene.renderer->lastFrameStats().shadow_triangles));
+              static_cast<unsigned long long>(scene.renderer->lastFrameStats().shadow_triangles),
+              static_cast<unsigned long long>(scene.renderer->lastFrameStats().ground_shadow_pixels),
+              bench::kWidth * bench::kHeight, scene.renderer->lastFrameStats().ground_cached ? "cached" : "shaded");
   if (update) {
     std::printf("  updateMesh (%zu vertices)  %7.3f ms/frame (caller CPU)\n", grid.positions.size(),
                 1e3 * update_s / frames);

@@ -83,6 +83,7 @@ struct RenderScene {
   /// RendererDesc::frames_in_flight (set before init()). With 2, step() submits this frame and then
   /// finishes (and reads back) the previous one, which rendered meanwhile: one frame of latency.
   int frames_in_flight = 0;
+  bool disable_ground_cache = false;  ///< RendererDesc::disable_ground_cache; set before init()
 
   /// msaa 1 or 4; skinned: 100k skinned triangles, else 1M static (100k with `small_static`);
   /// shadow_map 0 = default size; tile_rows/cols > 0: tiled triangle order (experiment).
@@ -98,6 +99,7 @@ struct RenderScene {
     desc.skinning_threads = skinning_threads;
     desc.shadow_caster_cells = shadow_caster_cells;
     desc.frames_in_flight = frames_in_flight;
+    desc.disable_ground_cache = disable_ground_cache;
     auto r = engine::Renderer::create(desc);
     if (!r) return r.status();
     renderer = std::move(r).value();

@@ -348,9 +348,19 @@ class VulkanRenderer final : public Renderer {
   Result<VkPipeline> pipeline(const PipelineVariant& v);
   /// The variant a mesh is drawn with in `role`.
   PipelineVariant variantOf(const GpuMesh& g, PipelineRole role) const;
+  /// How a frame gets the ground outside its shadow box (RendererDesc::disable_ground_cache).
+  enum class GroundCache { kOff, kBuild, kReuse };
+  /// Whether this frame can start from the cached ground: a perspective camera above the ground
+  /// plane and every draw's world bounds known on the host (host-skinned vertices, or a static
+  /// mesh's bounds through its model). `redraw` is then the screen box where the ground must
+  /// still be drawn over the meshes because something lies below the plane (empty if nothing
+  /// does). Call after host skinning.
+  bool groundCacheBox(const FrameDesc& frame, std::span<const DrawItem> draws, const glm::mat4& view_proj,
+                      VkRect2D& redraw) const;
   void recordFrame(VkCommandBuffer cmd, const FrameDesc& frame, std::span<const DrawItem> draws,
                    const std::vector<std::array<VkPipeline, 3>>& pipes, VkPipeline ground_pipe,
                    VkPipeline ground_lit_pipe, const VkRect2D& shadow_box, bool shadow_pass,
+                   GroundCache ground_cache, const VkRect2D& ground_redraw,
                    const std::vector<std::uint32_t>& joint_offsets,
                    const std::vector<std::uint32_t>& morph_offsets,
                    const std::vector<std::uint32_t>& morph_counts);
@@ -398,6 +408,8 @@ class VulkanRenderer final : public Renderer {
   VkShaderModule m_shadow_vert = VK_NULL_HANDLE;
   VkShaderModule m_line_vert = VK_NULL_HANDLE, m_line_frag = VK_NULL_HANDLE;
   VkRenderPass m_main_pass = VK_NULL_HANDLE;
+  /// 1x only: m_main_pass loading the colour attachment (the cached ground copied into it).
+  VkRenderPass m_main_load_pass = VK_NULL_HANDLE;
   VkRenderPass m_shadow_pass = VK_NULL_HANDLE;
   std::map<std::uint32_t, VkPipeline> m_variants;  ///< by PipelineVariant::key()
   std::vector<std::uint8_t> m_shadow_key;  ///< light projection and draws the shadow map shows
@@ -419,6 +431,12 @@ class VulkanRenderer final : public Renderer {
   VkFramebuffer m_framebuffer = VK_NULL_HANDLE;
   Buffer m_readback;
   bool m_has_frame = false;
+  /// 1x: the colour target holding only the unshadowed ground and background, for the camera,
+  /// lights and ground that m_ground_key describes (RendererDesc::disable_ground_cache).
+  Image m_ground_cache;
+  std::vector<std::uint8_t> m_ground_key;
+  bool m_ground_cache_valid = false;
+  glm::vec3 m_lines_min{0.0f}, m_lines_max{0.0f};  ///< bounds of the line strips (setLines)
 
   VkSwapchainKHR m_swapchain = VK_NULL_HANDLE;
   VkFormat m_swap_format = VK_FORMAT_UNDEFINED;
@@ -1045,6 +1063,15 @@ Status VulkanRenderer::createLayoutsAndPipelines() {
   rp.dependencyCount = 2;
   rp.pDependencies = deps;
   FIG_VK(vkCreateRenderPass(m_device, &rp, nullptr, &m_main_pass));
+  if (!msaa) {
+    // Compatible with m_main_pass (only the colour load op and initial layout differ): same
+    // framebuffer and pipelines.
+    atts[0].loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+    atts[0].initialLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    FIG_VK(vkCreateRenderPass(m_device, &rp, nullptr, &m_main_load_pass));
+    atts[0].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    atts[0].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  }
 
   // Shadow pass: depth only, left ready for sampling.
   VkAttachmentDescription sd = depth;
@@ -1320,8 +1347,15 @@ Status VulkanRenderer::createTargets(VkExtent2D extent) {
   FIG_RETURN_IF_ERROR(createImage(extent, kColorFormat,
                                   VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
                                       (msaa ? VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT
-                                            : VK_IMAGE_USAGE_TRANSFER_SRC_BIT),
+                                            : VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT),
                                   m_samples, VK_IMAGE_ASPECT_COLOR_BIT, m_msaa_color));
+  m_ground_cache_valid = false;
+  if (!msaa && !m_desc.disable_ground_cache) {
+    FIG_RETURN_IF_ERROR(createImage(extent, kColorFormat,
+                                    VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                                        VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
+                                    VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_COLOR_BIT, m_ground_cache));
+  }
   // At 1x the depth attachment itself is copied out for readbackDepth().
   FIG_RETURN_IF_ERROR(createImage(extent, kDepthFormat,
                                   VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT |
@@ -1360,6 +1394,8 @@ void VulkanRenderer::destroyTargets() {
   destroyImage(m_msaa_color);
   destroyImage(m_msaa_depth);
   destroyImage(m_resolved);
+  destroyImage(m_ground_cache);
+  m_ground_cache_valid = false;
   destroyBuffer(m_readback);
 }
 
@@ -1848,16 +1884,94 @@ Status VulkanRenderer::setLines(std::span<const LineStrip> lines) {
   vkDeviceWaitIdle(m_device);
   destroyBuffer(m_lines);
   m_line_vertex_count = static_cast<std::uint32_t>(verts.size());
+  m_lines_min = glm::vec3(std::numeric_limits<float>::max());
+  m_lines_max = -m_lines_min;
+  for (const LineVertex& v : verts) {
+    m_lines_min = glm::min(m_lines_min, v.position);
+    m_lines_max = glm::max(m_lines_max, v.position);
+  }
   if (verts.empty()) return Status::ok();
   FIG_RETURN_IF_ERROR(createBuffer(verts.size() * sizeof(LineVertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, true, m_lines));
   std::memcpy(m_lines.mapped, verts.data(), verts.size() * sizeof(LineVertex));
   return Status::ok();
 }
 
+bool VulkanRenderer::groundCacheBox(const FrameDesc& frame, std::span<const DrawItem> draws,
+                                    const glm::mat4& view_proj, VkRect2D& redraw) const {
+  // With the eye above the plane y = h, the segment from the eye to any point at or above it
+  // stays above the plane (both ends are, and the half-space is convex), so no ground pixel lies
+  // in front of that point: there, meshes drawn over the ground give the image of the ground
+  // depth-tested after them. Only fragments below the plane can be hidden by the ground; they
+  // project inside the screen box of the world box (drawn geometry's bounds, y <= h).
+  redraw = VkRect2D{};
+  if (frame.projection[2][3] == 0.0f) return false;  // orthographic: no eye point
+  const float h = frame.ground_height_m;
+  const glm::mat4 inv_view = glm::inverse(frame.view);
+  if (!(inv_view[3][1] > h)) return false;
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  bool below = false;
+  auto addBox = [&](const glm::vec3& bmin, const glm::vec3& bmax) {
+    if (bmin.y >= h) return;
+    below = true;
+    lo = glm::min(lo, bmin);
+    hi = glm::max(hi, glm::vec3(bmax.x, std::min(bmax.y, h), bmax.z));
+  };
+  if (frame.lines && m_line_vertex_count) addBox(m_lines_min, m_lines_max);
+  for (size_t i = 0; i < draws.size(); ++i) {
+    const GpuMesh& g = meshOf(draws[i].mesh);
+    const glm::mat4& m = draws[i].model;
+    if (m[0][3] != 0.0f || m[1][3] != 0.0f || m[2][3] != 0.0f || m[3][3] != 1.0f) return false;
+    glm::vec3 bmin(std::numeric_limits<float>::max()), bmax(-std::numeric_limits<float>::max());
+    auto add = [&](const glm::vec3& p) {
+      const glm::vec3 w(m * glm::vec4(p, 1.0f));
+      bmin = glm::min(bmin, w);
+      bmax = glm::max(bmax, w);
+    };
+    if (g.host_skin) {
+      const auto* v = static_cast<const SkinnedVertex*>(m_skinned[i].mapped);
+      for (std::uint32_t k = 0; k < g.vertex_count; ++k) add(v[k].position);
+    } else if (g.joint_count || g.target_count) {
+      return false;  // deformed in the vertex shaders: unknown on the host
+    } else {
+      for (int k = 0; k < 8; ++k) {
+        add(glm::vec3(k & 1 ? g.bounds_max.x : g.bounds_min.x, k & 2 ? g.bounds_max.y : g.bounds_min.y,
+                      k & 4 ? g.bounds_max.z : g.bounds_min.z));
+      }
+    }
+    if (!std::isfinite(bmin.x + bmin.y + bmin.z + bmax.x + bmax.y + bmax.z)) return false;
+    addBox(bmin, bmax);
+  }
+  if (!below) return true;
+  const VkRect2D whole{{0, 0}, m_extent};
+  glm::vec2 plo(std::numeric_limits<float>::max()), phi(-std::numeric_limits<float>::max());
+  for (int k = 0; k < 8; ++k) {
+    const glm::vec4 c = view_proj * glm::vec4(k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z, 1.0f);
+    if (!(c.w > 1e-4f)) {  // behind the camera: the whole image
+      redraw = whole;
+      return true;
+    }
+    const glm::vec2 px((0.5f * c.x / c.w + 0.5f) * static_cast<float>(m_extent.width),
+                       (0.5f * c.y / c.w + 0.5f) * static_cast<float>(m_extent.height));
+    plo = glm::min(plo, px);
+    phi = glm::max(phi, px);
+  }
+  // One pixel of margin for rasterisation at the box's edges.
+  const float w = static_cast<float>(m_extent.width), hgt = static_cast<float>(m_extent.height);
+  const std::int32_t x0 = static_cast<std::int32_t>(std::clamp(std::floor(plo.x) - 1.0f, 0.0f, w));
+  const std::int32_t y0 = static_cast<std::int32_t>(std::clamp(std::floor(plo.y) - 1.0f, 0.0f, hgt));
+  const std::int32_t x1 = static_cast<std::int32_t>(std::clamp(std::ceil(phi.x) + 1.0f, 0.0f, w));
+  const std::int32_t y1 = static_cast<std::int32_t>(std::clamp(std::ceil(phi.y) + 1.0f, 0.0f, hgt));
+  if (x1 > x0 && y1 > y0) {
+    redraw = {{x0, y0}, {static_cast<std::uint32_t>(x1 - x0), static_cast<std::uint32_t>(y1 - y0)}};
+  }
+  return true;
+}
+
 void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
                                  std::span<const DrawItem> draws,
                                  const std::vector<std::array<VkPipeline, 3>>& pipes, VkPipeline ground_pipe,
                                  VkPipeline ground_lit_pipe, const VkRect2D& shadow_box, bool shadow_pass,
+                                 GroundCache ground_cache, const VkRect2D& ground_redraw,
                                  const std::vector<std::uint32_t>& joint_offsets,
                                  const std::vector<std::uint32_t>& morph_offsets,
                                  const std::vector<std::uint32_t>& morph_counts) {
@@ -1940,8 +2054,70 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
   clears[1].depthStencil = {1.0f, 0};
   clears[2].color = clears[0].color;
   clears[3].depthStencil = clears[1].depthStencil;
+  auto groundBindings = [&]() {
+    vkCmdBindVertexBuffers(cmd, 0, 1, &m_ground_vertices.buffer, &zero);
+    vkCmdBindIndexBuffer(cmd, m_ground_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    const std::uint32_t offsets[2] = {0, 0};
+    const VkDescriptorSet sets[3] = {m_frame_set, m_ground_set, m_draw_set};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipeline_layout, 0, 3, sets, 2, offsets);
+    groundPush();
+  };
+  auto imageBarrier = [&](VkImage image, VkImageLayout from, VkImageLayout to, VkPipelineStageFlags src_stage,
+                          VkAccessFlags src_access, VkPipelineStageFlags dst_stage, VkAccessFlags dst_access) {
+    auto b = make<VkImageMemoryBarrier>(VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER);
+    b.srcAccessMask = src_access;
+    b.dstAccessMask = dst_access;
+    b.oldLayout = from;
+    b.newLayout = to;
+    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.image = image;
+    b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 0, nullptr, 0, nullptr, 1, &b);
+  };
+  const VkImageCopy whole_image{{VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1}, {0, 0, 0}, {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1},
+                                {0, 0, 0}, {m_extent.width, m_extent.height, 1}};
+  const VkPipelineStageFlags color_out = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  const VkAccessFlags color_rw = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  if (ground_cache == GroundCache::kBuild) {
+    // The background and the whole ground without shadow, kept for the next frames: a colour
+    // pass of its own, copied into m_ground_cache; the colour pass below then loads it.
+    auto gb = make<VkRenderPassBeginInfo>(VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO);
+    gb.renderPass = m_main_pass;
+    gb.framebuffer = m_framebuffer;
+    gb.renderArea = {{0, 0}, m_extent};
+    gb.clearValueCount = 2;
+    gb.pClearValues = clears;
+    vkCmdBeginRenderPass(cmd, &gb, VK_SUBPASS_CONTENTS_INLINE);
+    VkViewport gvp{0, 0, static_cast<float>(m_extent.width), static_cast<float>(m_extent.height), 0, 1};
+    const VkRect2D gsc{{0, 0}, m_extent};
+    vkCmdSetViewport(cmd, 0, 1, &gvp);
+    vkCmdSetScissor(cmd, 0, 1, &gsc);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_lit_pipe);
+    groundBindings();
+    vkCmdDrawIndexed(cmd, 3 * kGroundSides, 1, 0, 0, 0);
+    vkCmdEndRenderPass(cmd);  // the colour target is now in TRANSFER_SRC_OPTIMAL (final layout)
+    imageBarrier(m_ground_cache.image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
+    vkCmdCopyImage(cmd, m_msaa_color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, m_ground_cache.image,
+                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &whole_image);
+    imageBarrier(m_ground_cache.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                 VK_ACCESS_TRANSFER_READ_BIT);
+    imageBarrier(m_msaa_color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT, 0, color_out, color_rw);
+  } else if (ground_cache == GroundCache::kReuse) {
+    // The previous frame's readback copy and blits read the target: an execution dependency on
+    // the transfer stage before it is overwritten.
+    imageBarrier(m_msaa_color.image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT | color_out, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                 VK_ACCESS_TRANSFER_WRITE_BIT);
+    vkCmdCopyImage(cmd, m_ground_cache.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, m_msaa_color.image,
+                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &whole_image);
+    imageBarrier(m_msaa_color.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, color_out, color_rw);
+  }
   auto rb = make<VkRenderPassBeginInfo>(VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO);
-  rb.renderPass = m_cur_pass;
+  rb.renderPass = ground_cache == GroundCache::kOff ? m_cur_pass : m_main_load_pass;
   rb.framebuffer = m_cur_framebuffer;
   rb.renderArea = {{0, 0}, m_extent};
   rb.clearValueCount = m_samples == VK_SAMPLE_COUNT_1_BIT ? 2 : m_cur_framebuffer == m_depth_framebuffer ? 4 : 3;
@@ -1960,12 +2136,7 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
   }
   if (frame.ground) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_pipe);
-    vkCmdBindVertexBuffers(cmd, 0, 1, &m_ground_vertices.buffer, &zero);
-    vkCmdBindIndexBuffer(cmd, m_ground_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-    const std::uint32_t offsets[2] = {0, 0};
-    const VkDescriptorSet sets[3] = {m_frame_set, m_ground_set, m_draw_set};
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_pipeline_layout, 0, 3, sets, 2, offsets);
-    groundPush();
+    groundBindings();
     // lavapipe runs the masked shadow lookup on every ground pixel, so the disc is drawn with it
     // only inside the box where a caster's shadow can fall, and with the variant without it in
     // the (up to four) bands around the box; outside, the lookup returned exactly 1.
@@ -1980,15 +2151,25 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
       vkCmdDrawIndexed(cmd, 3 * kGroundSides, 1, 0, 0, 0);
     };
     if (x1 > x0 && y1 > y0) drawIn(x0, y0, x1, y1);
-    if (ground_lit_pipe != VK_NULL_HANDLE) {
+    // Around the box without the lookup: in the whole image, or with the cached ground (the
+    // target already holds it) only where geometry below the ground plane may show through.
+    std::int32_t ox0 = 0, oy0 = 0, ox1 = w, oy1 = h;
+    if (ground_cache != GroundCache::kOff) {
+      ox0 = ground_redraw.offset.x;
+      oy0 = ground_redraw.offset.y;
+      ox1 = ox0 + static_cast<std::int32_t>(ground_redraw.extent.width);
+      oy1 = oy0 + static_cast<std::int32_t>(ground_redraw.extent.height);
+    }
+    if (ground_lit_pipe != VK_NULL_HANDLE && ox1 > ox0 && oy1 > oy0) {
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_lit_pipe);
       if (x1 > x0 && y1 > y0) {
-        drawIn(0, 0, w, y0);
-        drawIn(0, y1, w, h);
-        drawIn(0, y0, x0, y1);
-        drawIn(x1, y0, w, y1);
+        // The outer box less the shadow box: up to four bands.
+        drawIn(ox0, oy0, ox1, std::min(y0, oy1));
+        drawIn(ox0, std::max(y1, oy0), ox1, oy1);
+        drawIn(ox0, std::max(y0, oy0), std::min(x0, ox1), std::min(y1, oy1));
+        drawIn(std::max(x1, ox0), std::max(y0, oy0), ox1, std::min(y1, oy1));
       } else {
-        drawIn(0, 0, w, h);
+        drawIn(ox0, oy0, ox1, oy1);
       }
     }
     vkCmdSetScissor(cmd, 0, 1, &sc);
@@ -2250,16 +2431,34 @@ Status VulkanRenderer::submitFrame(const FrameDesc& frame, std::span<const DrawI
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   FIG_VK(vkBeginCommandBuffer(m_cmd, &bi));
   const VkRect2D shadow_box = frame.ground ? groundShadowBox(u, shadow_rect, frame.ground_height_m) : VkRect2D{};
+  // The cached ground (RendererDesc::disable_ground_cache): its key is everything the unshadowed
+  // ground's pixels depend on (camera, lights, ambient, background, ground placement, size).
+  GroundCache ground_cache = GroundCache::kOff;
+  VkRect2D ground_redraw{};
+  if (frame.ground && m_ground_cache.image && !want_depth && groundCacheBox(frame, draws, u.view_proj, ground_redraw)) {
+    FrameUniforms k = u;
+    k.light_view_proj = glm::mat4(0.0f);
+    k.shadow_rect = glm::vec4(0.0f);
+    std::vector<std::uint8_t> key(sizeof k + sizeof(glm::vec3) + 2 * sizeof(float));
+    std::memcpy(key.data(), &k, sizeof k);
+    std::memcpy(key.data() + sizeof k, &frame.ground_center, sizeof(glm::vec3));
+    std::memcpy(key.data() + sizeof k + sizeof(glm::vec3), &frame.ground_height_m, sizeof(float));
+    std::memcpy(key.data() + sizeof k + sizeof(glm::vec3) + sizeof(float), &frame.ground_radius_m, sizeof(float));
+    ground_cache = m_ground_cache_valid && key == m_ground_key ? GroundCache::kReuse : GroundCache::kBuild;
+    m_ground_key = std::move(key);
+    m_ground_cache_valid = true;  // written by this frame's commands before any later frame reads it
+  }
   VkPipeline ground_lit_pipe = VK_NULL_HANDLE;
-  if (frame.ground && (shadow_box.extent.width < m_extent.width || shadow_box.extent.height < m_extent.height)) {
+  if (frame.ground && (ground_cache != GroundCache::kOff || shadow_box.extent.width < m_extent.width ||
+                       shadow_box.extent.height < m_extent.height)) {
     PipelineVariant gv;
     gv.role = PipelineRole::kGround;
     gv.depth_pass = want_depth;
     gv.unshadowed = true;
     FIG_ASSIGN_OR_RETURN(ground_lit_pipe, pipeline(gv));
   }
-  recordFrame(m_cmd, frame, draws, pipes, ground_pipe, ground_lit_pipe, shadow_box, shadow_pass, joint_offsets,
-              morph_offsets, morph_counts);
+  recordFrame(m_cmd, frame, draws, pipes, ground_pipe, ground_lit_pipe, shadow_box, shadow_pass, ground_cache,
+              ground_redraw, joint_offsets, morph_offsets, morph_counts);
   const VkImage resolved = m_samples != VK_SAMPLE_COUNT_1_BIT ? m_resolved.image : m_msaa_color.image;
   const bool want_readback = frame.readback;
   if (want_readback) {
@@ -2349,6 +2548,7 @@ Status VulkanRenderer::submitFrame(const FrameDesc& frame, std::span<const DrawI
   p.stats.host_skinned_vertices = host_skinned_vertices;
   p.stats.shadow_taps = soft_shadow ? 4u : 1u;
   p.stats.ground_shadow_pixels = static_cast<std::uint64_t>(shadow_box.extent.width) * shadow_box.extent.height;
+  p.stats.ground_cached = ground_cache != GroundCache::kOff;
   for (const DrawItem& d : draws) {
     const GpuMesh& g = meshOf(d.mesh);
     p.stats.triangles += g.index_count / 3;
@@ -2463,7 +2663,7 @@ void VulkanRenderer::destroy() {
     m_variants.clear();
     for (const auto& [key, p] : m_line_pipes) vkDestroyPipeline(m_device, p, nullptr);
     m_line_pipes.clear();
-    for (VkRenderPass rp : {m_main_pass, m_shadow_pass, m_depth_pass}) {
+    for (VkRenderPass rp : {m_main_pass, m_main_load_pass, m_shadow_pass, m_depth_pass}) {
       if (rp) vkDestroyRenderPass(m_device, rp, nullptr);
     }
     for (VkShaderModule m : {m_mesh_vert, m_mesh_frag, m_shadow_vert, m_line_vert, m_line_frag}) {

@@ -78,6 +78,11 @@ struct RendererDesc {
   /// in flight, and half the CPUs per slot (at least 1) with two, so that the two slots' threads
   /// do not outnumber the cores. Ignored by GPUs.
   int cpu_raster_threads = 0;
+  /// At 1x MSAA the ground outside the shadow's screen box is rendered once per camera, lights,
+  /// background and ground, and later frames start from a copy of that image instead of shading
+  /// it again (only while everything drawn is above the ground and the camera looks from above,
+  /// so the ground hides nothing; images are bit-identical). true = always shade the ground.
+  bool disable_ground_cache = false;
 };
 
 /// The device the renderer runs on.
@@ -203,6 +208,9 @@ struct FrameStats {
   /// lookup, which returned 1 there). When a draw is deformed on the device (its footprint is
   /// unknown on the host) the box covers the whole shadow map's; 0 without ground or casters.
   std::uint64_t ground_shadow_pixels = 0;
+  /// Whether the ground outside that box came from the cached ground image
+  /// (RendererDesc::disable_ground_cache) instead of being shaded in the colour pass.
+  bool ground_cached = false;
 };
 
 class Renderer {
