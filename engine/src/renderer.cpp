@@ -408,7 +408,7 @@ class VulkanRenderer final : public Renderer {
   VkShaderModule m_shadow_vert = VK_NULL_HANDLE;
   VkShaderModule m_line_vert = VK_NULL_HANDLE, m_line_frag = VK_NULL_HANDLE;
   VkRenderPass m_main_pass = VK_NULL_HANDLE;
-  /// 1x only: m_main_pass loading the colour attachment (the cached ground copied into it).
+  /// m_main_pass loading the colour attachment (the cached ground copied into it).
   VkRenderPass m_main_load_pass = VK_NULL_HANDLE;
   VkRenderPass m_shadow_pass = VK_NULL_HANDLE;
   std::map<std::uint32_t, VkPipeline> m_variants;  ///< by PipelineVariant::key()
@@ -1063,7 +1063,7 @@ Status VulkanRenderer::createLayoutsAndPipelines() {
   rp.dependencyCount = 2;
   rp.pDependencies = deps;
   FIG_VK(vkCreateRenderPass(m_device, &rp, nullptr, &m_main_pass));
-  if (!msaa) {
+  {
     // Compatible with m_main_pass (only the colour load op and initial layout differ): same
     // framebuffer and pipelines.
     atts[0].loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
@@ -1344,17 +1344,20 @@ Status VulkanRenderer::createShadowResources() {
 Status VulkanRenderer::createTargets(VkExtent2D extent) {
   m_extent = extent;
   const bool msaa = m_samples != VK_SAMPLE_COUNT_1_BIT;
+  // With the cached ground the (multisampled) colour target is copied to and from m_ground_cache,
+  // so it cannot be a transient attachment.
+  const bool cache = !m_desc.disable_ground_cache;
   FIG_RETURN_IF_ERROR(createImage(extent, kColorFormat,
                                   VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
-                                      (msaa ? VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT
-                                            : VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT),
+                                      (msaa && !cache ? VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT
+                                                      : VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT),
                                   m_samples, VK_IMAGE_ASPECT_COLOR_BIT, m_msaa_color));
   m_ground_cache_valid = false;
-  if (!msaa && !m_desc.disable_ground_cache) {
+  if (cache) {
     FIG_RETURN_IF_ERROR(createImage(extent, kColorFormat,
                                     VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
                                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
-                                    VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_COLOR_BIT, m_ground_cache));
+                                    m_samples, VK_IMAGE_ASPECT_COLOR_BIT, m_ground_cache));
   }
   // At 1x the depth attachment itself is copied out for readbackDepth().
   FIG_RETURN_IF_ERROR(createImage(extent, kDepthFormat,
@@ -2085,7 +2088,7 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
     gb.renderPass = m_main_pass;
     gb.framebuffer = m_framebuffer;
     gb.renderArea = {{0, 0}, m_extent};
-    gb.clearValueCount = 2;
+    gb.clearValueCount = m_samples == VK_SAMPLE_COUNT_1_BIT ? 2 : 3;
     gb.pClearValues = clears;
     vkCmdBeginRenderPass(cmd, &gb, VK_SUBPASS_CONTENTS_INLINE);
     VkViewport gvp{0, 0, static_cast<float>(m_extent.width), static_cast<float>(m_extent.height), 0, 1};
@@ -2095,7 +2098,12 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_lit_pipe);
     groundBindings();
     vkCmdDrawIndexed(cmd, 3 * kGroundSides, 1, 0, 0, 0);
-    vkCmdEndRenderPass(cmd);  // the colour target is now in TRANSFER_SRC_OPTIMAL (final layout)
+    vkCmdEndRenderPass(cmd);
+    if (m_samples != VK_SAMPLE_COUNT_1_BIT) {  // 1x: already TRANSFER_SRC_OPTIMAL (final layout)
+      imageBarrier(m_msaa_color.image, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                   color_out, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                   VK_ACCESS_TRANSFER_READ_BIT);
+    }
     imageBarrier(m_ground_cache.image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                  VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
     vkCmdCopyImage(cmd, m_msaa_color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, m_ground_cache.image,
@@ -2109,8 +2117,8 @@ void VulkanRenderer::recordFrame(VkCommandBuffer cmd, const FrameDesc& frame,
     // The previous frame's readback copy and blits read the target: an execution dependency on
     // the transfer stage before it is overwritten.
     imageBarrier(m_msaa_color.image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                 VK_PIPELINE_STAGE_TRANSFER_BIT | color_out, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                 VK_ACCESS_TRANSFER_WRITE_BIT);
+                 VK_PIPELINE_STAGE_TRANSFER_BIT | color_out, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
     vkCmdCopyImage(cmd, m_ground_cache.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, m_msaa_color.image,
                    VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &whole_image);
     imageBarrier(m_msaa_color.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
@@ -2431,7 +2439,7 @@ Status VulkanRenderer::submitFrame(const FrameDesc& frame, std::span<const DrawI
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   FIG_VK(vkBeginCommandBuffer(m_cmd, &bi));
   const VkRect2D shadow_box = frame.ground ? groundShadowBox(u, shadow_rect, frame.ground_height_m) : VkRect2D{};
-  // The cached ground (RendererDesc::disable_ground_cache): its key is everything the unshadowed
+  // The cached ground (RendererDesc::disable_ground_cache; at 1x and 4x): its key is everything the unshadowed
   // ground's pixels depend on (camera, lights, ambient, background, ground placement, size).
   GroundCache ground_cache = GroundCache::kOff;
   VkRect2D ground_redraw{};

@@ -1,8 +1,9 @@
-// The cached ground at 1x (RendererDesc::disable_ground_cache, renderer.cpp groundCacheBox): a
+// The cached ground (RendererDesc::disable_ground_cache, renderer.cpp groundCacheBox): a
 // frame that starts from the stored image of the unshadowed ground must be bit-identical to one
 // that shades the ground again, for skinned and static meshes, with geometry below the ground
 // plane (which the ground must still hide), and after the camera, the light or the background
-// changed (each must rebuild the cache). A camera below the ground and 4x MSAA do not use it.
+// changed (each must rebuild the cache), at 1x and 4x MSAA. A camera below the ground does not use
+// it.
 #include <gtest/gtest.h>
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -134,26 +135,36 @@ TEST(GroundCache, TheBackgroundIsPartOfTheKey) {
   EXPECT_EQ(compareImages(a[1].image, b[1].image).mean_abs, 0.0);
 }
 
-TEST(GroundCache, NotUsedFromBelowTheGroundOrWithMultisampling) {
+TEST(GroundCache, NotUsedFromBelowTheGround) {
   Scene below = makeScene(true);
   ASSERT_TRUE(below.renderer);
   const std::vector<Shot> a = sequence(below, {camera(20.0f, -20.0f), camera(20.0f, -20.0f)});
   for (const Shot& s : a) EXPECT_FALSE(s.stats.ground_cached);
-  Scene msaa = makeScene(true, 4);
-  ASSERT_TRUE(msaa.renderer);
-  const std::vector<Shot> c = sequence(msaa, {camera(20.0f), camera(20.0f)});
-  for (const Shot& s : c) EXPECT_FALSE(s.stats.ground_cached);
+}
+
+TEST(GroundCache, MultisampledFramesAreBitIdenticalToo) {
+  Scene cached = makeScene(true, 4), shaded = makeScene(false, 4);
+  ASSERT_TRUE(cached.renderer && shaded.renderer);
+  const std::vector<FrameDesc> frames(5, camera(40.0f));
+  const std::vector<Shot> a = sequence(cached, frames), b = sequence(shaded, frames);
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(a[i].stats.ground_cached) << "frame " << i;
+    EXPECT_EQ(compareImages(a[i].image, b[i].image).mean_abs, 0.0) << "frame " << i;
+  }
 }
 
 TEST(GroundCache, ValidationLayerReportsNothing) {
-  Scene s = makeScene(true, 1, true);
-  ASSERT_TRUE(s.renderer);
-  ASSERT_TRUE(s.renderer->validationActive());
-  std::vector<FrameDesc> frames(5, camera(30.0f));
-  frames[4] = camera(60.0f);
-  const std::vector<Shot> a = sequence(s, frames);
-  EXPECT_TRUE(a.back().stats.ground_cached);
-  for (const std::string& m : s.renderer->validationMessages()) ADD_FAILURE() << m;
+  for (int msaa : {1, 4}) {
+    Scene s = makeScene(true, msaa, true);
+    ASSERT_TRUE(s.renderer);
+    ASSERT_TRUE(s.renderer->validationActive());
+    std::vector<FrameDesc> frames(5, camera(30.0f));
+    frames[4] = camera(60.0f);
+    const std::vector<Shot> a = sequence(s, frames);
+    EXPECT_TRUE(a.back().stats.ground_cached);
+    for (const std::string& m : s.renderer->validationMessages())
+      ADD_FAILURE() << "msaa " << msaa << ": " << m;
+  }
 }
 
 }  // namespace

@@ -78,7 +78,7 @@ struct RendererDesc {
   /// in flight, and half the CPUs per slot (at least 1) with two, so that the two slots' threads
   /// do not outnumber the cores. Ignored by GPUs.
   int cpu_raster_threads = 0;
-  /// At 1x MSAA the ground outside the shadow's screen box is rendered once per camera, lights,
+  /// The ground outside the shadow's screen box is rendered once per camera, lights,
   /// background and ground, and later frames start from a copy of that image instead of shading
   /// it again (only while everything drawn is above the ground and the camera looks from above,
   /// so the ground hides nothing; images are bit-identical). true = always shade the ground.
