@@ -24,13 +24,17 @@ void printHelp() {
   std::printf(
       "usage: figurine animate FIGURINE.glb --clip NAME|FILE.bvh [--garment NAME:SIZE]... --seconds S\n"
       "                        [--fps F] [--out ANIMATED.glb] [--frames DIR] [--report FILE.json]\n"
-      "                        [--edge-cm CM] [--threads N] [--view V] [--width W] [--height H] [--quiet]\n"
+      "                        [--edge-cm CM] [--threads N] [--no-layers] [--view V] [--width W] [--height H]\n"
+      "                        [--quiet]\n"
       "\n"
       "Plays a clip on a figurine (from `figurine build`, or a pool file). Garments are draped in the\n"
       "rest pose, then simulated by the cloth solver on the moving body: per frame the clip is sampled\n"
       "(blended in from the rest pose over 0.3 s when its first frame is far from it), the body is\n"
       "skinned on the CPU, the body collider follows it (interpolated between frames, swept within\n"
-      "the solver's substeps) and the cloth steps at 60 Hz or finer.\n"
+      "the solver's substeps) and the cloth steps at 60 Hz or finer. Garments are layered as in\n"
+      "`figurine drape`: draped from the skin outwards by their layer (T-shirt over the skirt), each\n"
+      "colliding with the body and with the garments under it as they move. Capsules round the\n"
+      "forearms, hands and thumbs, moved with the skeleton, keep the cloth out of those limbs' cores.\n"
       "  --clip     a generated clip (idle, walk, turn, arms_raised) or a CMU motion-capture .bvh,\n"
       "             retargeted onto the figurine's skeleton\n"
       "  --garment  NAME a shipped garment (tshirt, skirt, shorts, dress) or a garment file; SIZE one of\n"
@@ -50,6 +54,8 @@ void printHelp() {
       "             the largest edge stretch ratio and whether it exploded; mean/max ms per frame stage\n"
       "  --edge-cm  garment mesh edge length, 0.5..20 (default 3)\n"
       "  --threads  cloth solver threads, 1..16 (default 2)\n"
+      "  --no-layers  drape and simulate each garment on the body alone (garments may pass through\n"
+      "             each other)\n"
       "  --view     camera of --frames: front, side, back, three-quarter (default front)\n"
       "  --width, --height  frame size in pixels, 64..4096 (default 640 x 720)\n"
       "  --quiet    no progress bar and no summary\n");
@@ -69,7 +75,7 @@ int cmdAnimate(int argc, const char* const* argv) {
   spec.command = kCommand;
   spec.value_options = {"clip", "seconds", "fps", "out", "frames", "report", "edge-cm", "threads", "view", "width", "height"};
   spec.multi_options = {"garment"};
-  spec.flags = {"quiet", "help"};
+  spec.flags = {"quiet", "help", "no-layers"};
   spec.min_positional = 1;
   spec.max_positional = 1;
   spec.positional_name = "FIGURINE.glb";
@@ -122,6 +128,7 @@ int cmdAnimate(int argc, const char* const* argv) {
   rq.fps = static_cast<float>(fps->value_or(30.0));
   rq.edge_cm = static_cast<float>(edge->value_or(3.0));
   rq.threads = static_cast<int>(threads->value_or(2));
+  rq.layers = !args->has("no-layers");
   for (const std::string& s : args->values("garment")) {
     auto r = resolveGarment(s);
     if (!r) return failUsage(kCommand, r.status());

@@ -285,19 +285,40 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     }
   }
 
-  // Drape every garment at rest.
+  // Drape every garment at rest, by layer from the skin outwards (equal layers in the order
+  // given; the outputs keep the order given): with layers, each garment is draped over those
+  // before it (garment::drape with `under`) and on the moving body collides with the body and
+  // their shells (garmentShell: the welded surface offset by the fabric's thickness), rebuilt
+  // every frame from their simulated positions, so the T-shirt hem rides over the skirt.
+  std::vector<std::size_t> order(rq.garments.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return rq.garments[a].pattern.layer < rq.garments[b].pattern.layer;
+  });
   std::vector<garment::GarmentMotion> motions;
   std::vector<garment::MotionCheck> checks;
-  for (const GarmentRequest& g : rq.garments) {
+  std::vector<std::vector<garment::DrapedGarment>> unders;  // per garment: those under it (scratch copies)
+  for (const std::size_t gk : order) {
+    const GarmentRequest& g = rq.garments[gk];
     const std::string label = g.pattern.name + ":" + g.size;
     garment::DrapeOptions dopt;
     dopt.edge_cm = rq.edge_cm;
     dopt.threads = rq.threads;
     if (rq.progress) dopt.progress = [&](int f, int total) { rq.progress("drape " + label, f, total); };
-    auto draped = garment::drape(g.pattern, g.size, an.rest_body, dopt);
+    std::vector<garment::DrapedGarment> under;
+    if (rq.layers) under.assign(an.draped.begin(), an.draped.end());
+    auto draped = garment::drape(g.pattern, g.size, an.rest_body, dopt, under);
     if (!draped) return draped.status().withContext(label);
     garment::DrapedGarment d = std::move(*draped);
-    auto gm = garment::GarmentMotion::create(d, g.pattern, an.rest_body, motion);
+    // The collider: the body, then each under garment's shell (vertices appended).
+    garment::Body collider = an.rest_body;
+    for (const garment::DrapedGarment& u : under) {
+      const garment::GarmentShell sh = garment::garmentShell(u, u.thickness_mm * 1e-3f);
+      const auto base = static_cast<std::uint32_t>(collider.positions_m.size());
+      collider.positions_m.insert(collider.positions_m.end(), sh.positions_m.begin(), sh.positions_m.end());
+      for (const std::uint32_t i : sh.triangles) collider.triangles.push_back(base + i);
+    }
+    auto gm = garment::GarmentMotion::create(d, g.pattern, collider, motion);
     if (!gm) return gm.status().withContext(label);
     garment::MotionCheckOptions co;
     co.allowed_depth_m = gm->skinOffsetM();
@@ -315,15 +336,25 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     an.draped.push_back(std::move(d));
     motions.push_back(std::move(*gm));
     checks.push_back(std::move(*mc));
+    unders.push_back(std::move(under));
   }
 
   const float dt = 1.0f / rq.fps;
   if (rq.limb_capsules) an.capsules = limbCapsules(an.pool, an.rest_body);
   std::vector<garment::LimbCapsule> posed_capsules;
+  std::vector<glm::vec3> collider_x;
   auto advanceGarments = [&](int k, float t) -> Status {
     poseCapsules(an.capsules, poser.skin, posed_capsules);
     for (std::size_t g = 0; g < motions.size(); ++g) {
-      const Status s = motions[g].advance(body_x, dt, posed_capsules);
+      // Inner garments were advanced first: their shells at this frame's end.
+      collider_x.assign(body_x.begin(), body_x.end());
+      for (std::size_t u = 0; u < unders[g].size(); ++u) {
+        garment::DrapedGarment& src = unders[g][u];
+        src.positions_m.assign(motions[u].positions().begin(), motions[u].positions().end());
+        const garment::GarmentShell sh = garment::garmentShell(src, src.thickness_mm * 1e-3f);
+        collider_x.insert(collider_x.end(), sh.positions_m.begin(), sh.positions_m.end());
+      }
+      const Status s = motions[g].advance(collider_x, dt, posed_capsules);
       an.figures[g].capsule_pushes += motions[g].lastTimings().capsule_pushes;
       if (!s) return s.withContext(an.figures[g].garment + ":" + an.figures[g].size + " at frame " + std::to_string(k) +
                                    " (t = " + num(t) + " s)");
@@ -391,6 +422,18 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     }
     if (rq.progress) rq.progress("animate", k + 1, an.frames);
   }
+  // Back to the order given.
+  std::vector<GarmentMotionFigures> figures(order.size());
+  std::vector<garment::DrapedGarment> draped(order.size());
+  std::vector<std::vector<std::vector<glm::vec3>>> frames(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    figures[order[i]] = std::move(an.figures[i]);
+    draped[order[i]] = std::move(an.draped[i]);
+    frames[order[i]] = std::move(an.garment_frames[i]);
+  }
+  an.figures = std::move(figures);
+  an.draped = std::move(draped);
+  an.garment_frames = std::move(frames);
   return an;
 }
 

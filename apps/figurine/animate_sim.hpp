@@ -40,6 +40,9 @@ struct AnimateRequest {
   /// leave the tunnelling where it was (skirt 58 -> 57 vertex-frames) but keep the skirt's
   /// stretch at 2.2x instead of 3.3x (bench/README.md, animation).
   bool limb_capsules = true;
+  /// Layering as `figurine drape`: garments draped by layer from the skin outwards, each outer
+  /// one over the inner ones and, on the moving body, colliding with their shells too.
+  bool layers = true;
   /// How each garment is simulated on the moving body (threads come from `threads`).
   garment::MotionOptions motion;
   /// Called with (stage, done, total): stage "drape NAME:SIZE" or "animate". May be empty.

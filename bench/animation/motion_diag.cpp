@@ -57,11 +57,12 @@ int main(int argc, char** argv) {
   if (argc > 8) rq.motion.body_point_contacts_per_substep = std::atoi(argv[8]) != 0;
   if (argc > 9) rq.motion.body_point_pinch_guard = std::atoi(argv[9]) != 0;
   // Environment switches for experiments: PINCH=0|1 (MotionOptions::resolve_pinches),
-  // PINS=0|1 (pin_waistband), CAPS=0|1 (AnimateRequest::limb_capsules), FIGURINE=path, GARMENTS="tshirt:38,skirt:38".
+  // PINS=0|1 (pin_waistband), CAPS=0|1 (AnimateRequest::limb_capsules), LAYERS=0|1, FIGURINE=path, GARMENTS="tshirt:38,skirt:38".
   if (const char* e = std::getenv("PINCH")) rq.motion.resolve_pinches = std::atoi(e) != 0;
   if (const char* e = std::getenv("PINS")) rq.motion.pin_waistband = std::atoi(e) != 0;
   if (const char* e = std::getenv("FIGURINE")) rq.figurine = e;
   if (const char* e = std::getenv("CAPS")) rq.limb_capsules = std::atoi(e) != 0;
+  if (const char* e = std::getenv("LAYERS")) rq.layers = std::atoi(e) != 0;
   std::vector<std::string> garments = {"tshirt:38", "skirt:38"};
   if (const char* e = std::getenv("GARMENTS")) {
     garments.clear();

@@ -158,13 +158,15 @@ void expectGarmentsStayOn(const nlohmann::json& report, double tunnel_fraction =
 
 TEST(AnimateCli, DressedWalkStaysOnAndExportsAPlayableGltf) {
   const Played p = play("walk", "walk", "1.1");
-  // KNOWN SHORTFALL (see bench/README.md, animation): in the walk the swinging hands and thighs
-  // still pass through the coarse (5 cm) skirt and T-shirt in 1-4 % of vertex-frames; this
-  // bounds it so a regression (or an explosion) fails, it does not meet the issue's
-  // zero-tunnelling contract. The stretch is held to MotionCheck's explosion flag (3.0) again:
-  // the 3.1x of the fourth session's 5 cm skirt between the thighs is gone with today's drape
-  // (70067a9's collision proxy): 2.3x with the waistband free, 2.6x pinned to the waist
-  // (MotionOptions::pin_waistband), T-shirt 2.7-2.9x (bench/README.md, animation).
+  // KNOWN SHORTFALL (see bench/README.md, animation): in the walk the swinging hands and
+  // forearms still pass the coarse (5 cm) skirt's side in about 1 % of its vertex-frames (41-58
+  // of 5,610 in the sixth session's runs, with or without the limb capsules and layering; T-shirt
+  // 3-6 of 5,984, and layered 5 sleeve vertex-frames up to 18 mm inside the upper arm): the hands
+  // come within 3-36 mm of the hips and thighs, a gap the 5 cm skirt cannot fold into. This
+  // bounds it so a regression (or an explosion) fails; it does not meet the zero-tunnelling
+  // contract.
+  // The stretch is held to MotionCheck's explosion flag (3.0): since 7a224e6's seam bending the
+  // skirt reaches 3.3x without the limb capsules (AnimateRequest::limb_capsules), 2.2x with them.
   expectGarmentsStayOn(p.report, 0.06, 3.0);
   EXPECT_EQ(p.report["clip"], "walk");
   EXPECT_EQ(p.report["frames"].get<int>(), 18);  // round(1.1 * 15) + 1
