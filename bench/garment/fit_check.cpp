@@ -5,11 +5,16 @@
 // inside the inner garment (garment::layerPenetration), and every region's girth strain, ease and
 // verdict: what a change of the drape's speed settings must keep.
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
+#include <glm/geometric.hpp>
+
 #include "avatar/pool.hpp"
+#include "cloth/fabric.hpp"
 #include "garment_glue.hpp"
 
 using namespace figurine;
@@ -40,6 +45,31 @@ bool drapeOne(const std::string& spec, const garment::Body& body, const garment:
   for (const auto& r : fit.regions)
     std::printf(" %s %.3f/%.1f %s", r.region.c_str(), r.girth_strain, r.ease_cm, r.verdict.c_str());
   std::printf("\n");
+  if (!g->anchors.empty() && std::getenv("FIT_CHECK_ANCHORS")) {
+    // Fit-map strain at the pinned particles and over the whole garment (where orange shows).
+    float a_sum = 0.0f, a_max = -1.0f, all_max = -1.0f;
+    for (std::uint32_t a : g->anchors) { a_sum += g->fit_strain[a]; a_max = std::max(a_max, g->fit_strain[a]); }
+    std::size_t above = 0;
+    for (float f : g->fit_strain) { all_max = std::max(all_max, f); above += f > 0.04f; }
+    std::vector<std::uint8_t> pinned(g->positions_m.size(), 0);
+    for (std::uint32_t a : g->anchors) pinned[a] = 1;
+    float lo = 1e9f, hi = -1e9f;
+    for (const auto& c : g->fabric->constraints(cloth::Phase::kStretch))
+      if (pinned[c.i] && pinned[c.j] && c.rest_length_m > 0.0f) {
+        const float e = glm::length(g->positions_m[c.i] - g->positions_m[c.j]) / c.rest_length_m - 1.0f;
+        lo = std::min(lo, e);
+        hi = std::max(hi, e);
+      }
+    std::map<int, int> by_cm;  // height (cm, 5 cm bins) of the vertices above 4 %
+    for (std::size_t v = 0; v < g->fit_strain.size(); ++v)
+      if (g->fit_strain[v] > 0.04f) ++by_cm[static_cast<int>(std::floor(g->positions_m[v].y * 20.0f)) * 5];
+    std::printf("    above 4 %% by height (cm):");
+    for (const auto& [h, c] : by_cm) std::printf(" %d:%d", h, c);
+    std::printf("\n");
+    std::printf("    edges between pins: stretch %.3f .. %.3f\n", lo, hi);
+    std::printf("    fit_strain: pinned mean %.3f max %.3f; all max %.3f, %zu of %zu vertices above 4 %%\n",
+                a_sum / static_cast<float>(g->anchors.size()), a_max, all_max, above, g->fit_strain.size());
+  }
   out = std::move(*g);
   return true;
 }

@@ -68,6 +68,97 @@ struct AnchorPlan {
   std::vector<glm::vec3> targets;
 };
 
+// The pin targets of a waistband spread by rest arc length (see planAnchors); one per band
+// particle, or empty where the body loop at the band's height is not closed (rays missing it) or
+// the band has fewer than 8 distinct vertices.
+std::vector<glm::vec3> spreadBand(const Body& body, const BodyRing& waist, const glm::vec3& u, const glm::vec3& w,
+                                  const std::vector<std::uint32_t>& band, const std::vector<float>& band_h,
+                                  const PatternMesh& mesh, const std::vector<std::uint32_t>& weld,
+                                  const std::vector<glm::vec3>& rep_pos, float stand_m) {
+  const glm::vec3 nrm = glm::normalize(waist.normal);
+  // Distinct welded vertices of the band, in angle order round the ring centre.
+  struct Rep { std::uint32_t id; float angle, h; std::vector<std::uint32_t> members; };
+  std::vector<Rep> reps;
+  std::unordered_map<std::uint32_t, std::size_t> rep_index;
+  float h_mean = 0.0f;
+  for (std::size_t k = 0; k < band.size(); ++k) {
+    const std::uint32_t r = weld[band[k]];
+    auto [it, fresh] = rep_index.emplace(r, reps.size());
+    if (fresh) {
+      const glm::vec3 d = rep_pos[r] - waist.center_m;
+      reps.push_back({r, std::atan2(glm::dot(d, w), glm::dot(d, u)), band_h[k], {}});
+    }
+    reps[it->second].members.push_back(band[k]);
+    h_mean += band_h[k];
+  }
+  if (reps.size() < 8) return {};
+  h_mean /= static_cast<float>(band.size());
+  std::sort(reps.begin(), reps.end(), [](const Rep& a, const Rep& b) { return a.angle < b.angle; });
+  // Rest length between neighbours: the pattern distance of two members on one panel; across an
+  // unsewn gap (none on a closed band) the distance where sewing left them.
+  std::vector<float> cum(reps.size() + 1, 0.0f);
+  for (std::size_t i = 0; i < reps.size(); ++i) {
+    const Rep& a = reps[i];
+    const Rep& b = reps[(i + 1) % reps.size()];
+    float d_m = -1.0f;
+    for (std::uint32_t x : a.members)
+      for (std::uint32_t y : b.members)
+        if (mesh.panel[x] == mesh.panel[y]) {
+          const float l = glm::length(mesh.points_cm[x] - mesh.points_cm[y]) * 0.01f;
+          d_m = d_m < 0.0f ? l : std::min(d_m, l);
+        }
+    if (d_m < 0.0f) d_m = glm::length(rep_pos[a.id] - rep_pos[b.id]);
+    cum[i + 1] = cum[i] + d_m;
+  }
+  const float rest_total = cum.back();
+  // The body loop at the band's mean height, standing off by stand_m (kLoopRays rays).
+  constexpr int kLoopRays = 128;
+  const glm::vec3 o = waist.center_m + nrm * h_mean;
+  std::vector<glm::vec3> loop;
+  std::vector<float> loop_angle;
+  for (int j = 0; j < kLoopRays; ++j) {
+    const float a = -kPi + 2.0f * kPi * (static_cast<float>(j) + 0.5f) / kLoopRays;
+    const glm::vec3 d = u * std::cos(a) + w * std::sin(a);
+    const float h = nearestHit(body, o, d, 1.0f);
+    if (h < 0.0f) return {};
+    loop.push_back(o + d * (h + stand_m));
+    loop_angle.push_back(a);
+  }
+  std::vector<float> arc(loop.size() + 1, 0.0f);
+  for (std::size_t j = 0; j < loop.size(); ++j) arc[j + 1] = arc[j] + glm::length(loop[(j + 1) % loop.size()] - loop[j]);
+  const float loop_len = arc.back();
+  if (!(rest_total > 0.0f) || !(loop_len > 0.0f)) return {};
+  // Arc position of an angle on the loop, and the loop point at an arc position.
+  auto arcOf = [&](float a) {
+    const float t = (a + kPi) / (2.0f * kPi) * kLoopRays - 0.5f;
+    const float f = std::floor(t);
+    const int j = (static_cast<int>(f) % kLoopRays + kLoopRays) % kLoopRays;
+    const float s = arc[static_cast<std::size_t>(j)] + (t - f) * (arc[static_cast<std::size_t>(j) + 1] - arc[static_cast<std::size_t>(j)]);
+    return std::fmod(s + loop_len, loop_len);
+  };
+  auto pointAt = [&](float s) {
+    s = std::fmod(std::fmod(s, loop_len) + loop_len, loop_len);
+    const std::size_t j = static_cast<std::size_t>(std::upper_bound(arc.begin(), arc.end(), s) - arc.begin()) - 1;
+    const std::size_t jn = (j + 1) % loop.size();
+    const float seg = arc[j + 1] - arc[j];
+    return glm::mix(loop[j], loop[jn], seg > 0.0f ? (s - arc[j]) / seg : 0.0f);
+  };
+  // Turn: circular mean of (sewn arc position − spread arc position).
+  float cs = 0.0f, sn = 0.0f;
+  for (std::size_t i = 0; i < reps.size(); ++i) {
+    const float diff = (arcOf(reps[i].angle) - cum[i] / rest_total * loop_len) / loop_len * 2.0f * kPi;
+    cs += std::cos(diff);
+    sn += std::sin(diff);
+  }
+  const float turn = std::atan2(sn, cs) / (2.0f * kPi) * loop_len;
+  std::unordered_map<std::uint32_t, glm::vec3> target_of;
+  for (std::size_t i = 0; i < reps.size(); ++i)
+    target_of[reps[i].id] = pointAt(turn + cum[i] / rest_total * loop_len) + nrm * (reps[i].h - h_mean);
+  std::vector<glm::vec3> out(band.size());
+  for (std::size_t k = 0; k < band.size(); ++k) out[k] = target_of[weld[band[k]]];
+  return out;
+}
+
 AnchorPlan planAnchors(const Pattern& pattern, const std::string& size, const std::vector<Panel>& panels,
                        const PatternMesh& mesh, const std::vector<std::uint32_t>& weld,
                        const std::vector<glm::vec3>& x, const Body& body, float offset_m) {
@@ -147,7 +238,22 @@ AnchorPlan planAnchors(const Pattern& pattern, const std::string& size, const st
       body_m += glm::length(loop[(k + 1) % loop.size()].second - loop[k].second);
     body_m += 2.0f * kPi * offset_m;
     const float stand_off_m = loop.size() >= 8 && band_rest_m > body_m ? (band_rest_m - body_m) / (2.0f * kPi) : 0.0f;
+    // Where along the loop each pin goes: by the band's rest length, not by the angle at which
+    // sewing left it. Sewing does not close a band evenly round an oval waist, and pins sent
+    // radially out from where they were kept that unevenness: the edges between the skirt 38's
+    // pins ranged from 26 % compressed to 17 % stretched (orange in the fit map on a waist that
+    // fits). The band's welded vertices in angle order, each one's rest arc length from the
+    // first (pattern distances within a panel), are spread over a dense loop of the body at the
+    // band's mean height, standing off as above, turned to fit their sewn angles best (circular
+    // mean of the differences).
+    const std::vector<glm::vec3> spread = spreadBand(body, *waist, u, w, band, band_h, mesh, weld, rep_pos,
+                                                     offset_m + stand_off_m);
     for (std::size_t k = 0; k < band.size(); ++k) {
+      if (!spread.empty()) {
+        plan.particles.push_back(band[k]);
+        plan.targets.push_back(spread[k]);
+        continue;
+      }
       if (hit[k] < 0.0f) continue;
       const glm::vec3 o = waist->center_m + nrm * band_h[k];
       plan.particles.push_back(band[k]);

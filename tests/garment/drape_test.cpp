@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cloth/fabric.hpp"
 #include "garment/drape.hpp"
 
 namespace figurine::garment {
@@ -194,6 +195,44 @@ TEST(Drape, WaistbandHoldsAtTheWaist) {
   const FitReport fit = measureFit(*held, p, body);
   ASSERT_FALSE(fit.regions.empty());
   for (const RegionFit& r : fit.regions) EXPECT_LT(r.girth_strain, 0.02f) << r.region;
+}
+
+// The waistband's pins go round the waist by the band's rest length: on an oval waist (1.4:1)
+// the edges between them are as long as on the flat pattern (within the ease stand-off). Sent
+// radially out from where sewing left them, as before, they were spread by angle, which an oval
+// turns into 17 % stretch at its ends and compression at its flat sides (the skirt 38's band,
+// orange in the fit map over a waist that fits).
+TEST(Drape, WaistbandPinsAreSpreadByRestLengthRoundAnOvalWaist) {
+  Body body = revolvedBody();
+  constexpr float kOval = 1.4f;
+  for (glm::vec3& x : body.positions_m) x.x *= kOval;
+  const float a = kBodyRadius_m * kOval, b = kBodyRadius_m;
+  // Ramanujan's approximation of the ellipse perimeter.
+  const float girth = 3.14159265f * (3.0f * (a + b) - std::sqrt((3.0f * a + b) * (a + 3.0f * b)));
+  const float waist_y = 0.85f;
+  body.regions[0].radius_m = a;
+  body.regions.push_back({"pelvis", {0.0f, waist_y, 0.0f}, {0, 1, 0}, {0, 0, 1}, a});
+  body.rings.push_back({"waist", {"pelvis"}, {0.0f, waist_y, 0.0f}, {0, 1, 0}, girth});
+  const Pattern p = tube(girth * 100.0f + 4.0f, "pelvis");
+  DrapeOptions o = fastOptions();
+  o.edge_cm = 3.0f;
+  auto g = drape(p, "S", body, o);
+  ASSERT_TRUE(g.isOk()) << g.status().message();
+  ASSERT_GE(g->anchors.size(), 16u);
+  std::vector<std::uint8_t> pinned(g->positions_m.size(), 0);
+  for (std::uint32_t v : g->anchors) pinned[v] = 1;
+  float lo = 1e9f, hi = -1e9f;
+  int edges = 0;
+  for (const cloth::DistanceConstraint& c : g->fabric->constraints(cloth::Phase::kStretch)) {
+    if (!pinned[c.i] || !pinned[c.j] || !(c.rest_length_m > 0.0f)) continue;
+    const float e = glm::length(g->positions_m[c.i] - g->positions_m[c.j]) / c.rest_length_m - 1.0f;
+    lo = std::min(lo, e);
+    hi = std::max(hi, e);
+    ++edges;
+  }
+  ASSERT_GT(edges, 10);
+  EXPECT_GT(lo, -0.04f) << "an edge between two pins is compressed";
+  EXPECT_LT(hi, 0.04f) << "an edge between two pins is stretched";
 }
 
 TEST(Drape, SeamsAreClosedAfterSewing) {
