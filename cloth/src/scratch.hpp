@@ -28,6 +28,7 @@ struct Instance::Scratch {
   // used_tris, the body triangles that are a candidate of some particle this step.
   std::vector<std::uint32_t> cand_first;
   std::vector<std::uint32_t> cand_tris;
+  std::vector<float> cand_plane;            // per candidate: plane distance at the step's start (NaN: none)
   // Spatial hash scratch (counting sort into a table of cells).
   std::vector<std::uint32_t> cell_start;
   std::vector<std::uint32_t> cell_items;
@@ -39,7 +40,35 @@ struct Instance::Scratch {
   std::size_t grid_tri_count = 0;
   float grid_inv_cell = 1.0f;
   std::uint32_t grid_table = 1;
-  std::vector<std::uint32_t> mark;          // per kept triangle: "last seen by particle" stamp
+  std::vector<std::uint32_t> grid_oversized;  // kept triangles spanning too many cells to file
+  std::uint64_t grid_generation = 0;        // bumped at every hash build (and cache-key change)
+  // Per-thread broad-phase scratch: visit stamps per kept triangle and the outputs of the
+  // thread's particle range (joined in thread order).
+  struct BodyCacheItem {
+    std::uint32_t q;  // kept triangle
+    float d0;         // its distance from the list's centre x0
+    float p0;         // x0's height above its plane (−max: degenerate)
+  };
+  struct BodyThread {
+    std::vector<std::uint32_t> mark;
+    std::uint32_t stamp = 0;
+    std::vector<std::uint32_t> cand;
+    std::vector<float> cand_plane;
+    std::vector<BodyCacheItem> items;
+    int reused = 0;
+  };
+  std::vector<BodyThread> body_threads;
+  std::vector<std::uint32_t> cand_count;    // per particle: candidates this step
+  // Static body: per particle a cached candidate list (CSR over cache_items) searched around
+  // cache_x0 over cache_radius, valid while cache_gen equals grid_generation.
+  std::vector<std::uint64_t> cache_gen;
+  std::vector<glm::vec3> cache_x0;
+  std::vector<glm::vec3> cache_lo, cache_hi;  // the box the list covers
+  std::vector<float> cache_radius;
+  std::vector<std::uint32_t> cache_first, cache_count;
+  std::vector<BodyCacheItem> cache_items;
+  float cache_offset = -1.0f, cache_depth = -1.0f;  // what the lists were made for
+  std::vector<TriangleFrame> static_frames;  // per kept triangle of a static body's hash
   std::vector<float> local_speed;           // per particle |v| at the start of the step
   std::vector<float> local_reach;           // per particle: neighbourhood speed, then query margin
   std::vector<glm::vec3> query_lo, query_hi;  // per particle: body query box of this step

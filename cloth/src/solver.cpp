@@ -28,6 +28,7 @@ using core::Status;
 struct Solver::Pool {
   static constexpr int kSpins = 4000;
   int threads = 1;
+  bool reuse_body_candidates = true;  // SolverOptions::reuse_body_candidates
   std::vector<std::thread> workers;
   std::atomic<std::uint64_t> generation{0};
   std::atomic<int> pending{0};
@@ -104,6 +105,7 @@ Result<Solver> Solver::create(const SolverOptions& options) {
   FIG_RETURN_IF_ERROR(options.validate());
   Solver s;
   s.m_pool = std::make_unique<Pool>(options.threads);
+  s.m_pool->reuse_body_candidates = options.reuse_body_candidates;
   return s;
 }
 
@@ -519,7 +521,15 @@ Status Solver::step(Instance& inst, float dt_s) {
   // stretch neighbours, for what the constraints add). Only triangles whose swept box meets the
   // cloth's swept box are hashed (a garment covers part of a body), and the box candidates are
   // pruned by their exact distance at the start of the step against how far particle and
-  // triangle can approach during it.
+  // triangle can approach during it. The search is split over the threads by particle ranges,
+  // each thread's output joined in thread order (the serial order).
+  //
+  // A static body (the drape's rest-pose body) keeps, per particle, a cached candidate list from
+  // a search around the position x0 it was made at, over a larger radius R than the particle
+  // needs; while the particle's whole query stays within R of x0 the cached list is a superset
+  // of what a fresh search would find (triangle inequality, see below) and is only filtered, so a
+  // resting cloth does no grid walk and almost no closest-point computation. The result is the
+  // fresh search's candidate set, in triangle order (tested bit-identical with the cache off).
   const auto& tri = inst.m_body_indices;
   const std::size_t n_tris = tri.size() / 3;
   const bool body = n_tris > 0;
@@ -527,6 +537,7 @@ Status Solver::step(Instance& inst, float dt_s) {
   s.cand_tris.clear();
   s.used_tris.clear();
   bool body_static = true;
+  int cache_reused = 0;
   if (body) {
     const auto& bp = inst.m_body_prev;
     const auto& bn = inst.m_body_now;
@@ -564,12 +575,21 @@ Status Solver::step(Instance& inst, float dt_s) {
     body_static = !body_moving;
     const bool reuse = !body_moving && s.grid_static && s.grid_version == inst.m_body_version &&
                        s.grid_tri_count == n_tris;
-    constexpr int kMaxCellsPerAxis = 16;  // huge triangles: clamp, the bbox test still filters
+    // Cells per axis beyond which a triangle is filed in the "oversized" list instead (every
+    // query visits that list), and cells per query beyond which a query scans all triangles.
+    constexpr int kMaxCellsPerAxis = 16;
+    constexpr std::size_t kMaxQueryCells = 4096;
     auto cellRange = [&](const glm::vec3& blo, const glm::vec3& bhi, int lo[3], int hi[3]) {
+      bool clamped = false;
       for (int ax = 0; ax < 3; ++ax) {
         lo[ax] = cellOf(blo[ax], s.grid_inv_cell);
-        hi[ax] = std::min(cellOf(bhi[ax], s.grid_inv_cell), lo[ax] + kMaxCellsPerAxis);
+        hi[ax] = cellOf(bhi[ax], s.grid_inv_cell);
+        if (hi[ax] > lo[ax] + kMaxCellsPerAxis) {
+          hi[ax] = lo[ax] + kMaxCellsPerAxis;
+          clamped = true;
+        }
       }
+      return clamped;
     };
     if (!reuse && free_count > 0) {
       // Triangles (near the cloth, if the body moves) with their swept boxes grown by the skin
@@ -612,9 +632,13 @@ Status Solver::step(Instance& inst, float dt_s) {
       const std::uint32_t table = s.grid_table;
       s.cell_start.assign(table + 1, 0);
       s.item_cell.clear();
+      s.grid_oversized.clear();
       for (std::size_t q = 0; q < kept_now; ++q) {
         int lo[3], hi[3];
-        cellRange(s.body_lo[q], s.body_hi[q], lo, hi);
+        if (cellRange(s.body_lo[q], s.body_hi[q], lo, hi)) {
+          s.grid_oversized.push_back(static_cast<std::uint32_t>(q));
+          continue;
+        }
         for (int cz = lo[2]; cz <= hi[2]; ++cz)
           for (int cy = lo[1]; cy <= hi[1]; ++cy)
             for (int cx = lo[0]; cx <= hi[0]; ++cx) {
@@ -626,8 +650,12 @@ Status Solver::step(Instance& inst, float dt_s) {
       for (std::uint32_t c = 0; c < table; ++c) s.cell_start[c + 1] += s.cell_start[c];
       s.cell_items.resize(s.item_cell.size());
       s.cell_cursor.assign(s.cell_start.begin(), s.cell_start.end() - 1);
-      std::size_t item = 0;
+      std::size_t item = 0, next_oversized = 0;
       for (std::size_t q = 0; q < kept_now; ++q) {
+        if (next_oversized < s.grid_oversized.size() && s.grid_oversized[next_oversized] == q) {
+          ++next_oversized;
+          continue;
+        }
         int lo[3], hi[3];
         cellRange(s.body_lo[q], s.body_hi[q], lo, hi);
         const std::size_t cells = static_cast<std::size_t>(hi[0] - lo[0] + 1) *
@@ -639,78 +667,277 @@ Status Solver::step(Instance& inst, float dt_s) {
       s.grid_static = !body_moving;
       s.grid_version = inst.m_body_version;
       s.grid_tri_count = n_tris;
+      ++s.grid_generation;
+      if (s.grid_static) {
+        // A static body's triangles, prepared once for the narrow phase of every later step.
+        s.static_frames.resize(kept_now);
+        for (std::size_t q = 0; q < kept_now; ++q) {
+          const std::uint32_t t = s.body_tris[q];
+          s.static_frames[q] = makeTriangleFrame(bn[tri[3 * t]], bn[tri[3 * t + 1]], bn[tri[3 * t + 2]]);
+        }
+      }
     }
     const std::size_t kept = free_count > 0 ? s.body_tris.size() : 0;
-    if (kept > 0) {
-      const std::uint32_t table = s.grid_table;
-      s.mark.assign(kept, 0xffffffffu);
-      s.used_of.assign(kept, 0xffffffffu);
-      for (std::uint32_t i = 0; i < n; ++i) {
-        s.cand_first[i] = static_cast<std::uint32_t>(s.cand_tris.size());
-        if (w[i] == 0.0f) continue;
-        const glm::vec3& plo = s.query_lo[i];
-        const glm::vec3& phi = s.query_hi[i];
-        // How far the particle may get from x[i]: its explicit motion plus its margin.
-        const float reach_p = glm::length(v[i] * dt_s + g_step) + s.local_reach[i];
-        int lo[3], hi[3];
-        cellRange(plo, phi, lo, hi);
-        for (int cz = lo[2]; cz <= hi[2]; ++cz)
-          for (int cy = lo[1]; cy <= hi[1]; ++cy)
-            for (int cx = lo[0]; cx <= hi[0]; ++cx) {
-              const std::uint32_t c = hashCell(cx, cy, cz, table);
-              for (std::uint32_t e = s.cell_start[c]; e < s.cell_start[c + 1]; ++e) {
-                const std::uint32_t q = s.cell_items[e];
-                if (s.mark[q] == i) continue;
-                s.mark[q] = i;
-                if (!boxesOverlap(s.body_lo[q], s.body_hi[q], plo, phi)) continue;
-                // Exact prune: distance at the start of the step against the largest approach
-                // (particle reach + triangle motion + skin offset); behind the triangle the
-                // deepest push-out distance counts too.
-                const std::uint32_t t = s.body_tris[q];
-                const glm::vec3& a = bp[tri[3 * t]];
-                const glm::vec3& b = bp[tri[3 * t + 1]];
-                const glm::vec3& cc = bp[tri[3 * t + 2]];
-                const glm::vec3 d = x[i] - closestPointOnTriangle(x[i], a, b, cc);
-                const float reach = reach_p + s.body_motion[q] + offset;
-                const float d2 = glm::dot(d, d);
-                if (d2 > reach * reach) {
-                  const glm::vec3 nrm = glm::cross(b - a, cc - a);
-                  const bool behind = glm::dot(x[i] - a, nrm) < 0.0f;
-                  const float deep = reach + prm.max_body_depth_m;
-                  if (!behind || d2 > deep * deep) continue;
-                }
-                if (s.used_of[q] == 0xffffffffu) {
-                  s.used_of[q] = static_cast<std::uint32_t>(s.used_tris.size());
-                  s.used_tris.push_back(t);
-                }
-                s.cand_tris.push_back(s.used_of[q]);
-              }
-            }
+    // Per-thread scratch: visit stamps (one per kept triangle) and the outputs of the thread's
+    // particle range.
+    s.body_threads.resize(static_cast<std::size_t>(pool.threads));
+    for (auto& bt : s.body_threads) {
+      if (bt.mark.size() != kept) {
+        bt.mark.assign(kept, 0);
+        bt.stamp = 0;
       }
-    } else {
-      for (std::uint32_t i = 0; i < n; ++i) s.cand_first[i] = 0;
+      bt.cand.clear();
+      bt.cand_plane.clear();
+      bt.items.clear();
+      bt.reused = 0;
+    }
+    s.cand_count.assign(n, 0);
+    // Visits every kept triangle whose cells meet the box [lo, hi] once (plus the oversized ones;
+    // all triangles when the box spans too many cells).
+    auto forEachNear = [&](Instance::Scratch::BodyThread& bt, const glm::vec3& lo_box,
+                           const glm::vec3& hi_box, const auto& fn) {
+      if (++bt.stamp == 0) {
+        std::fill(bt.mark.begin(), bt.mark.end(), 0u);
+        bt.stamp = 1;
+      }
+      const std::uint32_t stamp = bt.stamp;
+      int lo[3], hi[3];
+      const bool clamped = cellRange(lo_box, hi_box, lo, hi);
+      const std::size_t cells = static_cast<std::size_t>(hi[0] - lo[0] + 1) *
+                                static_cast<std::size_t>(hi[1] - lo[1] + 1) *
+                                static_cast<std::size_t>(hi[2] - lo[2] + 1);
+      if (clamped || cells > kMaxQueryCells) {
+        for (std::uint32_t q = 0; q < kept; ++q) fn(q);
+        return;
+      }
+      const std::uint32_t table = s.grid_table;
+      for (int cz = lo[2]; cz <= hi[2]; ++cz)
+        for (int cy = lo[1]; cy <= hi[1]; ++cy)
+          for (int cx = lo[0]; cx <= hi[0]; ++cx) {
+            const std::uint32_t c = hashCell(cx, cy, cz, table);
+            for (std::uint32_t e = s.cell_start[c]; e < s.cell_start[c + 1]; ++e) {
+              const std::uint32_t q = s.cell_items[e];
+              if (bt.mark[q] == stamp) continue;
+              bt.mark[q] = stamp;
+              fn(q);
+            }
+          }
+      for (const std::uint32_t q : s.grid_oversized) fn(q);
+    };
+    // The fresh search's test for one triangle: the particle's query box meets the triangle's
+    // swept box, and the distance at the start of the step is within the largest approach
+    // (particle reach + triangle motion + skin offset); behind the triangle the deepest push-out
+    // distance counts too.
+    auto exactKeep = [&](std::uint32_t i, std::uint32_t q, float reach_p) {
+      const std::uint32_t t = s.body_tris[q];
+      const glm::vec3& a = bp[tri[3 * t]];
+      const glm::vec3& b = bp[tri[3 * t + 1]];
+      const glm::vec3& cc = bp[tri[3 * t + 2]];
+      const glm::vec3 d = x[i] - closestPointOnTriangle(x[i], a, b, cc);
+      const float reach = reach_p + s.body_motion[q] + offset;
+      const float d2 = glm::dot(d, d);
+      if (d2 > reach * reach) {
+        const glm::vec3 nrm = glm::cross(b - a, cc - a);
+        const bool behind = glm::dot(x[i] - a, nrm) < 0.0f;
+        const float deep = reach + prm.max_body_depth_m;
+        if (!behind || d2 > deep * deep) return false;
+      }
+      return true;
+    };
+    if (kept > 0 && !body_static) {
+      // Moving body: a fresh search per particle every step; triangles numbered by first use.
+      pool.run(n, [&](int th, std::size_t b, std::size_t e) {
+        auto& bt = s.body_threads[static_cast<std::size_t>(th)];
+        for (std::size_t ii = b; ii < e; ++ii) {
+          const auto i = static_cast<std::uint32_t>(ii);
+          if (w[i] == 0.0f) continue;
+          const glm::vec3& plo = s.query_lo[i];
+          const glm::vec3& phi = s.query_hi[i];
+          // How far the particle may get from x[i]: its explicit motion plus its margin.
+          const float reach_p = glm::length(v[i] * dt_s + g_step) + s.local_reach[i];
+          const std::size_t before = bt.cand.size();
+          forEachNear(bt, plo, phi, [&](std::uint32_t q) {
+            if (!boxesOverlap(s.body_lo[q], s.body_hi[q], plo, phi)) return;
+            if (exactKeep(i, q, reach_p)) bt.cand.push_back(q);
+          });
+          s.cand_count[i] = static_cast<std::uint32_t>(bt.cand.size() - before);
+        }
+      });
+      s.used_of.assign(kept, 0xffffffffu);
+      std::uint32_t total = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        s.cand_first[i] = total;
+        total += s.cand_count[i];
+      }
+      s.cand_tris.reserve(total);
+      for (const auto& bt : s.body_threads)
+        for (const std::uint32_t q : bt.cand) {
+          if (s.used_of[q] == 0xffffffffu) {
+            s.used_of[q] = static_cast<std::uint32_t>(s.used_tris.size());
+            s.used_tris.push_back(s.body_tris[q]);
+          }
+          s.cand_tris.push_back(s.used_of[q]);
+        }
+      // No plane distances for a moving body: the narrow phase tests every candidate.
+      s.cand_plane.assign(s.cand_tris.size(), std::numeric_limits<float>::quiet_NaN());
+    } else if (kept > 0) {
+      // Static body: the per-particle candidate cache. A list made at x0 with the query box B
+      // and reach r0 of that step holds every triangle whose box meets B grown by a slack σ, and
+      // whose distance d0 from x0 is at most R + offset with R = r0 + σ (or R + offset + max
+      // depth where x0 is at most σ in front of the triangle's plane: plane distance p0 ≤ σ). A
+      // later query at x with box B' and reach r may use the list while B' lies in B ± σ,
+      // s = |x − x0| ≤ σ and s + r ≤ R: any triangle a fresh search keeps is then in the list (its
+      // box meets B' ⊆ B ± σ; d(x) ≤ r + offset gives d0 ≤ d(x) + s ≤ R + offset; x behind the
+      // plane means p0 ≤ s ≤ σ). The fresh test is decided from the bounds d0 − s ≤ d(x) ≤ d0 + s
+      // and p(x) ≥ p0 − s where they are conclusive (with a 10 µm rounding margin), exactly
+      // otherwise; the list is sorted by triangle, so the candidates come in the same order
+      // whichever way they were found.
+      if (s.cache_offset != offset || s.cache_depth != prm.max_body_depth_m) {
+        s.cache_offset = offset;
+        s.cache_depth = prm.max_body_depth_m;
+        ++s.grid_generation;
+      }
+      if (s.cache_gen.size() != n) {
+        s.cache_gen.assign(n, 0);
+        s.cache_x0.assign(n, glm::vec3(0.0f));
+        s.cache_lo.assign(n, glm::vec3(0.0f));
+        s.cache_hi.assign(n, glm::vec3(0.0f));
+        s.cache_radius.assign(n, 0.0f);
+        s.cache_first.assign(n + 1, 0);
+        s.cache_items.clear();
+      }
+      s.cache_count.resize(n);
+      const bool allow_reuse = pool.reuse_body_candidates;
+      const std::uint64_t generation = s.grid_generation;
+      const float depth = prm.max_body_depth_m;
+      // σ = 2 mm: a resting particle (≤ 0.03 m/s, 0.5 mm per step) keeps its list for several
+      // steps (T-shirt at 1 cm, once draped: lists of 6.2 triangles for 4.0 candidates per
+      // particle, 99 % of the particles reuse theirs; σ = 1 / 4 mm: 5.1 / 8.3 triangles, 98 / 99 %).
+      constexpr float slack = 0.002f;
+      pool.run(n, [&](int th, std::size_t b, std::size_t e) {
+        auto& bt = s.body_threads[static_cast<std::size_t>(th)];
+        for (std::size_t ii = b; ii < e; ++ii) {
+          const auto i = static_cast<std::uint32_t>(ii);
+          s.cache_count[i] = 0;
+          if (w[i] == 0.0f) {
+            s.cache_gen[i] = 0;
+            continue;
+          }
+          const glm::vec3& plo = s.query_lo[i];
+          const glm::vec3& phi = s.query_hi[i];
+          const float reach_p = glm::length(v[i] * dt_s + g_step) + s.local_reach[i];
+          const glm::vec3 xi = x[i];
+          const float eps = 1e-5f * (1.0f + std::max({std::abs(xi.x), std::abs(xi.y), std::abs(xi.z)}));
+          const float s_move = glm::length(xi - s.cache_x0[i]);
+          const std::size_t first_item = bt.items.size();
+          const glm::vec3& clo_old = s.cache_lo[i];
+          const glm::vec3& chi_old = s.cache_hi[i];
+          if (allow_reuse && s.cache_gen[i] == generation && s_move + eps <= slack &&
+              s_move + reach_p + eps <= s.cache_radius[i] && plo.x >= clo_old.x &&
+              plo.y >= clo_old.y && plo.z >= clo_old.z && phi.x <= chi_old.x &&
+              phi.y <= chi_old.y && phi.z <= chi_old.z) {
+            const auto* old = s.cache_items.data() + s.cache_first[i];
+            bt.items.insert(bt.items.end(), old, old + (s.cache_first[i + 1] - s.cache_first[i]));
+            ++bt.reused;
+          } else {
+            const float radius = reach_p + slack;
+            const glm::vec3 clo = plo - glm::vec3(slack), chi = phi + glm::vec3(slack);
+            forEachNear(bt, clo, chi, [&](std::uint32_t q) {
+              if (!boxesOverlap(s.body_lo[q], s.body_hi[q], clo, chi)) return;
+              const std::uint32_t t = s.body_tris[q];
+              const glm::vec3& a = bp[tri[3 * t]];
+              const float d0 =
+                  glm::length(xi - closestPointOnTriangle(xi, a, bp[tri[3 * t + 1]], bp[tri[3 * t + 2]]));
+              const glm::vec3& nrm = s.static_frames[q].n;
+              const float p0 = glm::dot(nrm, nrm) > 0.5f ? glm::dot(xi - a, nrm)
+                                                         : -std::numeric_limits<float>::max();
+              if (d0 <= radius + offset + eps ||
+                  (p0 <= slack + eps && d0 <= radius + offset + depth + eps))
+                bt.items.push_back({q, d0, p0});
+            });
+            std::sort(bt.items.begin() + static_cast<std::ptrdiff_t>(first_item), bt.items.end(),
+                      [](const auto& l, const auto& r) { return l.q < r.q; });
+            s.cache_gen[i] = generation;
+            s.cache_x0[i] = xi;
+            s.cache_lo[i] = clo;
+            s.cache_hi[i] = chi;
+            s.cache_radius[i] = radius;
+          }
+          s.cache_count[i] = static_cast<std::uint32_t>(bt.items.size() - first_item);
+          // The fresh search's candidates, from the list.
+          const float s_now = glm::length(xi - s.cache_x0[i]);
+          const float reach = reach_p + offset;
+          const float deep = reach + depth;
+          const std::size_t before = bt.cand.size();
+          for (std::size_t k = first_item; k < bt.items.size(); ++k) {
+            const Instance::Scratch::BodyCacheItem& it = bt.items[k];
+            if (!boxesOverlap(s.body_lo[it.q], s.body_hi[it.q], plo, phi)) continue;
+            const float d_lo = it.d0 - s_now - eps, d_hi = it.d0 + s_now + eps;
+            bool keep;
+            if (d_hi <= reach)
+              keep = true;
+            else if (d_lo > deep || (d_lo > reach && it.p0 - s_now - eps > 0.0f))
+              keep = false;
+            else
+              keep = exactKeep(i, it.q, reach_p);
+            if (keep) {
+              bt.cand.push_back(it.q);
+              const TriangleFrame& f = s.static_frames[it.q];
+              bt.cand_plane.push_back(glm::dot(xi - f.a, f.n));
+            }
+          }
+          s.cand_count[i] = static_cast<std::uint32_t>(bt.cand.size() - before);
+        }
+      });
+      // Join in thread order: the caches and the candidates (kept-triangle indices, which index
+      // static_frames directly).
+      std::uint32_t total = 0, total_items = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        s.cand_first[i] = total;
+        total += s.cand_count[i];
+        s.cache_first[i] = total_items;
+        total_items += s.cache_count[i];
+      }
+      s.cache_first[n] = total_items;
+      s.cache_items.clear();
+      s.cache_items.reserve(total_items);
+      s.cand_tris.reserve(total);
+      s.cand_plane.clear();
+      s.cand_plane.reserve(total);
+      for (const auto& bt : s.body_threads) {
+        s.cache_items.insert(s.cache_items.end(), bt.items.begin(), bt.items.end());
+        s.cand_tris.insert(s.cand_tris.end(), bt.cand.begin(), bt.cand.end());
+        s.cand_plane.insert(s.cand_plane.end(), bt.cand_plane.begin(), bt.cand_plane.end());
+        cache_reused += bt.reused;
+      }
     }
     s.cand_first[n] = static_cast<std::uint32_t>(s.cand_tris.size());
-    // Per candidate triangle: its corners' mean motion per substep (for friction); the corners
-    // and normal themselves are interpolated per substep (once, if the body does not move).
-    const float inv_sub = 1.0f / static_cast<float>(prm.substeps);
-    s.used_motion.resize(s.used_tris.size());
-    for (std::size_t u = 0; u < s.used_tris.size(); ++u) {
-      const std::uint32_t t = s.used_tris[u];
-      glm::vec3 m(0.0f);
-      for (int k = 0; k < 3; ++k) m += bn[tri[3 * t + k]] - bp[tri[3 * t + k]];
-      s.used_motion[u] = m * (inv_sub / 3.0f);
-    }
-    s.sub_tris.resize(s.used_tris.size());
-    s.frame0.resize(s.used_tris.size());
-    s.frame1.resize(s.used_tris.size());
-    for (std::size_t u = 0; u < s.used_tris.size(); ++u) {
-      const std::uint32_t t = s.used_tris[u];
-      const std::uint32_t ia = tri[3 * t], ib = tri[3 * t + 1], ic = tri[3 * t + 2];
-      s.frame1[u] = makeTriangleFrame(bn[ia], bn[ib], bn[ic]);
-      if (!body_static) s.frame0[u] = makeTriangleFrame(bp[ia], bp[ib], bp[ic]);
+    if (!body_static) {
+      // Per candidate triangle: its corners' mean motion per substep (for friction); the corners
+      // and normal themselves are interpolated per substep.
+      const float inv_sub = 1.0f / static_cast<float>(prm.substeps);
+      s.used_motion.resize(s.used_tris.size());
+      for (std::size_t u = 0; u < s.used_tris.size(); ++u) {
+        const std::uint32_t t = s.used_tris[u];
+        glm::vec3 m(0.0f);
+        for (int k = 0; k < 3; ++k) m += bn[tri[3 * t + k]] - bp[tri[3 * t + k]];
+        s.used_motion[u] = m * (inv_sub / 3.0f);
+      }
+      s.sub_tris.resize(s.used_tris.size());
+      s.frame0.resize(s.used_tris.size());
+      s.frame1.resize(s.used_tris.size());
+      for (std::size_t u = 0; u < s.used_tris.size(); ++u) {
+        const std::uint32_t t = s.used_tris[u];
+        const std::uint32_t ia = tri[3 * t], ib = tri[3 * t + 1], ic = tri[3 * t + 2];
+        s.frame1[u] = makeTriangleFrame(bn[ia], bn[ib], bn[ic]);
+        s.frame0[u] = makeTriangleFrame(bp[ia], bp[ib], bp[ic]);
+      }
     }
   }
+  // The narrow phase's triangles: a static body's prepared once (indexed by kept triangle), a
+  // moving one's interpolated per substep (indexed by candidate triangle, with their motion).
+  const TriangleFrame* const narrow_tris = body_static ? s.static_frames.data() : s.sub_tris.data();
+  const glm::vec3* const narrow_motion = body_static ? nullptr : s.used_motion.data();
 
   // --- Substeps ---------------------------------------------------------------------------
   // Drag per unit mass: ½ ρ C_d / ρ_areal (a particle's area over its mass is 1/ρ_areal).
@@ -821,7 +1048,7 @@ Status Solver::step(Instance& inst, float dt_s) {
 
   for (int sub = 0; sub < substeps; ++sub) {
     const float t1 = static_cast<float>(sub + 1) / static_cast<float>(substeps);
-    if (body && (sub == 0 || !body_static)) {
+    if (body && !body_static) {
       // Candidate body triangles where the body is at the end of this substep: corners
       // interpolated linearly between the previous and the current frame's positions; normal and
       // edge normals interpolated between the frames of the step's two ends (the normal made unit
@@ -830,10 +1057,6 @@ Status Solver::step(Instance& inst, float dt_s) {
         const TriangleFrame& f0 = s.frame0[u];
         const TriangleFrame& f1 = s.frame1[u];
         TriangleFrame& f = s.sub_tris[u];
-        if (body_static) {
-          f = f1;
-          continue;
-        }
         f.a = f0.a + (f1.a - f0.a) * t1;
         f.b = f0.b + (f1.b - f0.b) * t1;
         f.c = f0.c + (f1.c - f0.c) * t1;
@@ -966,11 +1189,31 @@ Status Solver::step(Instance& inst, float dt_s) {
           if (ct.depth_m > 0.0f) friction(ct, glm::vec3(0.0f));
         }
         if (body) {
+          // A static body's candidate is skipped where its plane distance at the start of the
+          // step, p, and the particle's displacement since then bound the test's outcome: with
+          // p − |x − x_step| above the offset the particle is still in front of the offset
+          // (projectTriangle returns at d ≥ offset); with p + |x − x_step| below −max depth and
+          // p + |x_start − x_step| below 0 it neither crossed the plane in this substep nor is
+          // within the push-out depth. Both only skip calls that would change nothing (10 µm
+          // rounding margin), so the result is the same.
+          const glm::vec3 xs = s.x_frame[k];
+          const float peps = 1e-5f * (1.0f + std::max({std::abs(xs.x), std::abs(xs.y), std::abs(xs.z)}));
+          const glm::vec3 ds = s.x_prev[k] - xs;
+          const float ds2 = glm::dot(ds, ds);
           for (std::uint32_t q = s.cand_first[k]; q < s.cand_first[k + 1]; ++q) {
+            const float pl = s.cand_plane[q];
+            const glm::vec3 dx = xk - xs;
+            const float dx2 = glm::dot(dx, dx);
+            const float above = pl - offset - peps;
+            if (above > 0.0f && above * above > dx2) continue;
+            const float below = -pl - peps;
+            if (below > prm.max_body_depth_m && (below - prm.max_body_depth_m) * (below - prm.max_body_depth_m) > dx2 &&
+                below * below > ds2)
+              continue;
             const std::uint32_t u = s.cand_tris[q];
             const Contact ct =
-                projectTriangle(xk, s.x_prev[k], s.sub_tris[u], offset, prm.max_body_depth_m);
-            if (ct.depth_m > 0.0f) friction(ct, s.used_motion[u]);
+                projectTriangle(xk, s.x_prev[k], narrow_tris[u], offset, prm.max_body_depth_m);
+            if (ct.depth_m > 0.0f) friction(ct, narrow_motion ? narrow_motion[u] : glm::vec3(0.0f));
           }
         }
         if (hit) ++local;
@@ -1035,6 +1278,7 @@ Status Solver::step(Instance& inst, float dt_s) {
   if (body) std::copy(inst.m_body_now.begin(), inst.m_body_now.end(), inst.m_body_prev.begin());
   inst.m_stats.max_speed_m_s = std::sqrt(vmax2);
   inst.m_stats.body_contacts = contacts;
+  inst.m_stats.body_candidates_reused = cache_reused;
   inst.m_stats.self_pairs = static_cast<int>(s.self_pairs.size());
   inst.m_stats.max_step_speed_m_s = std::sqrt(step_max2) / dt_s;
   inst.m_stats.asleep = false;

@@ -105,6 +105,9 @@ struct StepStats {
   /// frame to frame; the sleep test uses it, free of the last substep's correction jitter).
   float max_step_speed_m_s = 0.0f;
   int body_contacts = 0;          ///< particles touching a collider in the last substep
+  /// Particles whose cached body-triangle candidates were reused this step (static body; see
+  /// SolverOptions::reuse_body_candidates); the others were searched afresh.
+  int body_candidates_reused = 0;
   int self_pairs = 0;             ///< self-collision candidate pairs of the step
   bool asleep = false;            ///< the instance slept through the step (see SimParams)
 };

@@ -15,6 +15,11 @@ struct SolverOptions {
   /// Worker threads, 1..16 (1 = everything on the calling thread). With 2 or more, each colour
   /// of a phase and every per-particle pass is split between the threads.
   int threads = 1;
+  /// Static body (no new positions since the last step): reuse each particle's body-triangle
+  /// candidates of an earlier step while it stays within the radius they were searched over
+  /// (a conservative superset, filtered to exactly what a fresh search finds). false = search
+  /// afresh every step (for tests: the results are bit-identical either way).
+  bool reuse_body_candidates = true;
 
   core::Status validate() const;
 };
