@@ -28,7 +28,7 @@ struct Instance::Scratch {
   // used_tris, the body triangles that are a candidate of some particle this step.
   std::vector<std::uint32_t> cand_first;
   std::vector<std::uint32_t> cand_tris;
-  std::vector<float> cand_plane;            // per candidate: plane distance at the step's start (NaN: none)
+  std::vector<float> cand_plane;            // static body, per candidate: plane distance at the step's start
   // Spatial hash scratch (counting sort into a table of cells).
   std::vector<std::uint32_t> cell_start;
   std::vector<std::uint32_t> cell_items;

@@ -778,8 +778,6 @@ Status Solver::step(Instance& inst, float dt_s) {
           }
           s.cand_tris.push_back(s.used_of[q]);
         }
-      // No plane distances for a moving body: the narrow phase tests every candidate.
-      s.cand_plane.assign(s.cand_tris.size(), std::numeric_limits<float>::quiet_NaN());
     } else if (kept > 0) {
       // Static body: the per-particle candidate cache. A list made at x0 with the query box B
       // and reach r0 of that step holds every triangle whose box meets B grown by a slack σ, and
@@ -1188,7 +1186,7 @@ Status Solver::step(Instance& inst, float dt_s) {
           const Contact ct = projectCapsule(xk, cp.a, cp.b, cp.radius_m, offset);
           if (ct.depth_m > 0.0f) friction(ct, glm::vec3(0.0f));
         }
-        if (body) {
+        if (body && body_static) {
           // A static body's candidate is skipped where its plane distance at the start of the
           // step, p, and the particle's displacement since then bound the test's outcome: with
           // p − |x − x_step| above the offset the particle is still in front of the offset
@@ -1200,20 +1198,24 @@ Status Solver::step(Instance& inst, float dt_s) {
           const float peps = 1e-5f * (1.0f + std::max({std::abs(xs.x), std::abs(xs.y), std::abs(xs.z)}));
           const glm::vec3 ds = s.x_prev[k] - xs;
           const float ds2 = glm::dot(ds, ds);
+          const float depth = prm.max_body_depth_m;
           for (std::uint32_t q = s.cand_first[k]; q < s.cand_first[k + 1]; ++q) {
             const float pl = s.cand_plane[q];
             const glm::vec3 dx = xk - xs;
             const float dx2 = glm::dot(dx, dx);
             const float above = pl - offset - peps;
             if (above > 0.0f && above * above > dx2) continue;
-            const float below = -pl - peps;
-            if (below > prm.max_body_depth_m && (below - prm.max_body_depth_m) * (below - prm.max_body_depth_m) > dx2 &&
-                below * below > ds2)
-              continue;
+            const float below = -pl - peps - depth;
+            if (below > 0.0f && below * below > dx2 && (below + depth) * (below + depth) > ds2) continue;
+            const Contact ct = projectTriangle(xk, s.x_prev[k], narrow_tris[s.cand_tris[q]], offset, depth);
+            if (ct.depth_m > 0.0f) friction(ct, glm::vec3(0.0f));
+          }
+        } else if (body) {
+          for (std::uint32_t q = s.cand_first[k]; q < s.cand_first[k + 1]; ++q) {
             const std::uint32_t u = s.cand_tris[q];
             const Contact ct =
                 projectTriangle(xk, s.x_prev[k], narrow_tris[u], offset, prm.max_body_depth_m);
-            if (ct.depth_m > 0.0f) friction(ct, narrow_motion ? narrow_motion[u] : glm::vec3(0.0f));
+            if (ct.depth_m > 0.0f) friction(ct, narrow_motion[u]);
           }
         }
         if (hit) ++local;
