@@ -120,20 +120,26 @@ std::vector<glm::vec3> spreadBand(const Body& body, const BodyRing& waist, const
     const float a = -kPi + 2.0f * kPi * (static_cast<float>(j) + 0.5f) / kLoopRays;
     const glm::vec3 d = u * std::cos(a) + w * std::sin(a);
     const float h = nearestHit(body, o, d, 1.0f);
-    if (h < 0.0f) return {};
+    if (h < 0.0f) continue;  // a ray through a mesh edge may slip between its two triangles
     loop.push_back(o + d * (h + stand_m));
     loop_angle.push_back(a);
   }
+  if (loop.size() < kLoopRays * 3 / 4) return {};
   std::vector<float> arc(loop.size() + 1, 0.0f);
   for (std::size_t j = 0; j < loop.size(); ++j) arc[j + 1] = arc[j] + glm::length(loop[(j + 1) % loop.size()] - loop[j]);
   const float loop_len = arc.back();
   if (!(rest_total > 0.0f) || !(loop_len > 0.0f)) return {};
   // Arc position of an angle on the loop, and the loop point at an arc position.
   auto arcOf = [&](float a) {
-    const float t = (a + kPi) / (2.0f * kPi) * kLoopRays - 0.5f;
-    const float f = std::floor(t);
-    const int j = (static_cast<int>(f) % kLoopRays + kLoopRays) % kLoopRays;
-    const float s = arc[static_cast<std::size_t>(j)] + (t - f) * (arc[static_cast<std::size_t>(j) + 1] - arc[static_cast<std::size_t>(j)]);
+    // Loop segment j runs from ray j to ray j + 1 (the last one back round to the first).
+    const std::size_t m = loop.size();
+    std::size_t j = static_cast<std::size_t>(std::upper_bound(loop_angle.begin(), loop_angle.end(), a) - loop_angle.begin());
+    j = (j + m - 1) % m;
+    float span = loop_angle[(j + 1) % m] - loop_angle[j];
+    float along = a - loop_angle[j];
+    if (span <= 0.0f) span += 2.0f * kPi;
+    if (along < 0.0f) along += 2.0f * kPi;
+    const float s = arc[j] + std::clamp(along / span, 0.0f, 1.0f) * (arc[j + 1] - arc[j]);
     return std::fmod(s + loop_len, loop_len);
   };
   auto pointAt = [&](float s) {
