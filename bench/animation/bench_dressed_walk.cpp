@@ -1,8 +1,8 @@
 // bench_dressed_walk: one frame of the dressed walk, stage by stage, for the default female
 // figurine (female pool base member) in the shipped T-shirt and skirt (size 38): clip sampling
 // (+ blend + local-to-model + skinning matrices), CPU LBS of the body, body collider update,
-// cloth step (both garments, 60 Hz cloth steps, 10 substeps, the pinch pass and waistband pins
-// as `figurine animate` runs them; body-point contacts per substep in one run), render (lavapipe, body skinned on the GPU, garment meshes
+// cloth step (both garments, 60 Hz cloth steps, 10 substeps, the pinch pass, waistband pins, limb
+// capsules and layering as `figurine animate` runs them; body-point contacts per substep in one run), render (lavapipe, body skinned on the GPU, garment meshes
 // updated in place) at three settings: 640 x 360 at 1x MSAA (an avatar view in a game or chat
 // window), 1280 x 720 at 1x and 1280 x 720 at 4x; draw and readback apart. The figures are the
 // frame loop of `figurine animate` itself (apps/figurine/animate_sim.cpp); the worst penetration
@@ -29,6 +29,7 @@ void DressedWalkFrame(benchmark::State& state) {
   rq.edge_cm = static_cast<float>(state.range(0));
   rq.threads = static_cast<int>(state.range(1));
   rq.motion.body_point_contacts = state.range(2) != 0;
+  rq.limb_capsules = rq.layers = state.range(3) != 0;
   for (const char* g : {"tshirt:38", "skirt:38"}) {
     auto r = app::resolveGarment(g);
     if (!r) {
@@ -84,14 +85,16 @@ void DressedWalkFrame(benchmark::State& state) {
     }
   }
 }
-// Args: cloth edge (cm), solver threads, body-point contacts (0 off, 1 per substep). {5, 1, 0}
+// Args: cloth edge (cm), solver threads, body-point contacts (0 off, 1 per substep), limb capsules
+// and layering (1 on, as `figurine animate`; 0 off, the fifth session's frame loop). {5, 1, 0, 1}
 // is the resolution a game would give an avatar's clothes (T-shirt ~350, skirt ~330 particles;
 // `figurine animate`'s tests run it), {3, ...} the command's default.
 BENCHMARK(DressedWalkFrame)
-    ->Args({5, 1, 0})
-    ->Args({3, 1, 0})
-    ->Args({3, 2, 0})
-    ->Args({3, 1, 1})
+    ->Args({5, 1, 0, 1})
+    ->Args({5, 1, 0, 0})
+    ->Args({3, 1, 0, 1})
+    ->Args({3, 2, 0, 1})
+    ->Args({3, 1, 1, 1})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 
