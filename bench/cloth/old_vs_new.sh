@@ -55,8 +55,13 @@ echo "A = cloth at $(git rev-parse --short "$OLD"), B = working tree; rest at HE
 for r in $(seq "$ROUNDS"); do
   for th in 1 2; do
     for T in A B; do
-      "$DIR/$T/build/bench/garment/bench_garment" --edge-cm 1 --garment tshirt --threads "$th" 2>&1 | tail -1 |
-        awk -v t="$T" -v th="$th" '{print t, "tshirt 1cm threads", th, "particles", $5, "frames", $6, "rest", $7, "wall_s", $8, "cpu_s", $9, "settle_ms/frame", $10, "settle_cpu_ms/frame", $11, "max_pen_mm", $14, "drift", $16}'
+      # columns by their header names (bench_garment's table gains columns over time)
+      "$DIR/$T/build/bench/garment/bench_garment" --edge-cm 1 --garment tshirt --threads "$th" 2>&1 | tail -2 |
+        awk -v t="$T" -v th="$th" 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
+          { print t, "tshirt 1cm threads", th, "particles", $c["particles"], "frames", $c["frames"],
+                  "rest", $c["rest"], "wall_s", $c["wall_s"], "cpu_s", $c["cpu_s"],
+                  "settle_wall_ms/frame", $c["ms/frame"], "settle_cpu_ms/frame", $c["cpu_ms/f"],
+                  "max_pen_mm", $c["max_pen_mm"], "drift_m_s", $c["drift_m_s"] }'
     done
   done
   for sc in drape64_mesh drape64_skinned; do
