@@ -17,8 +17,8 @@ echo
 "$FIG" render "$OUT/figurine.glb" --out "$OUT/figurine_front.png" --view front
 "$FIG" render "$OUT/figurine.glb" --out "$OUT/figurine_three_quarter.png" --view three-quarter --planes
 echo
-# Virtual try-on (issue 7): 3 cm cloth edges, as the tests; the T-shirt (layer 2) is draped over the skirt.
-"$FIG" tryon --sex female --size 38 --garment tshirt:38 --garment skirt:38 --fit-map --edge-cm 3 \
+# Virtual try-on (issue 7): 2 cm cloth edges (the drape's default); the T-shirt (layer 2) is draped over the skirt.
+"$FIG" tryon --sex female --size 38 --garment tshirt:38 --garment skirt:38 --fit-map --edge-cm 2 \
   --out "$OUT/tryon_38"
-"$FIG" tryon --sex female --size 38 --garment tshirt:36 --garment skirt:36 --fit-map --edge-cm 3 \
+"$FIG" tryon --sex female --size 38 --garment tshirt:36 --garment skirt:36 --fit-map --edge-cm 2 \
   --out "$OUT/tryon_36"
