@@ -10,7 +10,7 @@
 #include "engine/camera.hpp"
 #include "engine/renderer.hpp"
 #include "image_compare.hpp"
-#include "test_tube.hpp"
+#include "tube_scene.hpp"
 
 namespace figurine::engine {
 namespace {
@@ -30,12 +30,8 @@ Scene makeScene(bool cache, int msaa = 1, bool validation = false) {
   desc.msaa_samples = msaa;
   desc.disable_ground_cache = !cache;
   desc.validation = validation;
-  auto r = Renderer::create(desc);
-  if (!r) {
-    ADD_FAILURE() << r.status().message();
-    return s;
-  }
-  s.renderer = std::move(r).value();
+  s.renderer = createRendererOrFail(desc);
+  if (!s.renderer) return s;
   const Tube tube = makeTube(16, 24);
   MeshDesc d;
   d.positions = tube.positions;
@@ -67,12 +63,7 @@ FrameDesc camera(float yaw_deg, float pitch_deg = 35.0f) {
   return f;
 }
 
-std::vector<glm::mat4> bend(float deg) {
-  const glm::vec3 pivot(0.0f, 0.6f, 0.0f);
-  return {glm::mat4(1.0f), glm::translate(glm::mat4(1.0f), pivot) *
-                               glm::rotate(glm::mat4(1.0f), glm::radians(deg), glm::vec3(0, 0, 1)) *
-                               glm::translate(glm::mat4(1.0f), -pivot)};
-}
+std::vector<glm::mat4> bend(float deg) { return bendAbout(0.6f, deg); }
 
 struct Shot {
   Rgba8Image image;

@@ -10,7 +10,7 @@
 #include "engine/camera.hpp"
 #include "engine/renderer.hpp"
 #include "image_compare.hpp"
-#include "test_tube.hpp"
+#include "tube_scene.hpp"
 
 namespace figurine::engine {
 namespace {
@@ -33,12 +33,8 @@ Scene makeScene(bool validation) {
   RendererDesc desc;
   desc.width = desc.height = kSize;
   desc.validation = validation;
-  auto r = Renderer::create(desc);
-  if (!r) {
-    ADD_FAILURE() << r.status().message();
-    return s;
-  }
-  s.renderer = std::move(r).value();
+  s.renderer = createRendererOrFail(desc);
+  if (!s.renderer) return s;
   TubeShape shape;
   shape.height_m = 1.4f;
   const Tube tube = makeTube(16, 24, shape);
@@ -47,15 +43,7 @@ Scene makeScene(bool validation) {
   s.joints = tube.joints;
   s.weights = tube.weights;
   s.indices = tube.indices;
-  MeshDesc d;
-  d.positions = s.positions;
-  d.normals = s.normals;
-  d.joints = s.joints;
-  d.weights = s.weights;
-  d.joint_count = 2;
-  d.indices = s.indices;
-  d.material.shading = ShadingModel::kSkin;
-  auto m = s.renderer->createMesh(d);
+  auto m = s.renderer->createMesh(skinnedTubeMesh(tube));
   EXPECT_TRUE(m.isOk()) << m.status().message();
   s.mesh = m.isOk() ? *m : MeshHandle{};
   OrbitCamera cam;
@@ -68,12 +56,7 @@ Scene makeScene(bool validation) {
   return s;
 }
 
-std::vector<glm::mat4> bend(float deg) {
-  const glm::vec3 pivot(0.0f, 0.7f, 0.0f);
-  return {glm::mat4(1.0f), glm::translate(glm::mat4(1.0f), pivot) *
-                               glm::rotate(glm::mat4(1.0f), glm::radians(deg), glm::vec3(0, 0, 1)) *
-                               glm::translate(glm::mat4(1.0f), -pivot)};
-}
+std::vector<glm::mat4> bend(float deg) { return bendAbout(0.7f, deg); }
 
 TEST(PipelinedFrame, SubmitThenFinishGivesTheImageOfDrawFrame) {
   Scene a = makeScene(false), b = makeScene(false);

@@ -9,7 +9,7 @@
 #include "engine/camera.hpp"
 #include "engine/renderer.hpp"
 #include "image_compare.hpp"
-#include "test_tube.hpp"
+#include "tube_scene.hpp"
 
 namespace figurine::engine {
 namespace {
@@ -29,21 +29,9 @@ Scene makeScene(int frames_in_flight, bool validation = false) {
   desc.msaa_samples = 1;
   desc.frames_in_flight = frames_in_flight;
   desc.validation = validation;
-  auto r = Renderer::create(desc);
-  if (!r) {
-    ADD_FAILURE() << r.status().message();
-    return s;
-  }
-  s.renderer = std::move(r).value();
-  MeshDesc d;
-  d.positions = s.tube.positions;
-  d.normals = s.tube.normals;
-  d.joints = s.tube.joints;
-  d.weights = s.tube.weights;
-  d.joint_count = 2;
-  d.indices = s.tube.indices;
-  d.material.shading = ShadingModel::kSkin;
-  auto m = s.renderer->createMesh(d);
+  s.renderer = createRendererOrFail(desc);
+  if (!s.renderer) return s;
+  auto m = s.renderer->createMesh(skinnedTubeMesh(s.tube));
   EXPECT_TRUE(m.isOk()) << m.status().message();
   s.mesh = m.isOk() ? *m : MeshHandle{};
   return s;
@@ -62,14 +50,7 @@ FrameDesc camera() {
 }
 
 // Frame i: joint 1 bent by 12 i degrees about z at mid-height, so every frame differs.
-std::vector<glm::mat4> pose(int i) {
-  const glm::vec3 pivot(0.0f, 0.6f, 0.0f);
-  const glm::mat4 bend = glm::translate(glm::mat4(1.0f), pivot) *
-                         glm::rotate(glm::mat4(1.0f), glm::radians(12.0f * static_cast<float>(i)),
-                                     glm::vec3(0, 0, 1)) *
-                         glm::translate(glm::mat4(1.0f), -pivot);
-  return {glm::mat4(1.0f), bend};
-}
+std::vector<glm::mat4> pose(int i) { return bendAbout(0.6f, 12.0f * static_cast<float>(i)); }
 
 constexpr int kFrames = 6;
 
