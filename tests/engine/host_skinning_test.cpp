@@ -13,7 +13,7 @@
 #include "engine/camera.hpp"
 #include "engine/renderer.hpp"
 #include "image_compare.hpp"
-#include "test_tube.hpp"
+#include "tube_scene.hpp"
 
 namespace figurine::engine {
 namespace {
@@ -70,25 +70,13 @@ class HostSkinning : public ::testing::Test {
     desc.msaa_samples = msaa;
     desc.skinning = mode;
     desc.validation = validation;
-    auto r = Renderer::create(desc);
-    if (!r) {
-      ADD_FAILURE() << r.status().message();
-      return nullptr;
-    }
-    return std::move(r).value();
+    return createRendererOrFail(desc);
   }
 
   MeshHandle upload(Renderer& r) {
-    MeshDesc d;
-    d.positions = tube.positions;
-    d.normals = tube.normals;
-    d.joints = tube.joints;
-    d.weights = tube.weights;
-    d.joint_count = 2;
-    d.indices = tube.indices;
+    MeshDesc d = skinnedTubeMesh(tube);
     d.target_positions = {tube.bulge, tube.shift};
     d.target_normals = {tube.bulge_normals, {}};
-    d.material.shading = ShadingModel::kSkin;
     d.material.base_color = glm::vec4(0.8f, 0.55f, 0.45f, 1.0f);
     auto m = r.createMesh(d);
     EXPECT_TRUE(m.isOk()) << m.status().message();

@@ -14,7 +14,7 @@
 #include "engine/camera.hpp"
 #include "engine/renderer.hpp"
 #include "image_compare.hpp"
-#include "test_tube.hpp"
+#include "tube_scene.hpp"
 
 namespace figurine::engine {
 namespace {
@@ -58,14 +58,7 @@ Render render(const Tube& tube, int cells, SkinningMode skinning, float bend_deg
     return {};
   }
   Renderer& r = **created;
-  MeshDesc d;
-  d.positions = tube.positions;
-  d.normals = tube.normals;
-  d.joints = tube.joints;
-  d.weights = tube.weights;
-  d.joint_count = 2;
-  d.indices = tube.indices;
-  d.material.shading = ShadingModel::kSkin;
+  MeshDesc d = skinnedTubeMesh(tube);
   d.material.base_color = glm::vec4(0.8f, 0.55f, 0.45f, 1.0f);
   auto mesh = r.createMesh(d);
   EXPECT_TRUE(mesh.isOk()) << mesh.status().message();
