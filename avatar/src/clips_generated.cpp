@@ -191,8 +191,11 @@ Pose walkPose(float t) {
   const float swing_l = 4.0f - 14.0f * c, swing_r = 4.0f + 14.0f * c;
   o.q[kClavL] = rz(-4.0f);
   o.q[kClavR] = rz(4.0f);
-  o.q[kUpperL] = upperArm(true, 32.0f, swing_l);
-  o.q[kUpperR] = upperArm(false, 32.0f, swing_r);
+  // Adducted 27 degrees from the 40-degree A-pose: the arms hang 13 degrees out from the vertical,
+  // so the hands pass beside the hips (42 mm or more clear on the default women's 38 figurine)
+  // instead of brushing them, and a skirt or T-shirt hem between hand and hip is not pinched.
+  o.q[kUpperL] = upperArm(true, 27.0f, swing_l);
+  o.q[kUpperR] = upperArm(false, 27.0f, swing_r);
   o.q[kLowerL] = elbow(true, 14.0f + 0.6f * std::max(swing_l, 0.0f));
   o.q[kLowerR] = elbow(false, 14.0f + 0.6f * std::max(swing_r, 0.0f));
   o.q[kHandL] = rz(-5.0f);

@@ -158,16 +158,12 @@ void expectGarmentsStayOn(const nlohmann::json& report, double tunnel_fraction =
 
 TEST(AnimateCli, DressedWalkStaysOnAndExportsAPlayableGltf) {
   const Played p = play("walk", "walk", "1.1");
-  // KNOWN SHORTFALL (see bench/README.md, animation): in the walk the swinging hands and
-  // forearms still pass the coarse (5 cm) skirt's side in about 1 % of its vertex-frames (41-58
-  // of 5,610 in the sixth session's runs, with or without the limb capsules and layering; T-shirt
-  // 3-6 of 5,984, and layered 5 sleeve vertex-frames up to 18 mm inside the upper arm): the hands
-  // come within 3-36 mm of the hips and thighs, a gap the 5 cm skirt cannot fold into. This
-  // bounds it so a regression (or an explosion) fails; it does not meet the zero-tunnelling
-  // contract.
-  // The stretch is held to MotionCheck's explosion flag (3.0): since 7a224e6's seam bending the
-  // skirt reaches 3.3x without the limb capsules (AnimateRequest::limb_capsules), 2.2x with them.
-  expectGarmentsStayOn(p.report, 0.06, 3.0);
+  // The full contract, strict: no vertex beyond the skin offset, none tunnelled, no explosion.
+  // With the walk's arms carried 8 degrees from the vertical (until the seventh session) the hands
+  // brushed the hips (2 mm inside at two frames) and the skirt failed this with 52 of 5,610
+  // vertex-frames tunnelled, the T-shirt with 12; the walk now carries them at 13 degrees
+  // (avatar/src/clips_generated.cpp, walkPose), 42 mm or more clear of the hips.
+  expectGarmentsStayOn(p.report);
   EXPECT_EQ(p.report["clip"], "walk");
   EXPECT_EQ(p.report["frames"].get<int>(), 18);  // round(1.1 * 15) + 1
   for (const char* stage : {"sampling", "skinning", "collider", "cloth"})
