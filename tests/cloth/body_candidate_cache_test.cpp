@@ -6,6 +6,7 @@
 #include "cloth/fabric.hpp"
 #include "cloth/instance.hpp"
 #include "cloth/solver.hpp"
+#include "test_fabric.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -20,12 +21,6 @@ namespace figurine::cloth {
 namespace {
 
 constexpr float kFrame_s = 1.0f / 60.0f;
-
-std::shared_ptr<const Fabric> gridFabric(int n, float size_m) {
-  auto f = Fabric::build(gridFabricDesc(n, n, size_m, size_m, 0.2f));
-  EXPECT_TRUE(f.isOk()) << f.status().message();
-  return std::make_shared<const Fabric>(std::move(f).value());
-}
 
 // A UV sphere of radius r at c, counter-clockwise seen from outside (the body inside).
 void sphereMesh(int rings, int segments, float r, const glm::vec3& c, std::vector<glm::vec3>& v,

@@ -5,6 +5,7 @@
 #include "cloth/fabric.hpp"
 #include "cloth/instance.hpp"
 #include "cloth/solver.hpp"
+#include "test_fabric.hpp"
 
 #include <cmath>
 #include <memory>
@@ -17,12 +18,6 @@ namespace figurine::cloth {
 namespace {
 
 constexpr float kFrame_s = 1.0f / 60.0f;
-
-std::shared_ptr<const Fabric> gridFabric(int n, float size_m) {
-  auto f = Fabric::build(gridFabricDesc(n, n, size_m, size_m, 0.2f));
-  EXPECT_TRUE(f.isOk()) << f.status().message();
-  return std::make_shared<const Fabric>(std::move(f).value());
-}
 
 std::vector<glm::vec3> lifted(std::span<const glm::vec3> p, float dy) {
   std::vector<glm::vec3> out(p.begin(), p.end());

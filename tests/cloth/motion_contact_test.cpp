@@ -17,17 +17,12 @@
 #include "cloth/instance.hpp"
 #include "cloth/motion_contact.hpp"
 #include "cloth/solver.hpp"
+#include "test_fabric.hpp"
 
 namespace figurine::cloth {
 namespace {
 
 constexpr float kTol = 1e-5f;
-
-std::shared_ptr<const Fabric> sheet(int n, float size_m) {
-  auto f = Fabric::build(gridFabricDesc(n, n, size_m, size_m, 0.2f));
-  EXPECT_TRUE(f.isOk()) << f.status().message();
-  return std::make_shared<const Fabric>(std::move(f).value());
-}
 
 Instance instanceOf(std::shared_ptr<const Fabric> f) {
   auto i = Instance::create(std::move(f));
@@ -82,12 +77,12 @@ TEST(MotionContactOptions, DefaultsAreValidAndEachBadFieldIsNamed) {
   EXPECT_NE(o.validate().message().find("iterations"), std::string::npos);
   o.iterations = 9;
   EXPECT_NE(o.validate().message().find("iterations"), std::string::npos);
-  auto f = sheet(3, 0.1f);
+  auto f = gridFabric(3, 0.1f);
   EXPECT_FALSE(MotionContact::create(*f, o).isOk());
 }
 
 TEST(MotionContact, RejectsMismatchedAndNonFiniteInput) {
-  auto f = sheet(3, 0.1f);
+  auto f = gridFabric(3, 0.1f);
   Instance inst = instanceOf(f);
   MotionContact mc = contactFor(*f);
   const std::vector<glm::vec3> start(inst.positions().begin(), inst.positions().end());
@@ -112,14 +107,14 @@ TEST(MotionContact, RejectsMismatchedAndNonFiniteInput) {
   // Nothing moved by a failing call.
   for (std::size_t i = 0; i < start.size(); ++i) EXPECT_EQ(inst.positions()[i], start[i]);
   // A cloth of another fabric.
-  Instance other = instanceOf(sheet(4, 0.1f));
+  Instance other = instanceOf(gridFabric(4, 0.1f));
   const std::vector<glm::vec3> other_start(other.positions().begin(), other.positions().end());
   EXPECT_FALSE(mc.resolve(other, other_start, p0, p1, facing(p1), 0.01f).isOk());
 }
 
 TEST(MotionContact, APointThroughTheSheetPushesItAhead) {
   // 3x3 particles over 20 cm: 10 cm cells, much wider than the "finger" point.
-  auto f = sheet(3, 0.2f);
+  auto f = gridFabric(3, 0.2f);
   Instance inst = instanceOf(f);
   MotionContactOptions o;
   o.thickness_m = 0.002f;
@@ -152,7 +147,7 @@ TEST(MotionContact, APointThroughTheSheetPushesItAhead) {
 }
 
 TEST(MotionContact, PointsBesideFarOrParallelChangeNothing) {
-  auto f = sheet(3, 0.2f);
+  auto f = gridFabric(3, 0.2f);
   Instance inst = instanceOf(f);
   MotionContact mc = contactFor(*f);
   const std::vector<glm::vec3> start(inst.positions().begin(), inst.positions().end());
@@ -170,7 +165,7 @@ TEST(MotionContact, PointsBesideFarOrParallelChangeNothing) {
 }
 
 TEST(MotionContact, APointEndingInsideTheThicknessIsKeptAtIt) {
-  auto f = sheet(3, 0.2f);
+  auto f = gridFabric(3, 0.2f);
   Instance inst = instanceOf(f);
   MotionContactOptions o;
   o.thickness_m = 0.004f;
@@ -190,7 +185,7 @@ TEST(MotionContact, APointAlreadyInFrontOfTheClothIsLeftAlone) {
   // The body surface faces down (the cloth belongs below it) but the point starts below the
   // sheet already, as a convex bump of the body pokes through a coarse cloth's flat triangle:
   // pushing the sheet below the point would drive cloth into the body, so nothing moves.
-  auto f = sheet(3, 0.2f);
+  auto f = gridFabric(3, 0.2f);
   Instance inst = instanceOf(f);
   MotionContact mc = contactFor(*f);
   const std::vector<glm::vec3> start(inst.positions().begin(), inst.positions().end());
@@ -202,7 +197,7 @@ TEST(MotionContact, APointAlreadyInFrontOfTheClothIsLeftAlone) {
 }
 
 TEST(MotionContact, PinnedParticlesStayPut) {
-  auto f = sheet(3, 0.2f);
+  auto f = gridFabric(3, 0.2f);
   Instance inst = instanceOf(f);
   std::vector<std::uint32_t> all(f->particleCount());
   for (std::uint32_t i = 0; i < all.size(); ++i) all[i] = i;
@@ -221,7 +216,7 @@ TEST(MotionContact, PinnedParticlesStayPut) {
 // (step, point) pairs found a finger point below the sheet (on the far side from where it
 // started).
 int fingerThroughSheet(bool with_contact, float speed) {
-  auto f = sheet(6, 0.4f);
+  auto f = gridFabric(6, 0.4f);
   Instance inst = instanceOf(f);
   SimParams prm;
   prm.gravity_m_s2 = glm::vec3(0.0f);
@@ -262,7 +257,7 @@ TEST(MotionContact, AFastFingerDoesNotPassThroughACoarseSheet) {
 // The same finger, with the pass inside the solver's substep loop (a SubstepHook calling
 // resolveSubstep with the points interpolated to the substep's two ends).
 int fingerThroughSheetPerSubstep(float speed) {
-  auto f = sheet(6, 0.4f);
+  auto f = gridFabric(6, 0.4f);
   Instance inst = instanceOf(f);
   SimParams prm;
   prm.gravity_m_s2 = glm::vec3(0.0f);
@@ -306,7 +301,7 @@ TEST(MotionContact, PerSubstepAFastFingerDoesNotPassThroughACoarseSheet) {
 }
 
 TEST(MotionContact, ResolveSubstepMovesTheGivenPositionsInPlace) {
-  auto f = sheet(3, 0.2f);
+  auto f = gridFabric(3, 0.2f);
   MotionContactOptions o;
   o.thickness_m = 0.002f;
   o.iterations = 8;

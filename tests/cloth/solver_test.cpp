@@ -4,6 +4,7 @@
 #include "cloth/solver.hpp"
 
 #include "cloth/constraints.hpp"
+#include "test_fabric.hpp"
 
 #include <cmath>
 #include <limits>
@@ -19,12 +20,6 @@ namespace {
 using core::StatusCode;
 
 constexpr float kFrame_s = 1.0f / 60.0f;
-
-std::shared_ptr<const Fabric> grid(int n, float size_m, float density = 0.2f) {
-  auto f = Fabric::build(gridFabricDesc(n, n, size_m, size_m, density));
-  EXPECT_TRUE(f.isOk()) << f.status().message();
-  return std::make_shared<const Fabric>(std::move(f).value());
-}
 
 Instance makeInstance(std::shared_ptr<const Fabric> f, std::span<const glm::vec3> x = {}) {
   auto i = Instance::create(std::move(f), x);
@@ -45,7 +40,7 @@ std::vector<glm::vec3> translated(std::span<const glm::vec3> p, const glm::vec3&
 }
 
 TEST(Solver, ClothAtRestStaysAtRest) {
-  auto f = grid(12, 1.0f);
+  auto f = gridFabric(12, 1.0f);
   Instance inst = makeInstance(f);
   SimParams p;
   p.gravity_m_s2 = glm::vec3(0.0f);
@@ -60,7 +55,7 @@ TEST(Solver, ClothAtRestStaysAtRest) {
 
 TEST(Solver, ClothRestingOnSphereStaysPut) {
   // A small cloth lying on top of a large sphere: gravity, contact and friction balance.
-  auto f = grid(8, 0.2f);
+  auto f = gridFabric(8, 0.2f);
   const auto start = translated(f->restPositions(), {0, 2.0f + 0.003f + 0.0104f, 0});
   Instance inst = makeInstance(f, start);
   const Sphere s{{0, 0, 0}, 2.0f};
@@ -75,7 +70,7 @@ TEST(Solver, ClothRestingOnSphereStaysPut) {
 }
 
 TEST(Solver, RestingClothSleepsAndWakesWhenDisturbed) {
-  auto f = grid(8, 0.2f);
+  auto f = gridFabric(8, 0.2f);
   const auto start = translated(f->restPositions(), {0, 2.0f + 0.003f + 0.0104f, 0});
   Instance inst = makeInstance(f, start);
   const Sphere s{{0, 0, 0}, 2.0f};
@@ -124,7 +119,7 @@ double mechanicalEnergy(const Instance& inst, const glm::vec3& g) {
 }
 
 TEST(Solver, HangingClothEnergyDecreasesWithDamping) {
-  auto f = grid(10, 0.5f);
+  auto f = gridFabric(10, 0.5f);
   const int n = 10;
   std::vector<double> e_damped, e_free;
   for (float damping : {3.0f, 0.0f}) {
@@ -152,7 +147,7 @@ TEST(Solver, HangingClothEnergyDecreasesWithDamping) {
 }
 
 TEST(Solver, HangingClothStretchIsBoundedByTethers) {
-  auto f = grid(24, 1.0f);
+  auto f = gridFabric(24, 1.0f);
   Instance inst = makeInstance(f);
   const std::uint32_t pins[] = {0, 23};
   ASSERT_TRUE(inst.setPinned(pins).isOk());
@@ -195,7 +190,7 @@ TEST(Solver, StrainLimitingReducesStretch) {
 
 TEST(Solver, FastClothNeverEndsInsideBodyTriangle) {
   for (float speed : {5.0f, 50.0f, 90.0f}) {
-    auto f = grid(4, 0.1f);
+    auto f = gridFabric(4, 0.1f);
     const auto start = translated(f->restPositions(), {0, 0.05f, 0});
     Instance inst = makeInstance(f, start);
     SimParams p;
@@ -215,7 +210,7 @@ TEST(Solver, FastClothNeverEndsInsideBodyTriangle) {
 
 TEST(Solver, FastMovingBodyPushesClothInsteadOfPassing) {
   // The floor rises 0.5 m per frame (30 m/s) through a cloth hanging in the air.
-  auto f = grid(4, 0.1f);
+  auto f = gridFabric(4, 0.1f);
   const auto start = translated(f->restPositions(), {0, 0.3f, 0});
   Instance inst = makeInstance(f, start);
   SimParams p;
@@ -252,7 +247,7 @@ TEST(Solver, DrapeOnTriangleMeshSphereStaysOutside) {
     t.swap(nt);
   }
   for (auto& p : v) p = glm::normalize(p) * 0.3f;
-  auto f = grid(12, 0.6f);
+  auto f = gridFabric(12, 0.6f);
   Instance inst = makeInstance(f, translated(f->restPositions(), {0, 0.35f, 0}));
   ASSERT_TRUE(inst.setBodyMesh(v, t).isOk());
   Solver solver = makeSolver();
@@ -267,7 +262,7 @@ TEST(Solver, DrapeOnTriangleMeshSphereStaysOutside) {
 }
 
 TEST(Solver, ClothFoldsOverCapsuleAndStaysOutside) {
-  auto f = grid(10, 0.6f);
+  auto f = gridFabric(10, 0.6f);
   Instance inst = makeInstance(f, translated(f->restPositions(), {0, 0.2f, 0}));
   const Capsule c{{-0.5f, 0, 0}, {0.5f, 0, 0}, 0.1f};  // a horizontal bar along x
   ASSERT_TRUE(inst.setCapsules(std::span(&c, 1)).isOk());
@@ -285,7 +280,7 @@ TEST(Solver, ClothFoldsOverCapsuleAndStaysOutside) {
 }
 
 TEST(Solver, BodyMeshCanBeRemoved) {
-  auto f = grid(4, 0.1f);
+  auto f = gridFabric(4, 0.1f);
   Instance inst = makeInstance(f, translated(f->restPositions(), {0, 0.05f, 0}));
   ASSERT_TRUE(inst.setBodyMesh(kFloor, kFloorTris).isOk());
   ASSERT_TRUE(inst.setBodyMesh({}, {}).isOk());
@@ -363,7 +358,7 @@ TEST(Solver, RestDampingSlowsOnlySlowParticles) {
   // Free particles without gravity, drag or constraints acting (a 2×2 cloth moving rigidly):
   // half a second at 0.05 m/s loses most of its speed to rest damping, at 1 m/s only the linear
   // damping (e^−1.5 ≈ 0.22 after 0.5 s; 1 m/s stays above 0.1 m/s) applies.
-  auto f = grid(2, 0.1f);
+  auto f = gridFabric(2, 0.1f);
   for (float speed : {0.05f, 1.0f}) {
     double ratio[2];
     for (float rest_damping : {0.0f, 30.0f}) {
@@ -412,7 +407,7 @@ TEST(Solver, OverlappingLayersSeparateWithoutBeingKicked) {
 }
 
 TEST(Solver, OneAndTwoThreadsGiveTheSameResult) {
-  auto f = grid(16, 1.0f);
+  auto f = gridFabric(16, 1.0f);
   std::vector<std::vector<glm::vec3>> results;
   for (int threads : {1, 2}) {
     Instance inst = makeInstance(f, translated(f->restPositions(), {0, 0.6f, 0}));
@@ -429,7 +424,7 @@ TEST(Solver, OneAndTwoThreadsGiveTheSameResult) {
 }
 
 TEST(Solver, SeamPullsParticlesTogetherAndAttachmentHolds) {
-  auto f = grid(6, 0.5f);
+  auto f = gridFabric(6, 0.5f);
   Instance inst = makeInstance(f);
   SimParams p;
   p.gravity_m_s2 = glm::vec3(0.0f);
@@ -450,7 +445,7 @@ TEST(Solver, SeamPullsParticlesTogetherAndAttachmentHolds) {
 }
 
 TEST(Solver, MovedPinReachesItsTarget) {
-  auto f = grid(5, 0.4f);
+  auto f = gridFabric(5, 0.4f);
   Instance inst = makeInstance(f);
   const std::uint32_t pins[] = {0, 4};
   ASSERT_TRUE(inst.setPinned(pins).isOk());
@@ -462,7 +457,7 @@ TEST(Solver, MovedPinReachesItsTarget) {
 }
 
 TEST(Solver, DivergenceIsReportedRolledBackAndResettable) {
-  auto f = grid(5, 0.4f);
+  auto f = gridFabric(5, 0.4f);
   Instance inst = makeInstance(f);
   SimParams p;
   p.max_speed_m_s = 10.0f;
@@ -485,7 +480,7 @@ TEST(Solver, DivergenceIsReportedRolledBackAndResettable) {
 // --- Invalid input: each parameter is rejected with a message naming it --------------------
 
 void expectParamRejected(void (*edit)(SimParams&), const std::string& needle) {
-  auto f = grid(3, 0.1f);
+  auto f = gridFabric(3, 0.1f);
   Instance inst = makeInstance(f);
   SimParams p;
   edit(p);
@@ -526,7 +521,7 @@ TEST(SolverValidate, BadThreadsAndTimeStep) {
   ASSERT_FALSE(s0.isOk());
   EXPECT_NE(s0.status().message().find("threads = 0"), std::string::npos);
   EXPECT_FALSE(Solver::create({17}).isOk());
-  auto f = grid(3, 0.1f);
+  auto f = gridFabric(3, 0.1f);
   Instance inst = makeInstance(f);
   Solver solver = makeSolver();
   for (float dt : {0.0f, -0.01f, 0.5f, std::numeric_limits<float>::quiet_NaN()}) {
@@ -537,7 +532,7 @@ TEST(SolverValidate, BadThreadsAndTimeStep) {
 }
 
 TEST(InstanceValidate, BadInputIsRejectedWithTheField) {
-  auto f = grid(3, 0.1f);
+  auto f = gridFabric(3, 0.1f);
   EXPECT_FALSE(Instance::create(nullptr).isOk());
   std::vector<glm::vec3> few(4, glm::vec3(0));
   auto bad = Instance::create(f, few);

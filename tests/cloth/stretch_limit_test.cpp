@@ -3,6 +3,7 @@
 // the limit moves both ends and keeps the centre of mass; 1 and 2 threads agree bit for bit;
 // bad values are rejected with the field's name.
 #include "cloth/solver.hpp"
+#include "test_fabric.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,12 +18,6 @@ namespace figurine::cloth {
 namespace {
 
 constexpr float kFrame_s = 1.0f / 60.0f;
-
-std::shared_ptr<const Fabric> fabricOf(int cols, int rows, float w_m, float d_m) {
-  auto f = Fabric::build(gridFabricDesc(cols, rows, w_m, d_m, 0.2f));
-  EXPECT_TRUE(f.isOk()) << f.status().message();
-  return std::make_shared<const Fabric>(std::move(f).value());
-}
 
 // The largest extension len/rest − 1 over the stretch edges (compression does not count).
 float worstStretch(const Fabric& f, std::span<const glm::vec3> x) {
@@ -44,7 +39,7 @@ struct StripRun {
 };
 
 StripRun hangStrip(float max_stretch, int threads, std::vector<glm::vec3>* final_positions = nullptr) {
-  auto fabric = fabricOf(3, 64, 0.06f, 2.0f);
+  auto fabric = gridFabric(3, 64, 0.06f, 2.0f);
   std::vector<glm::vec3> start(fabric->restPositions().begin(), fabric->restPositions().end());
   for (auto& p : start) p = glm::vec3(p.x, -p.z, 0.0f);
   auto created = Instance::create(fabric, start);
@@ -109,7 +104,7 @@ TEST(StretchLimit, WithoutGravityBothEndsMoveAndTheCentreStays) {
   // A soft 8 × 8 sheet stretched to 1.5× its rest size in x, without gravity: the soft XPBD
   // stretch barely acts within a step; the limit pulls both sides in, by the inverse masses, so
   // the centre of mass stays.
-  auto fabric = fabricOf(8, 8, 0.7f, 0.7f);
+  auto fabric = gridFabric(8, 8, 0.7f, 0.7f);
   std::vector<glm::vec3> start(fabric->restPositions().begin(), fabric->restPositions().end());
   for (auto& q : start) q.x *= 1.5f;
   const auto oneStep = [&](float max_stretch) {

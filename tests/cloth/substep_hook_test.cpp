@@ -3,6 +3,7 @@
 // stays moved; a no-op hook changes nothing; deterministic for 1 and 2 threads; a non-finite
 // write fails the step and rolls it back.
 #include "cloth/solver.hpp"
+#include "test_fabric.hpp"
 
 #include <cmath>
 #include <limits>
@@ -18,12 +19,6 @@ namespace {
 using core::StatusCode;
 
 constexpr float kFrame_s = 1.0f / 60.0f;
-
-std::shared_ptr<const Fabric> grid(int n, float size_m) {
-  auto f = Fabric::build(gridFabricDesc(n, n, size_m, size_m, 0.2f));
-  EXPECT_TRUE(f.isOk()) << f.status().message();
-  return std::make_shared<const Fabric>(std::move(f).value());
-}
 
 Instance makeInstance(std::shared_ptr<const Fabric> f, float lift_m = 0.0f) {
   std::vector<glm::vec3> x(f->restPositions().begin(), f->restPositions().end());
@@ -45,7 +40,7 @@ struct Call {
 };
 
 TEST(SubstepHook, CalledOncePerSubstepInOrderWithItsFractions) {
-  auto f = grid(6, 0.5f);
+  auto f = gridFabric(6, 0.5f);
   Instance inst = makeInstance(f);
   SimParams p;
   p.substeps = 7;
@@ -79,7 +74,7 @@ TEST(SubstepHook, CalledOncePerSubstepInOrderWithItsFractions) {
 TEST(SubstepHook, SeesTheSubstepStartAndWhatItMovesStaysMoved) {
   // Zero gravity, so a cloth at rest would stay exactly at rest: every motion comes from the hook,
   // which holds one free particle 2 cm above its rest position every substep.
-  auto f = grid(8, 0.4f);
+  auto f = gridFabric(8, 0.4f);
   Instance inst = makeInstance(f);
   SimParams p;
   p.gravity_m_s2 = glm::vec3(0.0f);
@@ -117,7 +112,7 @@ TEST(SubstepHook, SeesTheSubstepStartAndWhatItMovesStaysMoved) {
 }
 
 TEST(SubstepHook, NoOpHookChangesNothing) {
-  auto f = grid(16, 1.0f);
+  auto f = gridFabric(16, 1.0f);
   std::vector<std::vector<glm::vec3>> results;
   for (bool hook : {false, true}) {
     Instance inst = makeInstance(f, 0.6f);
@@ -134,7 +129,7 @@ TEST(SubstepHook, NoOpHookChangesNothing) {
 TEST(SubstepHook, ContactPushIsDeterministicForOneAndTwoThreads) {
   // The hook pushes particles out of a floor that rises over each step (as a body-vertex contact
   // push would): interpolated to the substep's end fraction t1.
-  auto f = grid(24, 1.0f);
+  auto f = gridFabric(24, 1.0f);
   std::vector<std::vector<glm::vec3>> results;
   for (int threads : {1, 2}) {
     Instance inst = makeInstance(f, 0.05f);
@@ -155,7 +150,7 @@ TEST(SubstepHook, ContactPushIsDeterministicForOneAndTwoThreads) {
 }
 
 TEST(SubstepHook, NonFiniteWriteFailsTheStepAndRollsBack) {
-  auto f = grid(6, 0.5f);
+  auto f = gridFabric(6, 0.5f);
   Instance inst = makeInstance(f);
   Solver solver = makeSolver();
   ASSERT_TRUE(solver.step(inst, kFrame_s).isOk());
@@ -169,7 +164,7 @@ TEST(SubstepHook, NonFiniteWriteFailsTheStepAndRollsBack) {
 }
 
 TEST(SubstepHook, SettingAHookWakesASleepingInstance) {
-  auto f = grid(6, 0.5f);
+  auto f = gridFabric(6, 0.5f);
   Instance inst = makeInstance(f);
   SimParams p;
   p.gravity_m_s2 = glm::vec3(0.0f);
