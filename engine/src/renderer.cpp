@@ -389,6 +389,8 @@ class VulkanRenderer final : public Renderer {
     bool readback = false, depth = false, shadow_pass = false;
     std::vector<std::uint8_t> shadow_key;
     glm::vec4 shadow_rect{0.0f};
+    bool ground_build = false;  ///< this frame writes the ground cache that ground_key describes
+    std::vector<std::uint8_t> ground_key;
     FrameStats stats;
   } m_pending;
   VkSemaphore m_acquired = VK_NULL_HANDLE;
@@ -2442,6 +2444,7 @@ Status VulkanRenderer::submitFrame(const FrameDesc& frame, std::span<const DrawI
   // The cached ground (RendererDesc::disable_ground_cache; at 1x and 4x): its key is everything the unshadowed
   // ground's pixels depend on (camera, lights, ambient, background, ground placement, size).
   GroundCache ground_cache = GroundCache::kOff;
+  std::vector<std::uint8_t> ground_key;  // set when this frame builds the cache
   VkRect2D ground_redraw{};
   if (frame.ground && m_ground_cache.image && !want_depth && groundCacheBox(frame, draws, u.view_proj, ground_redraw)) {
     FrameUniforms k = u;
@@ -2453,8 +2456,12 @@ Status VulkanRenderer::submitFrame(const FrameDesc& frame, std::span<const DrawI
     std::memcpy(key.data() + sizeof k + sizeof(glm::vec3), &frame.ground_height_m, sizeof(float));
     std::memcpy(key.data() + sizeof k + sizeof(glm::vec3) + sizeof(float), &frame.ground_radius_m, sizeof(float));
     ground_cache = m_ground_cache_valid && key == m_ground_key ? GroundCache::kReuse : GroundCache::kBuild;
-    m_ground_key = std::move(key);
-    m_ground_cache_valid = true;  // written by this frame's commands before any later frame reads it
+    if (ground_cache == GroundCache::kBuild) {
+      // Valid again only once this frame's commands have run (finishFrame), as the shadow map's key:
+      // a failure before or at submit must not leave a key for an image nobody wrote.
+      ground_key = std::move(key);
+      m_ground_cache_valid = false;
+    }
   }
   VkPipeline ground_lit_pipe = VK_NULL_HANDLE;
   if (frame.ground && (ground_cache != GroundCache::kOff || shadow_box.extent.width < m_extent.width ||
@@ -2551,6 +2558,8 @@ Status VulkanRenderer::submitFrame(const FrameDesc& frame, std::span<const DrawI
   p.shadow_pass = shadow_pass;
   p.shadow_key = std::move(shadow_key);
   p.shadow_rect = shadow_rect;
+  p.ground_build = ground_cache == GroundCache::kBuild;
+  p.ground_key = std::move(ground_key);
   p.stats = {};
   p.stats.shadow_pass = shadow_pass;
   p.stats.host_skinned_vertices = host_skinned_vertices;
@@ -2592,6 +2601,10 @@ Status VulkanRenderer::finishFrame() {
     m_shadow_key = std::move(p.shadow_key);
     m_shadow_rect = p.shadow_rect;
     m_shadow_valid = true;
+  }
+  if (p.ground_build) {
+    m_ground_key = std::move(p.ground_key);
+    m_ground_cache_valid = true;
   }
   m_stats = p.stats;
   return Status::ok();

@@ -72,8 +72,9 @@ class TwoSlotRenderer final : public Renderer {
   }
   Status submitFrame(const FrameDesc& frame, std::span<const DrawItem> draws) override {
     if (m_in_flight.size() == 2) FIG_RETURN_IF_ERROR(finishOldest());
-    // The slot not in flight (after the line above at most one is, the newer).
-    const int slot = m_in_flight.empty() ? m_next : 1 - m_in_flight.back().slot;
+    // The slots take turns, so the next one is not in flight (after the line above at most one is,
+    // the one submitted last).
+    const int slot = m_next;
     FIG_RETURN_IF_ERROR(m_slots[slot]->submitFrame(frame, draws));
     m_in_flight.push_back({slot, frame.readback, frame.readback_depth});
     m_next = 1 - slot;
@@ -136,7 +137,7 @@ class TwoSlotRenderer final : public Renderer {
 
   std::array<std::unique_ptr<Renderer>, 2> m_slots;
   std::deque<Flight> m_in_flight;  ///< oldest first, at most 2
-  int m_next = 0;                  ///< slot of the next frame when none is in flight
+  int m_next = 0;                  ///< slot of the next frame: the one not submitted last
   int m_finished_slot = 0;         ///< slot of the last finished frame (its statistics)
   int m_image_slot = -1;           ///< slot holding the last finished frame with readback
   int m_depth_slot = -1;           ///< ... with readback_depth
