@@ -312,12 +312,8 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     garment::DrapedGarment d = std::move(*draped);
     // The collider: the body, then each under garment's shell (vertices appended).
     garment::Body collider = an.rest_body;
-    for (const garment::DrapedGarment& u : under) {
-      const garment::GarmentShell sh = garment::garmentShell(u, u.thickness_mm * 1e-3f);
-      const auto base = static_cast<std::uint32_t>(collider.positions_m.size());
-      collider.positions_m.insert(collider.positions_m.end(), sh.positions_m.begin(), sh.positions_m.end());
-      for (const std::uint32_t i : sh.triangles) collider.triangles.push_back(base + i);
-    }
+    for (const garment::DrapedGarment& u : under)
+      garment::appendGarmentShell(u, collider.positions_m, collider.triangles);
     auto gm = garment::GarmentMotion::create(d, g.pattern, collider, motion);
     if (!gm) return gm.status().withContext(label);
     garment::MotionCheckOptions co;

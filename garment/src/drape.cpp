@@ -523,6 +523,15 @@ GarmentShell garmentShell(const DrapedGarment& g, float offset_m) {
   return sh;
 }
 
+std::size_t appendGarmentShell(const DrapedGarment& garment, std::vector<glm::vec3>& positions_m,
+                               std::vector<std::uint32_t>& triangles) {
+  const GarmentShell sh = garmentShell(garment, garment.thickness_mm * 1e-3f);
+  const auto base = static_cast<std::uint32_t>(positions_m.size());
+  positions_m.insert(positions_m.end(), sh.positions_m.begin(), sh.positions_m.end());
+  for (const std::uint32_t i : sh.triangles) triangles.push_back(base + i);
+  return sh.triangles.size() / 3;
+}
+
 LayerPenetration layerPenetration(const DrapedGarment& outer, const DrapedGarment& inner, float thickness_m,
                                   float search_m) {
   LayerPenetration out;
@@ -679,13 +688,8 @@ core::Result<DrapedGarment> drape(const Pattern& pattern, const std::string& siz
     }
     // Layering: the shells of the garments under this one join the collider, offset outward by
     // their fabric's thickness; the solver keeps this garment its skin offset above them.
-    for (const DrapedGarment& u : under) {
-      const GarmentShell sh = garmentShell(u, u.thickness_mm * 1e-3f);
-      const auto base = static_cast<std::uint32_t>(collider_x.size());
-      collider_x.insert(collider_x.end(), sh.positions_m.begin(), sh.positions_m.end());
-      for (std::uint32_t i : sh.triangles) collider_t.push_back(base + i);
-      g.under_triangles += sh.triangles.size() / 3;
-    }
+    for (const DrapedGarment& u : under)
+      g.under_triangles += appendGarmentShell(u, collider_x, collider_t);
     FIG_RETURN_IF_ERROR(inst.setBodyMesh(collider_x, collider_t));
     g.collision_skin_offset_mm = params.skin_offset_m * 1000.0f;
   }

@@ -832,12 +832,13 @@ Status GarmentMotion::advance(std::span<const glm::vec3> body_positions_m, float
   FIG_RETURN_IF_ERROR(checkPositions(body_positions_m, m->body_now.size(), "body"));
   for (std::size_t c = 0; c < limb_capsules.size(); ++c) {
     const LimbCapsule& lc = limb_capsules[c];
-    const std::string where = "limb capsule " + std::to_string(c);
-    if (!finite(lc.a) || !finite(lc.b)) return Status::invalidArgument(where + ": end points must be finite");
+    // The name is built only for an error: this check runs every frame for every capsule.
+    const auto where = [c] { return "limb capsule " + std::to_string(c); };
+    if (!finite(lc.a) || !finite(lc.b)) return Status::invalidArgument(where() + ": end points must be finite");
     if (!(lc.core_radius_m > 0.0f && lc.core_radius_m <= lc.radius_m))
-      return Status::invalidArgument(where + ": core_radius_m = " + std::to_string(lc.core_radius_m) +
+      return Status::invalidArgument(where() + ": core_radius_m = " + std::to_string(lc.core_radius_m) +
                                      " must be above 0 and at most radius_m = " + std::to_string(lc.radius_m));
-    if (!(lc.radius_m <= 0.2f)) return bad((where + ": radius_m").c_str(), lc.radius_m, "at most 0.2");
+    if (!(lc.radius_m <= 0.2f)) return bad((where() + ": radius_m").c_str(), lc.radius_m, "at most 0.2");
   }
   State& s = *m;
   s.timings = {};

@@ -177,6 +177,12 @@ struct GarmentShell {
 };
 GarmentShell garmentShell(const DrapedGarment& garment, float offset_m);
 
+/// Appends `garment`'s shell offset by its fabric's thickness (the collider the garments over it
+/// meet) to a collider mesh: vertices after `positions_m`, triangles re-indexed onto them.
+/// Returns the number of triangles appended.
+std::size_t appendGarmentShell(const DrapedGarment& garment, std::vector<glm::vec3>& positions_m,
+                               std::vector<std::uint32_t>& triangles);
+
 /// How far garment `outer` lies inside garment `inner`'s shell (exact, independent of the
 /// solver): every welded vertex of outer within search_m of inner's surface whose closest point
 /// there is not on inner's open edge (a waistband's top, a hem: beyond it the vertex is not over
