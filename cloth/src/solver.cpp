@@ -650,14 +650,10 @@ Status Solver::step(Instance& inst, float dt_s) {
       for (std::uint32_t c = 0; c < table; ++c) s.cell_start[c + 1] += s.cell_start[c];
       s.cell_items.resize(s.item_cell.size());
       s.cell_cursor.assign(s.cell_start.begin(), s.cell_start.end() - 1);
-      std::size_t item = 0, next_oversized = 0;
+      std::size_t item = 0;
       for (std::size_t q = 0; q < kept_now; ++q) {
-        if (next_oversized < s.grid_oversized.size() && s.grid_oversized[next_oversized] == q) {
-          ++next_oversized;
-          continue;
-        }
         int lo[3], hi[3];
-        cellRange(s.body_lo[q], s.body_hi[q], lo, hi);
+        if (cellRange(s.body_lo[q], s.body_hi[q], lo, hi)) continue;  // oversized, as above
         const std::size_t cells = static_cast<std::size_t>(hi[0] - lo[0] + 1) *
                                   static_cast<std::size_t>(hi[1] - lo[1] + 1) *
                                   static_cast<std::size_t>(hi[2] - lo[2] + 1);
