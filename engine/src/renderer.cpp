@@ -194,6 +194,24 @@ struct GpuMesh {
   std::vector<glm::vec4> host_morph;  ///< host skinning: morph deltas, layout of `morph`
 };
 
+/// Appends the bytes of `data` to a cache key (the shadow map's, the cached ground's).
+void appendKey(std::vector<std::uint8_t>& key, const void* data, size_t bytes) {
+  const auto* b = static_cast<const std::uint8_t*>(data);
+  key.insert(key.end(), b, b + bytes);
+}
+
+/// The pixels of an `extent` target covered by the screen bounds [lo, hi] (pixel units), grown by
+/// `margin` pixels and clamped to the target; empty when nothing of it lies on the target.
+VkRect2D pixelBox(const glm::vec2& lo, const glm::vec2& hi, float margin, VkExtent2D extent) {
+  const float w = static_cast<float>(extent.width), h = static_cast<float>(extent.height);
+  const auto x0 = static_cast<std::int32_t>(std::clamp(std::floor(lo.x) - margin, 0.0f, w));
+  const auto y0 = static_cast<std::int32_t>(std::clamp(std::floor(lo.y) - margin, 0.0f, h));
+  const auto x1 = static_cast<std::int32_t>(std::clamp(std::ceil(hi.x) + margin, 0.0f, w));
+  const auto y1 = static_cast<std::int32_t>(std::clamp(std::ceil(hi.y) + margin, 0.0f, h));
+  if (x1 <= x0 || y1 <= y0) return VkRect2D{};
+  return VkRect2D{{x0, y0}, {static_cast<std::uint32_t>(x1 - x0), static_cast<std::uint32_t>(y1 - y0)}};
+}
+
 /// Handle ids: low 16 bits = slot + 1, high 16 bits = the slot's generation.
 constexpr std::uint32_t handleId(std::uint32_t slot, std::uint16_t generation) {
   return (static_cast<std::uint32_t>(generation) << 16) | (slot + 1);
@@ -316,7 +334,26 @@ class VulkanRenderer final : public Renderer {
   /// at its cleared depth: the union of each draw's light-space footprint (host-skinned vertices,
   /// or the bounds of a static mesh), widened by the filter's reach; the whole map when a draw is
   /// deformed on the device; an empty one without draws. Call after host skinning.
-  glm::vec4 casterRect(std::span<const DrawItem> draws, const glm::mat4& light_view_proj, float map_size);
+  glm::vec4 casterRect(std::span<const DrawItem> draws, const glm::mat4& light_view_proj, float map_size) const;
+  /// Calls `point(p)` with mesh-space points whose convex hull holds draw `i` as drawn this
+  /// frame: its host-skinned vertices, or the corners of a static mesh's bounds. False (and no
+  /// call) when the mesh is deformed in the vertex shaders, so its shape is unknown on the host.
+  /// Call after host skinning.
+  template <class Point>
+  bool forEachDrawPoint(size_t i, const DrawItem& d, Point&& point) const {
+    const GpuMesh& g = meshOf(d.mesh);
+    if (g.host_skin) {
+      const auto* v = static_cast<const SkinnedVertex*>(m_skinned[i].mapped);
+      for (std::uint32_t k = 0; k < g.vertex_count; ++k) point(v[k].position);
+      return true;
+    }
+    if (g.joint_count || g.target_count) return false;
+    for (int k = 0; k < 8; ++k) {
+      point(glm::vec3(k & 1 ? g.bounds_max.x : g.bounds_min.x, k & 2 ? g.bounds_max.y : g.bounds_min.y,
+                      k & 4 ? g.bounds_max.z : g.bounds_min.z));
+    }
+    return true;
+  }
   /// The pixels of the colour target where the ground can receive a shadow: the screen bounds of
   /// the ground plane's part that the light projects into `rect` (casterRect), or the whole
   /// target when that part is not entirely in front of the camera. Empty for an empty rect.
@@ -1354,13 +1391,7 @@ Status VulkanRenderer::createTargets(VkExtent2D extent) {
                                       (msaa && !cache ? VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT
                                                       : VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT),
                                   m_samples, VK_IMAGE_ASPECT_COLOR_BIT, m_msaa_color));
-  m_ground_cache_valid = false;
-  if (cache) {
-    FIG_RETURN_IF_ERROR(createImage(extent, kColorFormat,
-                                    VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
-                                        VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
-                                    m_samples, VK_IMAGE_ASPECT_COLOR_BIT, m_ground_cache));
-  }
+  m_ground_cache_valid = false;  // the cache image itself is made by the first frame with a ground
   // At 1x the depth attachment itself is copied out for readbackDepth().
   FIG_RETURN_IF_ERROR(createImage(extent, kDepthFormat,
                                   VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT |
@@ -1722,33 +1753,22 @@ std::vector<std::uint32_t> VulkanRenderer::simplifiedCaster(std::span<const glm:
 }
 
 glm::vec4 VulkanRenderer::casterRect(std::span<const DrawItem> draws, const glm::mat4& light_view_proj,
-                                     float map_size) {
+                                     float map_size) const {
   const glm::vec4 whole(0.0f, 0.0f, 1.0f, 1.0f);
   glm::vec2 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
   for (size_t i = 0; i < draws.size(); ++i) {
-    const GpuMesh& g = meshOf(draws[i].mesh);
     // The light projection is orthographic and models are affine, so map uv = 0.5 * (M p).xy + 0.5
-    // is affine in p: the image of the bounds' corners bounds the image of the mesh.
+    // is affine in p: the image of the points' hull (host-skinned vertices: the exact footprint;
+    // a static mesh's bounds) bounds the image of the mesh.
     const glm::mat4 m = light_view_proj * draws[i].model;
     if (m[0][3] != 0.0f || m[1][3] != 0.0f || m[2][3] != 0.0f || m[3][3] != 1.0f) return whole;
-    auto add = [&](const glm::vec3& p) {
+    const bool known = forEachDrawPoint(i, draws[i], [&](const glm::vec3& p) {
       const glm::vec2 c(m[0][0] * p.x + m[1][0] * p.y + m[2][0] * p.z + m[3][0],
                         m[0][1] * p.x + m[1][1] * p.y + m[2][1] * p.z + m[3][1]);
       lo = glm::min(lo, c);
       hi = glm::max(hi, c);
-    };
-    if (g.host_skin) {
-      // Deformed this frame: the exact footprint of the skinned vertices.
-      const auto* v = static_cast<const SkinnedVertex*>(m_skinned[i].mapped);
-      for (std::uint32_t k = 0; k < g.vertex_count; ++k) add(v[k].position);
-    } else if (g.joint_count || g.target_count) {
-      return whole;  // deformed in the vertex shaders: unknown on the host
-    } else {
-      for (int k = 0; k < 8; ++k) {
-        add(glm::vec3(k & 1 ? g.bounds_max.x : g.bounds_min.x, k & 2 ? g.bounds_max.y : g.bounds_min.y,
-                      k & 4 ? g.bounds_max.z : g.bounds_min.z));
-      }
-    }
+    });
+    if (!known) return whole;
   }
   if (draws.empty()) return glm::vec4(1.0f, 1.0f, 0.0f, 0.0f);  // nothing casts: every lookup is lit
   if (!std::isfinite(lo.x) || !std::isfinite(lo.y) || !std::isfinite(hi.x) || !std::isfinite(hi.y)) return whole;
@@ -1783,13 +1803,7 @@ VkRect2D VulkanRenderer::groundShadowBox(const FrameUniforms& u, const glm::vec4
   }
   if (!std::isfinite(lo.x) || !std::isfinite(lo.y) || !std::isfinite(hi.x) || !std::isfinite(hi.y)) return whole;
   // Two pixels of margin for rounding and for the 2 x 2 pixel quads derivatives are taken over.
-  const float w = static_cast<float>(m_extent.width), h = static_cast<float>(m_extent.height);
-  const auto x0 = static_cast<std::int32_t>(std::clamp(std::floor(lo.x) - 2.0f, 0.0f, w));
-  const auto y0 = static_cast<std::int32_t>(std::clamp(std::floor(lo.y) - 2.0f, 0.0f, h));
-  const auto x1 = static_cast<std::int32_t>(std::clamp(std::ceil(hi.x) + 2.0f, 0.0f, w));
-  const auto y1 = static_cast<std::int32_t>(std::clamp(std::ceil(hi.y) + 2.0f, 0.0f, h));
-  if (x1 <= x0 || y1 <= y0) return VkRect2D{};
-  return VkRect2D{{x0, y0}, {static_cast<std::uint32_t>(x1 - x0), static_cast<std::uint32_t>(y1 - y0)}};
+  return pixelBox(lo, hi, 2.0f, m_extent);
 }
 
 GpuMesh* VulkanRenderer::findMesh(MeshHandle h) {
@@ -1923,26 +1937,15 @@ bool VulkanRenderer::groundCacheBox(const FrameDesc& frame, std::span<const Draw
   };
   if (frame.lines && m_line_vertex_count) addBox(m_lines_min, m_lines_max);
   for (size_t i = 0; i < draws.size(); ++i) {
-    const GpuMesh& g = meshOf(draws[i].mesh);
     const glm::mat4& m = draws[i].model;
     if (m[0][3] != 0.0f || m[1][3] != 0.0f || m[2][3] != 0.0f || m[3][3] != 1.0f) return false;
     glm::vec3 bmin(std::numeric_limits<float>::max()), bmax(-std::numeric_limits<float>::max());
-    auto add = [&](const glm::vec3& p) {
+    const bool known = forEachDrawPoint(i, draws[i], [&](const glm::vec3& p) {
       const glm::vec3 w(m * glm::vec4(p, 1.0f));
       bmin = glm::min(bmin, w);
       bmax = glm::max(bmax, w);
-    };
-    if (g.host_skin) {
-      const auto* v = static_cast<const SkinnedVertex*>(m_skinned[i].mapped);
-      for (std::uint32_t k = 0; k < g.vertex_count; ++k) add(v[k].position);
-    } else if (g.joint_count || g.target_count) {
-      return false;  // deformed in the vertex shaders: unknown on the host
-    } else {
-      for (int k = 0; k < 8; ++k) {
-        add(glm::vec3(k & 1 ? g.bounds_max.x : g.bounds_min.x, k & 2 ? g.bounds_max.y : g.bounds_min.y,
-                      k & 4 ? g.bounds_max.z : g.bounds_min.z));
-      }
-    }
+    });
+    if (!known) return false;
     if (!std::isfinite(bmin.x + bmin.y + bmin.z + bmax.x + bmax.y + bmax.z)) return false;
     addBox(bmin, bmax);
   }
@@ -1961,14 +1964,7 @@ bool VulkanRenderer::groundCacheBox(const FrameDesc& frame, std::span<const Draw
     phi = glm::max(phi, px);
   }
   // One pixel of margin for rasterisation at the box's edges.
-  const float w = static_cast<float>(m_extent.width), hgt = static_cast<float>(m_extent.height);
-  const std::int32_t x0 = static_cast<std::int32_t>(std::clamp(std::floor(plo.x) - 1.0f, 0.0f, w));
-  const std::int32_t y0 = static_cast<std::int32_t>(std::clamp(std::floor(plo.y) - 1.0f, 0.0f, hgt));
-  const std::int32_t x1 = static_cast<std::int32_t>(std::clamp(std::ceil(phi.x) + 1.0f, 0.0f, w));
-  const std::int32_t y1 = static_cast<std::int32_t>(std::clamp(std::ceil(phi.y) + 1.0f, 0.0f, hgt));
-  if (x1 > x0 && y1 > y0) {
-    redraw = {{x0, y0}, {static_cast<std::uint32_t>(x1 - x0), static_cast<std::uint32_t>(y1 - y0)}};
-  }
+  redraw = pixelBox(plo, phi, 1.0f, m_extent);
   return true;
 }
 
@@ -2336,10 +2332,7 @@ Status VulkanRenderer::submitFrame(const FrameDesc& frame, std::span<const DrawI
   // The shadow map depends only on the light's projection and on what is drawn where: skip its
   // pass when none of that changed since the map was rendered (static scenes, orbiting cameras).
   std::vector<std::uint8_t> shadow_key;
-  auto addKey = [&shadow_key](const void* data, size_t bytes) {
-    const auto* b = static_cast<const std::uint8_t*>(data);
-    shadow_key.insert(shadow_key.end(), b, b + bytes);
-  };
+  auto addKey = [&shadow_key](const void* data, size_t bytes) { appendKey(shadow_key, data, bytes); };
   addKey(&u.light_view_proj, sizeof u.light_view_proj);
   for (const DrawItem& d : draws) {
     const std::uint32_t head[4] = {d.mesh.id, meshOf(d.mesh).revision,
@@ -2436,6 +2429,14 @@ Status VulkanRenderer::submitFrame(const FrameDesc& frame, std::span<const DrawI
     if (joint_offsets[i] + kJointRange > kArenaSize) joint_offsets[i] = 0;
   }
 
+  // The cached ground's image (a colour target's worth of memory, ~15 MB at 1280 x 720 4x) only for
+  // a renderer that draws a ground; destroyTargets drops it with the targets it copies.
+  if (frame.ground && !want_depth && !m_desc.disable_ground_cache && !m_ground_cache.image) {
+    FIG_RETURN_IF_ERROR(createImage(m_extent, kColorFormat,
+                                    VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                                        VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
+                                    m_samples, VK_IMAGE_ASPECT_COLOR_BIT, m_ground_cache));
+  }
   FIG_VK(vkResetCommandBuffer(m_cmd, 0));
   auto bi = make<VkCommandBufferBeginInfo>(VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO);
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -2450,11 +2451,11 @@ Status VulkanRenderer::submitFrame(const FrameDesc& frame, std::span<const DrawI
     FrameUniforms k = u;
     k.light_view_proj = glm::mat4(0.0f);
     k.shadow_rect = glm::vec4(0.0f);
-    std::vector<std::uint8_t> key(sizeof k + sizeof(glm::vec3) + 2 * sizeof(float));
-    std::memcpy(key.data(), &k, sizeof k);
-    std::memcpy(key.data() + sizeof k, &frame.ground_center, sizeof(glm::vec3));
-    std::memcpy(key.data() + sizeof k + sizeof(glm::vec3), &frame.ground_height_m, sizeof(float));
-    std::memcpy(key.data() + sizeof k + sizeof(glm::vec3) + sizeof(float), &frame.ground_radius_m, sizeof(float));
+    std::vector<std::uint8_t> key;
+    appendKey(key, &k, sizeof k);
+    appendKey(key, &frame.ground_center, sizeof frame.ground_center);
+    appendKey(key, &frame.ground_height_m, sizeof frame.ground_height_m);
+    appendKey(key, &frame.ground_radius_m, sizeof frame.ground_radius_m);
     ground_cache = m_ground_cache_valid && key == m_ground_key ? GroundCache::kReuse : GroundCache::kBuild;
     if (ground_cache == GroundCache::kBuild) {
       // Valid again only once this frame's commands have run (finishFrame), as the shadow map's key:
