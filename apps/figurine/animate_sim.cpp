@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
+#include <optional>
 
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
@@ -19,6 +21,8 @@
 #include "avatar/skinning.hpp"
 #include "core/file_io.hpp"
 #include "core/gltf.hpp"
+#include "garment/body_collider.hpp"
+#include "garment/motion_proxy.hpp"
 
 namespace figurine::app {
 
@@ -34,6 +38,30 @@ std::string num(float v) {
 }
 
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Process CPU time (all threads), milliseconds.
+double cpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+// The moving collider's reach (AnimateRequest::collision_proxy_edge_cm): the body within
+// kCoverMarginM of the draped garment is the part it lies on; every body triangle that comes
+// within kReachMarginM of that part, carried with the body, in any pose the clip plays (a hand
+// swinging past the hip: 4 cm) can meet the garment. Poses are sampled at least every 1/30 s.
+constexpr float kCoverMarginM = 0.05f;
+constexpr float kReachMarginM = 0.08f;
+constexpr float kReachSampleS = 1.0f / 30.0f;
+
+// A garment's moving collider: the proxy, the body vertices it rests on (rest positions and skin
+// influences gathered, so only they are skinned per frame) and the scratch they are skinned into.
+struct ProxyCollider {
+  garment::MovingBodyProxy proxy;
+  std::vector<glm::vec3> rest_x, posed_x;
+  std::vector<glm::u16vec4> joints;
+  std::vector<glm::vec4> weights;
+};
 
 // Smooth blend-in weight (cubic smoothstep, C1 at both ends).
 float smoothstep01(float x) {
@@ -285,6 +313,27 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     }
   }
 
+  // The pre-roll (see below): its length is fixed here, so the colliders' reach is taken over
+  // every pose the loop will play.
+  int blend_frames = 0, hold_frames = 0;
+  if (an.blended_in) {
+    blend_frames = std::max(1, static_cast<int>(std::ceil(std::max(rq.blend_in_s, first_move / 0.5f) * rq.fps)));
+    hold_frames = static_cast<int>(std::ceil(0.25f * rq.fps));
+  }
+  const float dt = 1.0f / rq.fps;
+  // Every pose the loop plays, in order: the pre-roll's blend (clip time 0, weight w) and hold,
+  // then the clip's frames.
+  auto poseOf = [&](int i, float& t, float& w) {
+    if (i < blend_frames + hold_frames) {
+      t = 0.0f;
+      w = smoothstep01(static_cast<float>(i + 1) / static_cast<float>(blend_frames));
+    } else {
+      t = static_cast<float>(i - blend_frames - hold_frames) * dt;
+      w = 1.0f;
+    }
+  };
+  const int poses_played = blend_frames + hold_frames + an.frames;
+
   // Drape every garment at rest, by layer from the skin outwards (equal layers in the order
   // given; the outputs keep the order given): with layers, each garment is draped over those
   // before it (garment::drape with `under`) and on the moving body collides with the body and
@@ -295,9 +344,7 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return rq.garments[a].pattern.layer < rq.garments[b].pattern.layer;
   });
-  std::vector<garment::GarmentMotion> motions;
-  std::vector<garment::MotionCheck> checks;
-  std::vector<std::vector<garment::DrapedGarment>> unders;  // per garment: those under it (scratch copies)
+  std::vector<std::size_t> unders;  // per garment (in draping order): how many garments lie under it
   for (const std::size_t gk : order) {
     const GarmentRequest& g = rq.garments[gk];
     const std::string label = g.pattern.name + ":" + g.size;
@@ -305,72 +352,188 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     dopt.edge_cm = rq.edge_cm;
     dopt.threads = rq.threads;
     if (rq.progress) dopt.progress = [&](int f, int total) { rq.progress("drape " + label, f, total); };
-    std::vector<garment::DrapedGarment> under;
-    if (rq.layers) under.assign(an.draped.begin(), an.draped.end());
+    const std::span<const garment::DrapedGarment> under =
+        rq.layers ? std::span<const garment::DrapedGarment>(an.draped) : std::span<const garment::DrapedGarment>();
     auto draped = garment::drape(g.pattern, g.size, an.rest_body, dopt, under);
     if (!draped) return draped.status().withContext(label);
-    garment::DrapedGarment d = std::move(*draped);
-    // The collider: the body, then each under garment's shell (vertices appended).
-    garment::Body collider = an.rest_body;
-    for (const garment::DrapedGarment& u : under)
-      garment::appendGarmentShell(u, collider.positions_m, collider.triangles);
-    auto gm = garment::GarmentMotion::create(d, g.pattern, collider, motion);
+    unders.push_back(under.size());
+    an.draped.push_back(std::move(*draped));
+  }
+
+  // The moving colliders (collision_proxy_edge_cm > 0): per garment the part of the body it can
+  // reach over the clip, as a proxy that follows the body.
+  std::vector<std::optional<ProxyCollider>> proxies(an.draped.size());
+  if (rq.collision_proxy_edge_cm > 0.0f) {
+    if (!(rq.collision_proxy_edge_cm >= 0.5f && rq.collision_proxy_edge_cm <= 20.0f))
+      return Status::invalidArgument("collision_proxy_edge_cm = " + num(rq.collision_proxy_edge_cm) +
+                                     " must be 0 (the whole body) or in 0.5..20 cm");
+    std::vector<garment::BodySubsetSelector> selectors;
+    std::vector<std::vector<std::uint32_t>> covered(an.draped.size());
+    for (std::size_t g = 0; g < an.draped.size(); ++g) {
+      FIG_ASSIGN_OR_RETURN(const garment::BodySubset cover,
+                           garment::selectBodySubset(rest_x, an.rest_body.triangles, an.draped[g].positions_m, kCoverMarginM));
+      covered[g] = cover.vertices;
+      FIG_ASSIGN_OR_RETURN(garment::BodySubsetSelector sel,
+                           garment::BodySubsetSelector::create(rest_x.size(), an.rest_body.triangles));
+      selectors.push_back(std::move(sel));
+    }
+    std::vector<glm::vec3> carried;
+    const int stride = std::max(1, static_cast<int>(std::floor(kReachSampleS * rq.fps)));
+    std::vector<int> sampled{-1};  // -1: the rest pose the garments were draped in
+    for (int i = 0; i < poses_played; i += stride) sampled.push_back(i);
+    if (sampled.back() != poses_played - 1) sampled.push_back(poses_played - 1);
+    for (const int i : sampled) {
+      if (i < 0) {
+        body_x = rest_x;
+      } else {
+        float t = 0.0f, w = 1.0f;
+        poseOf(i, t, w);
+        FIG_RETURN_IF_ERROR(poser.pose(t, w));
+        FIG_RETURN_IF_ERROR(poser.skinBody(rest_x, body_x));
+      }
+      for (std::size_t g = 0; g < selectors.size(); ++g) {
+        carried.resize(covered[g].size());
+        for (std::size_t k = 0; k < carried.size(); ++k) carried[k] = body_x[covered[g][k]];
+        FIG_RETURN_IF_ERROR(selectors[g].addPose(body_x, carried, kReachMarginM));
+      }
+    }
+    for (std::size_t g = 0; g < selectors.size(); ++g) {
+      const garment::BodySubset sub = selectors[g].subset();
+      std::vector<std::uint32_t> tris;
+      tris.reserve(sub.triangles.size());
+      for (const std::uint32_t i : sub.triangles) tris.push_back(sub.vertices[i]);
+      garment::MovingProxyOptions po;
+      po.proxy.target_edge_m = rq.collision_proxy_edge_cm * 0.01f;
+      auto mp = garment::MovingBodyProxy::create(rest_x, tris, po);
+      if (!mp) return mp.status().withContext(an.draped[g].garment + ":" + an.draped[g].size + " collision proxy");
+      ProxyCollider pc{std::move(*mp), {}, {}, {}, {}};
+      for (const std::uint32_t v : pc.proxy.bodyVertices()) {
+        pc.rest_x.push_back(rest_x[v]);
+        pc.joints.push_back(an.pool.mesh.joints[v]);
+        pc.weights.push_back(an.pool.mesh.weights[v]);
+      }
+      pc.posed_x.resize(pc.rest_x.size());
+      proxies[g] = std::move(pc);
+    }
+  }
+
+  std::vector<garment::GarmentMotion> motions;
+  std::vector<garment::MotionCheck> checks;
+  std::vector<std::vector<std::uint32_t>> collider_triangles;  // for observe_collider
+  for (std::size_t g = 0; g < an.draped.size(); ++g) {
+    const GarmentRequest& req = rq.garments[order[g]];
+    const garment::DrapedGarment& d = an.draped[g];
+    const std::string label = req.pattern.name + ":" + req.size;
+    // The collider: the body (or its proxy), then each under garment's shell (vertices appended).
+    garment::Body collider;
+    garment::MotionOptions mo = motion;
+    const float fabric_offset_m = garment::fabricSimParams(req.pattern.fabric, mo.substeps).skin_offset_m;
+    GarmentMotionFigures fig;
+    if (proxies[g]) {
+      collider.positions_m = proxies[g]->proxy.restPositions();
+      collider.triangles = proxies[g]->proxy.triangles();
+      mo.skin_offset_m = std::max(fabric_offset_m - proxies[g]->proxy.meanGapM(), 0.5f * fabric_offset_m);
+      fig.collider_body_vertices = proxies[g]->rest_x.size();
+      fig.collider_mean_gap_mm = proxies[g]->proxy.meanGapM() * 1e3f;
+    } else {
+      collider.positions_m = an.rest_body.positions_m;
+      collider.triangles = an.rest_body.triangles;
+      fig.collider_body_vertices = rest_x.size();
+    }
+    fig.collider_triangles = collider.triangles.size() / 3;
+    for (std::size_t u = 0; u < unders[g]; ++u)
+      garment::appendGarmentShell(an.draped[u], collider.positions_m, collider.triangles);
+    if (rq.observe_collider) collider_triangles.push_back(collider.triangles);
+    auto gm = garment::GarmentMotion::create(d, req.pattern, collider, mo);
     if (!gm) return gm.status().withContext(label);
+    // The check measures against the whole skinned body at the fabric's own skin offset, whatever
+    // collider the solver used.
     garment::MotionCheckOptions co;
-    co.allowed_depth_m = gm->skinOffsetM();
+    co.allowed_depth_m = fabric_offset_m;
     auto mc = garment::MotionCheck::create(an.rest_body.triangles, d.fabric, co);
     if (!mc) return mc.status().withContext(label);
     FIG_RETURN_IF_ERROR(mc->begin(rest_x, gm->positions()));
-    GarmentMotionFigures fig;
-    fig.garment = g.pattern.name;
-    fig.size = g.size;
-    fig.skin_offset_mm = gm->skinOffsetM() * 1e3f;
+    fig.garment = req.pattern.name;
+    fig.size = req.size;
+    fig.skin_offset_mm = fabric_offset_m * 1e3f;
+    fig.solver_skin_offset_mm = gm->skinOffsetM() * 1e3f;
     an.figures.push_back(fig);
     an.garment_frames.emplace_back();
     an.garment_frames.back().reserve(static_cast<std::size_t>(an.frames));
     an.garment_frames.back().emplace_back(d.positions_m);
-    an.draped.push_back(std::move(d));
     motions.push_back(std::move(*gm));
     checks.push_back(std::move(*mc));
-    unders.push_back(std::move(under));
   }
 
-  const float dt = 1.0f / rq.fps;
   if (rq.limb_capsules) an.capsules = limbCapsules(an.pool, an.rest_body);
   std::vector<garment::LimbCapsule> posed_capsules;
-  std::vector<glm::vec3> collider_x;
-  auto advanceGarments = [&](int k, float t) -> Status {
-    poseCapsules(an.capsules, poser.skin, posed_capsules);
-    for (std::size_t g = 0; g < motions.size(); ++g) {
-      // Inner garments were advanced first: their shells at this frame's end.
-      collider_x.assign(body_x.begin(), body_x.end());
-      for (std::size_t u = 0; u < unders[g].size(); ++u) {
-        garment::DrapedGarment& src = unders[g][u];
-        src.positions_m.assign(motions[u].positions().begin(), motions[u].positions().end());
-        const garment::GarmentShell sh = garment::garmentShell(src, src.thickness_mm * 1e-3f);
-        collider_x.insert(collider_x.end(), sh.positions_m.begin(), sh.positions_m.end());
-      }
-      const Status s = motions[g].advance(collider_x, dt, posed_capsules);
-      an.figures[g].capsule_pushes += motions[g].lastTimings().capsule_pushes;
-      if (!s) return s.withContext(an.figures[g].garment + ":" + an.figures[g].size + " at frame " + std::to_string(k) +
-                                   " (t = " + num(t) + " s)");
+  std::vector<glm::vec3> collider_x, proxy_x, shell_scratch;
+  // Per garment: its shell for the garments over it, at the rest pose until it first moves.
+  std::vector<garment::GarmentShell> shells(motions.size());
+  if (rq.layers)
+    for (std::size_t g = 0; g + 1 < an.draped.size(); ++g)
+      shells[g] = garment::garmentShell(an.draped[g], an.draped[g].thickness_mm * 1e-3f);
+  // The colliders' body vertices for the pose in poser.skin: with proxies only those are skinned
+  // (the whole body is skinned for the check and the render's bounds, outside the frame's stages).
+  auto skinColliders = [&]() -> Status {
+    for (std::optional<ProxyCollider>& pc : proxies) {
+      if (!pc) continue;
+      avatar::SkinningJob job;
+      job.joint_matrices = poser.skin;
+      job.in_positions = pc->rest_x;
+      job.joints = pc->joints;
+      job.weights = pc->weights;
+      job.out_positions = pc->posed_x;
+      FIG_RETURN_IF_ERROR(job.run());
     }
     return Status::ok();
   };
+  auto advanceGarments = [&](int k, float t) -> Status {
+    poseCapsules(an.capsules, poser.skin, posed_capsules);
+    for (std::size_t g = 0; g < motions.size(); ++g) {
+      if (proxies[g]) {
+        FIG_RETURN_IF_ERROR(proxies[g]->proxy.place(proxies[g]->posed_x, proxy_x));
+        collider_x.assign(proxy_x.begin(), proxy_x.end());
+      } else {
+        collider_x.assign(body_x.begin(), body_x.end());
+      }
+      // Inner garments were advanced first: their shells at this frame's end (the shell of a
+      // garment's current positions, built once per frame for every garment over it).
+      for (std::size_t u = 0; u < unders[g]; ++u) {
+        const garment::GarmentShell& sh = shells[u];
+        collider_x.insert(collider_x.end(), sh.positions_m.begin(), sh.positions_m.end());
+      }
+      const Status s = motions[g].advance(collider_x, dt, posed_capsules);
+      if (rq.observe_collider && k >= 1) rq.observe_collider(k, order[g], collider_x, collider_triangles[g]);
+      an.figures[g].capsule_pushes += motions[g].lastTimings().capsule_pushes;
+      if (!s) return s.withContext(an.figures[g].garment + ":" + an.figures[g].size + " at frame " + std::to_string(k) +
+                                   " (t = " + num(t) + " s)");
+      if (g + 1 < motions.size() && rq.layers) {
+        garment::DrapedGarment& src = an.draped[g];
+        // garmentShell reads the draped garment's positions: the simulated ones for this frame,
+        // the rest positions put back after.
+        shell_scratch.assign(motions[g].positions().begin(), motions[g].positions().end());
+        src.positions_m.swap(shell_scratch);
+        shells[g] = garment::garmentShell(src, src.thickness_mm * 1e-3f);
+        src.positions_m.swap(shell_scratch);
+      }
+    }
+    return Status::ok();
+  };
+  const bool skin_whole_body_in_stage = std::none_of(proxies.begin(), proxies.end(), [](const auto& p) { return p.has_value(); });
   // Pre-roll (not part of the result): when the clip's first frame is far from the rest pose the
   // garments were draped in, the body is blended from rest to that frame (slerp per bone, the
   // hands moving at most ~0.5 m/s, at least over blend_in_s) and held for 0.25 s so the cloth
   // follows and settles; the result then starts on the clip's own first frame and loops cleanly.
   if (an.blended_in) {
-    an.preroll_s = std::max(rq.blend_in_s, first_move / 0.5f);
-    const int blend_frames = std::max(1, static_cast<int>(std::ceil(an.preroll_s * rq.fps)));
-    const int hold_frames = static_cast<int>(std::ceil(0.25f * rq.fps));
-    for (int k = 1; k <= blend_frames + hold_frames; ++k) {
-      const float w = smoothstep01(static_cast<float>(k) / static_cast<float>(blend_frames));
-      FIG_RETURN_IF_ERROR(poser.pose(0.0f, w));
+    for (int i = 0; i < blend_frames + hold_frames; ++i) {
+      float t = 0.0f, w = 1.0f;
+      poseOf(i, t, w);
+      FIG_RETURN_IF_ERROR(poser.pose(t, w));
       FIG_RETURN_IF_ERROR(poser.skinBody(rest_x, body_x));
-      FIG_RETURN_IF_ERROR(advanceGarments(k - blend_frames - hold_frames, 0.0f).withContext("blend-in from the rest pose"));
-      if (rq.progress) rq.progress("blend in", k, blend_frames + hold_frames);
+      FIG_RETURN_IF_ERROR(skinColliders());
+      FIG_RETURN_IF_ERROR(advanceGarments(i + 1 - blend_frames - hold_frames, 0.0f).withContext("blend-in from the rest pose"));
+      if (rq.progress) rq.progress("blend in", i + 1, blend_frames + hold_frames);
     }
     an.preroll_s = static_cast<float>(blend_frames + hold_frames) / rq.fps;
     for (std::size_t g = 0; g < motions.size(); ++g) {
@@ -379,14 +542,21 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     }
   }
   for (int k = 0; k < an.frames; ++k) {
-    const float t = static_cast<float>(k) * dt;
-    const float w = 1.0f;
+    float t = 0.0f, w = 1.0f;
+    poseOf(blend_frames + hold_frames + k, t, w);
+    const double cpu0 = cpuMs();
     auto t0 = Clock::now();
     FIG_RETURN_IF_ERROR(poser.pose(t, w).withContext("frame " + std::to_string(k)));
     an.sampling.add(msSince(t0), an.frames);
     t0 = Clock::now();
-    FIG_RETURN_IF_ERROR(poser.skinBody(rest_x, body_x));
+    if (skin_whole_body_in_stage) {
+      FIG_RETURN_IF_ERROR(poser.skinBody(rest_x, body_x));
+    } else {
+      FIG_RETURN_IF_ERROR(skinColliders());
+    }
     an.skinning_cpu.add(msSince(t0), an.frames);
+    double cpu_frame = cpuMs() - cpu0;
+    if (!skin_whole_body_in_stage) FIG_RETURN_IF_ERROR(poser.skinBody(rest_x, body_x));  // the check's body
     an.poses.push_back(poser.local);
     an.skinning.push_back(poser.skin);
     for (const glm::vec3& p : body_x) {
@@ -395,7 +565,10 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     }
     if (k > 0) {
       double coll = 0.0, cl = 0.0;
+      const double cpu1 = cpuMs();
       FIG_RETURN_IF_ERROR(advanceGarments(k, t));
+      cpu_frame += cpuMs() - cpu1;
+      an.frame_cpu.add(cpu_frame, an.frames - 1);
       for (std::size_t g = 0; g < motions.size(); ++g) {
         // The collider stage: moving the body collider, and the per-step selections of the
         // pinch pass (with the waistband pins) and of the body-point pass.
@@ -560,7 +733,11 @@ std::string animationReportJson(const AnimatedFigurine& an, double render_ms) {
                   {"exploded", f.exploded},
                   {"vertex_frames", f.vertex_frames},
                   {"max_buried_body_triangles", f.max_buried_triangles},
-                  {"capsule_pushes", f.capsule_pushes}});
+                  {"capsule_pushes", f.capsule_pushes},
+                  {"collider_triangles", f.collider_triangles},
+                  {"collider_body_vertices", f.collider_body_vertices},
+                  {"collider_mean_gap_mm", f.collider_mean_gap_mm},
+                  {"solver_skin_offset_mm", f.solver_skin_offset_mm}});
   }
   j["garments"] = gs;
   auto st = [](const StageTime& s) { return nlohmann::json{{"mean", s.mean_ms}, {"max", s.max_ms}}; };
@@ -568,6 +745,7 @@ std::string animationReportJson(const AnimatedFigurine& an, double render_ms) {
                      {"skinning", st(an.skinning_cpu)},
                      {"collider", st(an.collider)},
                      {"cloth", st(an.cloth)},
+                     {"frame_cpu", st(an.frame_cpu)},
                      {"render", render_ms}};
   return j.dump(2) + "\n";
 }

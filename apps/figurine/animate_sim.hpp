@@ -43,8 +43,21 @@ struct AnimateRequest {
   /// Layering as `figurine drape`: garments draped by layer from the skin outwards, each outer
   /// one over the inner ones and, on the moving body, colliding with their shells too.
   bool layers = true;
+  /// The moving body's collider: per garment a conservative proxy (garment/motion_proxy.hpp)
+  /// with triangles of about this edge (cm, 0.5..20; drape()'s default is 3) of the body part the
+  /// garment can reach over the clip (the body within 5 cm of the draped garment, carried
+  /// through every pose the clip plays, and the triangles within 8 cm of it in any of them),
+  /// rebuilt each frame from only the body vertices it rests on, so only those are skinned on
+  /// the CPU. The solver's skin offset is lowered by the proxy's mean gap (as drape() does);
+  /// garment::MotionCheck still checks against the whole skinned body at the fabric's offset.
+  /// 0: the whole skinned body (every triangle, every vertex skinned), the sixth session's loop.
+  float collision_proxy_edge_cm = 3.0f;
   /// How each garment is simulated on the moving body (threads come from `threads`).
   garment::MotionOptions motion;
+  /// Diagnostics: called after each frame k >= 1 of the clip, per garment g (order given), with
+  /// the collider the solver met at the frame's end (positions, triangles; body or proxy first,
+  /// then the shells). May be empty.
+  std::function<void(int, std::size_t, std::span<const glm::vec3>, std::span<const std::uint32_t>)> observe_collider;
   /// Called with (stage, done, total): stage "drape NAME:SIZE" or "animate". May be empty.
   std::function<void(const std::string&, int, int)> progress;
 };
@@ -68,6 +81,10 @@ struct GarmentMotionFigures {
   int vertex_frames = 0;            ///< garment vertices times checked frames
   int max_buried_triangles = 0;     ///< body triangles inside another body part (skinning overlap)
   int capsule_pushes = 0;           ///< particle-substeps a limb capsule stopped (pre-roll included)
+  std::size_t collider_triangles = 0;     ///< body (or proxy) triangles the solver meets, shells excluded
+  std::size_t collider_body_vertices = 0; ///< body vertices skinned per frame for that collider
+  float collider_mean_gap_mm = 0.0f;      ///< proxy: the real body's mean distance behind it (mm)
+  float solver_skin_offset_mm = 0.0f;     ///< skin offset the solver keeps above the collider
 };
 
 /// A limb capsule in the rest pose and the bone that carries it (posed by that bone's skinning
@@ -96,6 +113,9 @@ struct AnimatedFigurine {
   std::vector<GarmentMotionFigures> figures;
   std::vector<BoneCapsule> capsules;                   ///< limb capsules used (empty: off)
   StageTime sampling, skinning_cpu, collider, cloth;   ///< per frame (cloth: all garments)
+  /// Process CPU time per frame of those four stages together (all threads; on a loaded
+  /// machine the wall times above include waits for the CPU, this does not).
+  StageTime frame_cpu;
 };
 
 /// Capsules fitted to the rest body round the core of the forearms, hands and thumbs:

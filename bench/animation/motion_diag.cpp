@@ -63,6 +63,8 @@ int main(int argc, char** argv) {
   if (const char* e = std::getenv("FIGURINE")) rq.figurine = e;
   if (const char* e = std::getenv("CAPS")) rq.limb_capsules = std::atoi(e) != 0;
   if (const char* e = std::getenv("LAYERS")) rq.layers = std::atoi(e) != 0;
+  // PROXY=cm (AnimateRequest::collision_proxy_edge_cm; 0: the whole skinned body as collider).
+  if (const char* e = std::getenv("PROXY")) rq.collision_proxy_edge_cm = std::strtof(e, nullptr);
   std::vector<std::string> garments = {"tshirt:38", "skirt:38"};
   if (const char* e = std::getenv("GARMENTS")) {
     garments.clear();
@@ -79,6 +81,11 @@ int main(int argc, char** argv) {
     if (!r) return std::fprintf(stderr, "%s\n", r.status().message().c_str()), 1;
     rq.garments.push_back(std::move(*r));
   }
+  // The collider each garment met at each frame's end (for the deep vertices below).
+  std::map<std::pair<int, std::size_t>, std::pair<std::vector<glm::vec3>, std::vector<std::uint32_t>>> colliders;
+  rq.observe_collider = [&](int k, std::size_t g, std::span<const glm::vec3> x, std::span<const std::uint32_t> t) {
+    colliders[{k, g}] = {std::vector<glm::vec3>(x.begin(), x.end()), std::vector<std::uint32_t>(t.begin(), t.end())};
+  };
   auto an = app::simulateAnimation(rq);
   if (!an) return std::fprintf(stderr, "simulate: code %d: %s\n", static_cast<int>(an.status().code()), an.status().message().c_str()), 1;
   const avatar::Pool& pool = an->pool;
@@ -146,6 +153,12 @@ int main(int argc, char** argv) {
   };
   std::printf("ms per frame (wall): sampling %.3f, skinning %.3f, collider %.2f (incl. pinch/pin/point selection), cloth %.1f\n",
               an->sampling.mean_ms, an->skinning_cpu.mean_ms, an->collider.mean_ms, an->cloth.mean_ms);
+  std::printf("CPU ms per frame (process, those stages together): %.2f mean, %.2f worst\n", an->frame_cpu.mean_ms,
+              an->frame_cpu.max_ms);
+  for (const app::GarmentMotionFigures& f : an->figures)
+    std::printf("collider %s: %zu triangles on %zu skinned body vertices, proxy gap %.1f mm, solver offset %.1f mm\n",
+                f.garment.c_str(), f.collider_triangles, f.collider_body_vertices, f.collider_mean_gap_mm,
+                f.solver_skin_offset_mm);
   std::printf("limb capsules: %zu\n", an->capsules.size());
   for (const app::BoneCapsule& c : an->capsules)
     std::printf("  %-12s length %.0f mm, radius %.1f mm\n", pool.skeleton.bones[static_cast<std::size_t>(c.bone)].name.c_str(),
@@ -233,6 +246,22 @@ int main(int argc, char** argv) {
         std::printf("f%2d D v%4u  %s depth %.1f mm (plane %.1f); along its normal %s at %+.1f mm, normals %.2f, moved %.0f mm\n", k, v,
                     boneOf(now.tri).c_str(), now.dist * 1e3f, depth * 1e3f, best < 1e29f ? boneOf(hit).c_str() : "-",
                     best * 1e3f, glm::dot(n, hn), glm::length(x[v] - an->garment_frames[g][k - 1][v]) * 1e3f);
+        // Where the collider was: the vertex's signed distance to it (closest triangle, sign by
+        // its normal) and that of the real body's closest point (positive: the body pokes out).
+        const auto it = colliders.find({k, g});
+        if (it != colliders.end()) {
+          const Nearest cv = nearestTri(it->second.first, it->second.second, x[v]);
+          const Nearest cb = nearestTri(it->second.first, it->second.second, now.q);
+          auto sideOf = [&](const Nearest& nn, const glm::vec3& p) {
+            const auto& cx = it->second.first;
+            const auto& ct = it->second.second;
+            const glm::vec3 c0 = cx[ct[3 * nn.tri]];
+            const glm::vec3 cn = glm::cross(cx[ct[3 * nn.tri + 1]] - c0, cx[ct[3 * nn.tri + 2]] - c0);
+            return glm::dot(p - nn.q, cn) >= 0.0f ? nn.dist : -nn.dist;
+          };
+          std::printf("   collider: vertex %+.1f mm, body's closest point %+.1f mm from it (collider triangle %u)\n",
+                      sideOf(cv, x[v]) * 1e3f, sideOf(cb, now.q) * 1e3f, cv.tri);
+        }
       }
     }
     for (const auto& [k, n] : pairs) std::printf("  %-40s %d\n", k.c_str(), n);

@@ -162,6 +162,7 @@ Status MotionOptions::validate() const {
   if (!(damping_per_s >= 0.0f && damping_per_s <= 100.0f)) return bad("damping_per_s", damping_per_s, "in 0..100");
   if (!(body_point_thickness_m >= 0.0f && body_point_thickness_m <= 0.02f))
     return bad("body_point_thickness_m", body_point_thickness_m, "in 0..0.02");
+  if (!(skin_offset_m >= 0.0f && skin_offset_m <= 0.05f)) return bad("skin_offset_m", skin_offset_m, "in 0..0.05");
   return Status::ok();
 }
 
@@ -199,10 +200,10 @@ struct GarmentMotion::State {
   std::vector<glm::vec3> pinch_lo, pinch_hi;  // their boxes over the step
   std::vector<float> pinch_motion;       // farthest corner motion over the step
   std::vector<glm::vec3> pinch_n;        // their unit normals at the step's end
-  std::vector<glm::vec3> pinch_cand_n;   // per candidate (pinch_cand): that normal
-  std::vector<std::uint32_t> pinch_cand_entry;  // scratch: the current particle's candidates
   std::vector<float> pinch_cand_d;              // and its distances to their planes
-  std::vector<glm::vec3> pinch_ctr;      // their centroids at the step's start (grid keys)
+  std::vector<std::uint32_t> pinch_stamp;  // per entry: the last particle whose query met it
+  // Per selected particle: its candidates (CSR, pinch_first -> pinch_cand), each an entry of
+  // pinch_tri / pinch_n (the triangle and its normal at the step's end).
   std::vector<std::uint32_t> pinch_p, pinch_first, pinch_cand;
   std::span<const glm::vec3> step_end;  // the body at the end of the current step
   // Waistband anchors pinned to the body (MotionOptions::pin_waistband): particle, body triangle,
@@ -249,7 +250,6 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
   pinch_p.clear();
   pinch_first.assign(1, 0);
   pinch_cand.clear();
-  pinch_cand_n.clear();
   if (pinch_capable.empty()) return;
   const float offset = instance.params().skin_offset_m;
   const auto x = instance.positions();
@@ -270,8 +270,6 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
   pinch_lo.clear();
   pinch_hi.clear();
   pinch_motion.clear();
-  pinch_ctr.clear();
-  float loose = 0.0f;
   for (const std::uint32_t t : pinch_capable) {
     glm::vec3 a(1e30f), b(-1e30f);
     float m2 = 0.0f;
@@ -283,17 +281,9 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
       m2 = std::max(m2, glm::dot(p1 - p0, p1 - p0));
     }
     if (b.x < lo.x || b.y < lo.y || b.z < lo.z || a.x > hi.x || a.y > hi.y || a.z > hi.z) continue;
-    // Each triangle enters the grid once, at its centroid at the step's start (a loose grid:
-    // queries grow by the farthest any triangle's box reaches from its centroid), which keeps
-    // the grid to one entry per triangle instead of one per cell its swept box covers.
-    const glm::vec3 c = (body_step_start[body_triangles[3 * t]] + body_step_start[body_triangles[3 * t + 1]] +
-                         body_step_start[body_triangles[3 * t + 2]]) / 3.0f;
-    const glm::vec3 reach_c = glm::max(b - c, c - a);
-    loose = std::max({loose, reach_c.x, reach_c.y, reach_c.z});
     pinch_tri.push_back(t);
     pinch_lo.push_back(a);
     pinch_hi.push_back(b);
-    pinch_ctr.push_back(c);
     pinch_motion.push_back(std::sqrt(m2));
   }
   if (pinch_tri.empty()) return;
@@ -302,13 +292,20 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
     const std::uint32_t t = 3 * pinch_tri[e];
     pinch_n[e] = unitNormal(end[body_triangles[t]], end[body_triangles[t + 1]], end[body_triangles[t + 2]]);
   }
-  pinch_grid.build(pinch_ctr, pinch_ctr, kPinchCellM);
+  // Each triangle is filed in every cell its box over the step covers, so a particle's query
+  // reads only the cells of its own small box (a loose grid keyed on centroids had to grow every
+  // query by the largest triangle's reach plus its motion: hundreds of cells for a coarse
+  // collision proxy's 3 cm triangles or a swinging hand).
+  pinch_grid.build(pinch_lo, pinch_hi, kPinchCellM);
+  pinch_stamp.assign(pinch_tri.size(), std::numeric_limits<std::uint32_t>::max());
   for (std::size_t p = 0; p < x.size(); ++p) {
     if (w[p] == 0.0f) continue;
     const float reach = 2.0f * offset + 0.005f + glm::length(v[p]) * h;
     const glm::vec3 qlo = x[p] - glm::vec3(reach), qhi = x[p] + glm::vec3(reach);
     const std::size_t first = pinch_cand.size();
-    pinch_grid.visit(qlo - glm::vec3(loose), qhi + glm::vec3(loose), [&](std::uint32_t e) {
+    pinch_grid.visit(qlo, qhi, [&](std::uint32_t e) {
+      if (pinch_stamp[e] == static_cast<std::uint32_t>(p)) return;  // met in another cell already
+      pinch_stamp[e] = static_cast<std::uint32_t>(p);
       const glm::vec3 &a = pinch_lo[e], &b = pinch_hi[e];
       if (b.x < qlo.x || b.y < qlo.y || b.z < qlo.z || a.x > qhi.x || a.y > qhi.y || a.z > qhi.z) return;
       const std::uint32_t t = pinch_tri[e];
@@ -317,9 +314,7 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
                                                         body_step_start[body_triangles[3 * t + 2]]);
       const float r = reach + pinch_motion[e];
       if (glm::dot(q - x[p], q - x[p]) <= r * r) {
-        pinch_cand.push_back(t);
-        pinch_cand_n.push_back(pinch_n[e]);
-        pinch_cand_entry.push_back(e);
+        pinch_cand.push_back(e);
         pinch_cand_d.push_back(glm::dot(x[p] - q, pinch_n[e]));
       }
     });
@@ -330,25 +325,24 @@ void GarmentMotion::State::selectPinches(std::span<const glm::vec3> end, float h
     // can close over the step (a slab, both distances negative, is a thin part with the
     // particle inside).
     bool opposed = false;
-    const std::size_t found = pinch_cand_entry.size();
+    const std::uint32_t* cand = pinch_cand.data() + first;
+    const std::size_t found = pinch_cand.size() - first;
     for (std::size_t i = 0; i < found && !opposed; ++i) {
-      const glm::vec3& ni = pinch_n[pinch_cand_entry[i]];
+      const glm::vec3& ni = pinch_n[cand[i]];
       for (std::size_t j = i + 1; j < found; ++j) {
         // The gap can close during the step by at most the two triangles' motions.
         const float gap = pinch_cand_d[i] + pinch_cand_d[j];
-        const float closing = pinch_motion[pinch_cand_entry[i]] + pinch_motion[pinch_cand_entry[j]];
-        if (glm::dot(ni, pinch_n[pinch_cand_entry[j]]) < kOpposedCos && gap > -kMaxOverlapM &&
+        const float closing = pinch_motion[cand[i]] + pinch_motion[cand[j]];
+        if (glm::dot(ni, pinch_n[cand[j]]) < kOpposedCos && gap > -kMaxOverlapM &&
             gap < 2.0f * offset + 0.002f + closing) {
           opposed = true;
           break;
         }
       }
     }
-    pinch_cand_entry.clear();
     pinch_cand_d.clear();
     if (!opposed) {
       pinch_cand.resize(first);
-      pinch_cand_n.resize(first);
       continue;
     }
     pinch_p.push_back(static_cast<std::uint32_t>(p));
@@ -380,13 +374,14 @@ void GarmentMotion::State::resolvePinches(std::span<glm::vec3> x, std::span<cons
     glm::vec3 nrm[kMax];
     std::size_t m = 0;
     for (std::uint32_t c = pinch_first[i]; c < pinch_first[i + 1] && m < kMax; ++c) {
-      const std::uint32_t t = 3 * pinch_cand[c];
+      const std::uint32_t e = pinch_cand[c];
+      const std::uint32_t t = 3 * pinch_tri[e];
       glm::vec3 corner[3];
       const glm::vec3& s0 = body_step_start[body_triangles[t]];
       corner[0] = s0 + (end[body_triangles[t]] - s0) * t1;
       // Cheap rejection first: the distance to the plane with the step-end normal (a step turns
       // a triangle by a few degrees: 2 mm of slack), then the exact frame for the rest.
-      const float d_est = glm::dot(xp - corner[0], pinch_cand_n[c]);
+      const float d_est = glm::dot(xp - corner[0], pinch_n[e]);
       if (d_est > 2.0f * offset + 0.002f || d_est < -max_depth - 0.002f) continue;
       for (int k = 1; k < 3; ++k) {
         const glm::vec3& sk = body_step_start[body_triangles[t + k]];
@@ -702,6 +697,7 @@ core::Result<GarmentMotion> GarmentMotion::create(const DrapedGarment& draped, c
   cloth::SimParams params = fabricSimParams(pattern.fabric, options.substeps);
   params.tethers = false;
   params.damping_per_s = options.damping_per_s;
+  if (options.skin_offset_m > 0.0f) params.skin_offset_m = options.skin_offset_m;
   FIG_RETURN_IF_ERROR(inst.setParams(params).withContext("garment '" + draped.garment + "'"));
   FIG_RETURN_IF_ERROR(inst.setBodyMesh(rest_body.positions_m, rest_body.triangles));
   // Welded seam vertices stay welded: a rigid zero-length seam to their representative.

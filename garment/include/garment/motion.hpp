@@ -68,6 +68,10 @@ struct MotionOptions {
   /// down to the shins). Shoulder-seam anchors stay free: pinned to the skin at the shoulder
   /// joint they held the T-shirt inside the upper arm when the arm swung in (the turn: 11.8 mm).
   bool pin_waistband = true;
+  /// Skin offset the solver keeps the cloth above the collider (metres, 0..0.05); 0: the fabric's
+  /// (fabricSimParams). A conservative proxy collider (garment/motion_proxy.hpp) stands off the
+  /// real body by its own gap, so the caller lowers the offset by it, as drape() does.
+  float skin_offset_m = 0.0f;
 
   /// Checks every field; the message names the field, the value and the rule.
   core::Status validate() const;
