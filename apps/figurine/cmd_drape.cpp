@@ -11,6 +11,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "core/file_io.hpp"
+#include "garment/layering.hpp"
 #include "garment_glue.hpp"
 #include "progress.hpp"
 
@@ -110,12 +111,9 @@ int cmdDrape(int argc, const char* const* argv) {
   opt.threads = static_cast<int>(threads->value_or(2));
   // Drape order: by layer from the skin outwards, equal layers in the order given; outputs keep
   // the order given.
-  std::vector<std::size_t> order(requests.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  const std::vector<std::size_t> order =
+      garment::layerOrder(requests, [](const GarmentRequest& r) { return r.pattern.layer; });
   const bool layers = !args->has("no-layers");
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return requests[a].pattern.layer < requests[b].pattern.layer;
-    });
   std::vector<garment::DrapedGarment> in_order;  // drape order
   std::vector<garment::FitReport> reports_in_order;
   ProgressBar bar("frames");

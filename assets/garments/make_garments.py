@@ -95,19 +95,19 @@ def shorts():
     # Front left leg seen from the front (+x = body's left = outseam):
     # 0 inseam hem, 1 outseam hem, 2 outseam hip, 3 waist out, 4 waist centre front,
     # 5 centre front at the hip, 6 crotch point.
-    fp = [[-15, 0], [15, 0], [16.5, 30], [14.5, 46], [-7, 46], [-9, 32], [-16, 22]]
+    fp = [[-15, 0], [15, 0], [16.5, 30], [14.5, 46], [-7, 46], [-9, 32], [-17.5, 18]]
     fg = [[-0.4, 0], [0.4, 0], [0.35, 0], [0.5, 0.3], [-0.5, 0.3], [-0.3, 0], [-0.4, 0]]
     # Back left leg seen from behind (-x = body's left = outseam), built as a right-hand draft and
     # mirrored: 0 inseam hem, 1 outseam hem, 2 outseam hip, 3 waist out, 4 waist centre back,
     # 5 centre back at the hip, 6 crotch point.
-    bp_r = [[-17, 0], [17, 0], [18, 30], [15.5, 46], [-5.5, 48], [-10, 32], [-20.5, 22]]
+    bp_r = [[-17, 0], [17, 0], [18, 30], [15.5, 46], [-5.5, 48], [-10, 32], [-22.5, 18]]
     bg_r = [[-0.4, 0], [0.4, 0], [0.275, 0], [0.5, 0.3], [-0.5, 0.3], [-0.3, 0], [-0.4, 0]]
     bp, bg = mirror(bp_r, bg_r)  # back left: outseam at -x
     fpr, fgr = mirror(fp, fg)    # front right: outseam at -x
-    panels = [panel("left_front", fp, fg, "left_leg", "front", 22),
-              panel("right_front", fpr, fgr, "right_leg", "front", 22),
-              panel("left_back", bp, bg, "left_leg", "back", 22),
-              panel("right_back", bp_r, bg_r, "right_leg", "back", 22)]
+    panels = [panel("left_front", fp, fg, "left_leg", "front", 18),
+              panel("right_front", fpr, fgr, "right_leg", "front", 18),
+              panel("left_back", bp, bg, "left_leg", "back", 18),
+              panel("right_back", bp_r, bg_r, "right_leg", "back", 18)]
     # Mirrored indices: original k -> (n - k) % n with n = 7.
     m = lambda k: (7 - k) % 7
     seams = [
@@ -122,7 +122,7 @@ def shorts():
                  "panels": ["left_front", "right_front", "left_back", "right_back"]},
                 {"name": "hip", "region": "hip", "y_cm": 32,
                  "panels": ["left_front", "right_front", "left_back", "right_back"]},
-                {"name": "thigh", "region": "thigh", "y_cm": 18, "panels": ["left_front", "left_back"]}]
+                {"name": "thigh", "region": "thigh", "y_cm": 17, "panels": ["left_front", "left_back"]}]
     return {"name": "shorts", "description": "Walking shorts, four panels (front and back per leg), "
             "side, inside leg, centre front and centre back seams.", "fabric": WOVEN,
             "panels": panels, "seams": seams, "measures": measures}

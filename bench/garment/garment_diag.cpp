@@ -2,12 +2,14 @@
 // body regions and rings the placer uses, the open boundary loops of the welded garment (count,
 // length, lowest/highest point: a hole shows as an extra short loop), where the garment's top
 // edge sits against the waist ring, the deepest vertices inside the body (exact signed distance)
-// and the fastest-moving particles at the end (where a drape does not come to rest).
+// and the fastest-moving particles at the end (where a drape does not come to rest), with their
+// drift over each rest window. Env: THREADS (default 1), SELF=0|1 (self-collision), SETTLE (frames).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <numeric>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -37,9 +39,18 @@ int main(int argc, char** argv) {
                 r.center_m.z, r.girth_m * 100);
   garment::DrapeOptions o;
   o.edge_cm = argc > 3 ? static_cast<float>(std::atof(argv[3])) : 2.0f;
-  o.threads = 2;
+  o.threads = std::getenv("THREADS") ? std::atoi(std::getenv("THREADS")) : 1;
+  if (std::getenv("SELF")) o.self_collision = std::atoi(std::getenv("SELF")) != 0;
+  if (std::getenv("SETTLE")) o.max_settle_frames = std::atoi(std::getenv("SETTLE"));
   if (argc > 4) o.anchor_frames = std::atoi(argv[4]);
   if (argc > 5) o.sew_frames = std::atoi(argv[5]);
+  // Rest trace: every particle's drift over each rest window (the drape's own rest measure) from
+  // the end of anchoring; printed below for the particles that drift most in the last window.
+  std::vector<std::vector<glm::vec3>> windows;  // positions at each window's end
+  const int settle_start = o.sew_frames + o.anchor_frames;
+  o.observe = [&](int frame, std::span<const glm::vec3> x) {
+    if (frame >= settle_start && (frame - settle_start) % o.rest_frames == 0) windows.emplace_back(x.begin(), x.end());
+  };
   auto g = garment::drape(rq->pattern, rq->size, *body, o);
   if (!g) {
     std::fprintf(stderr, "garment_diag: %s\n", g.status().message().c_str());
@@ -113,6 +124,30 @@ int main(int argc, char** argv) {
                 rq->pattern.panels[g->mesh.panel[v]].name.c_str(), g->mesh.points_cm[v].x, g->mesh.points_cm[v].y,
                 sd[v] * 1000);
   }
+  if (windows.size() >= 2) {
+    const float win_s = o.dt_s * static_cast<float>(o.rest_frames);
+    auto drift = [&](std::size_t w, std::uint32_t v) { return glm::length(windows[w][v] - windows[w - 1][v]) / win_s; };
+    const std::size_t last = windows.size() - 1;
+    std::sort(order.begin(), order.end(), [&](auto a, auto b) { return drift(last, a) > drift(last, b); });
+    std::printf("rest windows: %zu; fastest drift per window (m/s):", last);
+    for (std::size_t w = 1; w <= last; ++w) {
+      float m = 0.0f;
+      for (std::size_t v = 0; v < g->positions_m.size(); ++v) m = std::max(m, drift(w, static_cast<std::uint32_t>(v)));
+      std::printf(" %.3f", m);
+    }
+    std::printf("\n");
+    for (std::size_t k = 0; k < 6 && k < order.size(); ++k) {
+      const auto v = order[k];
+      std::printf("drifting %u: panel %s pattern (%.1f %.1f) cm, body distance %.1f mm, drift per window:", v,
+                  rq->pattern.panels[g->mesh.panel[v]].name.c_str(), g->mesh.points_cm[v].x, g->mesh.points_cm[v].y,
+                  sd[v] * 1000);
+      for (std::size_t w = std::max<std::size_t>(1, last > 11 ? last - 11 : 1); w <= last; ++w) std::printf(" %.3f", drift(w, v));
+      std::printf("\n   at:");
+      for (std::size_t w = std::max<std::size_t>(1, last > 5 ? last - 5 : 1); w <= last; ++w)
+        std::printf(" (%.3f %.3f %.3f)", windows[w][v].x, windows[w][v].y, windows[w][v].z);
+      std::printf("\n");
+    }
+  }
   std::sort(order.begin(), order.end(), [&](auto a, auto b) { return g->strain[a] > g->strain[b]; });
   for (std::size_t k = 0; k < 8 && k < order.size(); ++k) {
     const auto v = order[k];
@@ -125,11 +160,51 @@ int main(int argc, char** argv) {
     const auto v = order[k];
     for (const auto& c : g->fabric->constraints(figurine::cloth::Phase::kStretch))
       if (c.i == v || c.j == v) {
-        const auto o = c.i == v ? c.j : c.i;
-        std::printf("  edge %u-%u rest %.2f mm now %.2f mm, other end pattern (%.2f %.2f) panel %s\n", v, o,
-                    c.rest_length_m * 1000, glm::length(g->positions_m[v] - g->positions_m[o]) * 1000,
-                    g->mesh.points_cm[o].x, g->mesh.points_cm[o].y, rq->pattern.panels[g->mesh.panel[o]].name.c_str());
+        const auto other = c.i == v ? c.j : c.i;
+        std::printf("  edge %u-%u rest %.2f mm now %.2f mm, other end pattern (%.2f %.2f) panel %s\n", v, other,
+                    c.rest_length_m * 1000, glm::length(g->positions_m[v] - g->positions_m[other]) * 1000,
+                    g->mesh.points_cm[other].x, g->mesh.points_cm[other].y,
+                    rq->pattern.panels[g->mesh.panel[other]].name.c_str());
       }
+  }
+  // Where the fit map (DrapedGarment::fit_strain) is hottest: welded vertices above the 4 %
+  // too-tight strain (orange), and the eight largest.
+  {
+    std::vector<std::uint32_t> reps;
+    for (std::uint32_t v = 0; v < g->weld.size(); ++v)
+      if (g->weld[v] == v) reps.push_back(v);
+    std::sort(reps.begin(), reps.end(), [&](auto a, auto b) { return g->fit_strain[a] > g->fit_strain[b]; });
+    std::size_t orange = 0;
+    for (std::uint32_t v : reps) orange += g->fit_strain[v] > 0.04f;
+    std::printf("fit map: %zu of %zu welded vertices above 4 %%\n", orange, reps.size());
+    const std::size_t show = std::getenv("FITMAP_ALL") ? orange : 8;
+    for (std::size_t k = 0; k < show && k < reps.size(); ++k) {
+      const auto v = reps[k];
+      std::printf("fit map %u: %+.1f %% panel %s pattern (%.1f %.1f) cm at (%.3f %.3f %.3f)\n", v, g->fit_strain[v] * 100,
+                  rq->pattern.panels[g->mesh.panel[v]].name.c_str(), g->mesh.points_cm[v].x, g->mesh.points_cm[v].y,
+                  g->positions_m[v].x, g->positions_m[v].y, g->positions_m[v].z);
+    }
+  }
+  // Each seam: its rest length on side a (pattern), its draped length, and its most stretched
+  // segment (where a seam is pulled tight or a junction is held open).
+  for (std::size_t sidx = 0; sidx < rq->pattern.seams.size(); ++sidx) {
+    std::vector<std::uint32_t> side_a;
+    for (std::size_t k = 0; k < g->mesh.seam_pairs.size(); ++k)
+      if (g->mesh.seam_of_pair[k] == sidx) side_a.push_back(g->mesh.seam_pairs[k][0]);
+    float rest = 0.0f, now = 0.0f, worst = -1.0f;
+    std::uint32_t worst_v = 0;
+    for (std::size_t k = 0; k + 1 < side_a.size(); ++k) {
+      const float r = glm::length(g->mesh.points_cm[side_a[k + 1]] - g->mesh.points_cm[side_a[k]]) * 0.01f;
+      const float d = glm::length(g->positions_m[side_a[k + 1]] - g->positions_m[side_a[k]]);
+      rest += r;
+      now += d;
+      if (r > 0.0f && d / r - 1.0f > worst) { worst = d / r - 1.0f; worst_v = side_a[k]; }
+    }
+    if (side_a.size() > 1)
+      std::printf("seam %-20s rest %.1f cm draped %.1f cm (%+.1f %%), worst segment %+.0f %% at pattern (%.1f %.1f) of %s\n",
+                  rq->pattern.seams[sidx].name.c_str(), rest * 100, now * 100, (now / rest - 1.0f) * 100, worst * 100,
+                  g->mesh.points_cm[worst_v].x, g->mesh.points_cm[worst_v].y,
+                  rq->pattern.panels[g->mesh.panel[worst_v]].name.c_str());
   }
   const auto fit = garment::measureFit(*g, rq->pattern, *body);
   std::fputs(garment::fitReportJson({fit}).c_str(), stdout);

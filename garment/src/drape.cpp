@@ -14,6 +14,7 @@
 #include "cloth/solver.hpp"
 #include "garment/body_collider.hpp"
 #include "garment/body_proxy.hpp"
+#include "pseudonormal.hpp"
 #include "ray_triangle.hpp"
 #include "triangle_grid.hpp"
 
@@ -276,6 +277,7 @@ AnchorPlan planAnchors(const Pattern& pattern, const std::string& size, const st
   std::vector<float> inner_x(panels.size(), 1e30f);
   for (std::size_t v = 0; v < n; ++v)
     if (shoulder[v]) inner_x[mesh.panel[v]] = std::min(inner_x[mesh.panel[v]], std::abs(mesh.points_cm[v].x));
+
   const glm::vec3 up(0.0f, 1.0f, 0.0f);
   for (std::size_t v = 0; v < n; ++v) {
     if (!shoulder[v] || panels[mesh.panel[v]].placement.region != "torso") continue;
@@ -460,6 +462,7 @@ std::vector<float> signedDistanceToBody(const Body& body, const std::vector<glm:
   const auto& P = body.positions_m;
   const auto& T = body.triangles;
   grid.insert(P, T);
+  const detail::PseudoNormals normals(P, T);
   std::vector<float> out(points.size(), search_m);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const glm::vec3 p = points[i];
@@ -473,8 +476,7 @@ std::vector<float> signedDistanceToBody(const Body& body, const std::vector<glm:
       const float d2 = glm::dot(d, d);
       if (d2 < best) {
         best = d2;
-        const glm::vec3 n = glm::cross(b - a, c - a);
-        sign = glm::dot(d, n) < 0.0f ? -1.0f : 1.0f;
+        sign = glm::dot(d, normals.at(P, T, k, q)) < 0.0f ? -1.0f : 1.0f;
       }
     });
     if (best < search_m * search_m) out[i] = sign * std::sqrt(best);
@@ -491,6 +493,15 @@ cloth::SimParams fabricSimParams(const FabricSpec& fabric, int substeps) {
   params.static_friction = fabric.friction;
   params.dynamic_friction = fabric.friction * 0.8f;
   params.skin_offset_m = std::clamp(fabric.thickness_mm * 1e-3f + 0.002f, 0.0f, 0.05f);
+  // Cloth-cloth contact thickness: the fabric's own skin offset, not the solver's default of
+  // half the mean edge, which ties it to the mesh (1.5 cm at 3 cm edges, 1 cm at 2 cm). Where
+  // two parts of one garment hang against each other (the shorts' two legs between the thighs),
+  // that held them a mesh-dependent gap apart, and the pair popped in and out of contact: the
+  // shorts never came to rest at 1, 2 or 3 cm (bench/garment/garment_diag's rest trace: the
+  // legs' inner hems and inseams at the midline drifting 0.02-0.1 m/s after 240 frames). Twice
+  // the offset (6 mm) still popped at 1 cm; at the offset every shipped garment rests at
+  // 1, 2 and 3 cm on both default figurines (bench/README.md, garment).
+  params.self_thickness_m = params.skin_offset_m;
   return params;
 }
 
@@ -549,6 +560,7 @@ LayerPenetration layerPenetration(const DrapedGarment& outer, const DrapedGarmen
   const auto& P = surf.positions_m;
   const auto& T = surf.triangles;
   grid.insert(P, T);
+  const detail::PseudoNormals normals(P, T);
   auto onSegment = [](const glm::vec3& q, const glm::vec3& a, const glm::vec3& b) {
     const glm::vec3 ab = b - a;
     const float l2 = glm::dot(ab, ab);
@@ -576,7 +588,9 @@ LayerPenetration layerPenetration(const DrapedGarment& outer, const DrapedGarmen
     }
     if (open_edge) continue;
     ++out.checked;
-    const glm::vec3 n = glm::cross(P[T[best_t + 1]] - P[T[best_t]], P[T[best_t + 2]] - P[T[best_t]]);
+    // Sign by the angle-weighted pseudonormal of the feature the closest point lies on
+    // (Bærentzen & Aanæs 2005; pseudonormal.hpp), not by the one face that was found first.
+    const glm::vec3 n = normals.at(P, T, best_t / 3, best_q);
     const float d = glm::dot(p - best_q, n) < 0.0f ? -std::sqrt(best) : std::sqrt(best);
     if (d < thickness_m) {
       ++out.inside;

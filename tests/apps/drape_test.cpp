@@ -147,6 +147,26 @@ TEST(DrapeCli, TshirtVerdictsDoNotDependOnResolution) {
     }
 }
 
+// The shorts come to rest on the default person at 2 and 3 cm edges (the drape stops before its
+// frame limit: "at rest" in the summary line). With the solver's default cloth-cloth contact
+// thickness (half the mean edge: 1 cm at 2 cm edges, 1.5 cm at 3 cm) the two legs, hanging
+// against each other between the thighs, popped in and out of contact and the drape ran to its
+// 350-frame limit at every resolution; garment::fabricSimParams now sets the fabric's skin offset.
+TEST(DrapeCli, ShortsComeToRest) {
+  const auto dir = scratchDir("drape_shorts_rest");
+  const auto fig = dir / "female38.glb";
+  const CliResult b = runFigurine({"build", "--sex", "female", "--size", "38", "--out", fig.string(), "--quiet"});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  for (const char* edge : {"2", "3"}) {
+    const auto rep = dir / "fit.json";
+    const CliResult r = runFigurine({"drape", fig.string(), "--garment", "shorts:38", "--edge-cm", edge, "--report",
+                                     rep.string()});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("frames (at rest)"), std::string::npos) << "shorts:38 at " << edge << " cm: " << r.err;
+    EXPECT_EQ(r.err.find("frame limit"), std::string::npos) << "shorts:38 at " << edge << " cm: " << r.err;
+  }
+}
+
 // Layering: the T-shirt (layer 2) is draped over the skirt (layer 1) whatever the order given,
 // colliding with the skirt's surface offset by its thickness. Exact, solver-independent check
 // (garment::layerPenetration, the report's under_penetration_mm): no T-shirt vertex over the skirt

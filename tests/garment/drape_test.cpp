@@ -310,9 +310,13 @@ TEST(Drape, SeamsBendLikeTheClothBesideThem) {
   auto hinged = drape(p, "S", body, o);
   ASSERT_TRUE(bent.isOk()) << bent.status().message();
   ASSERT_TRUE(hinged.isOk()) << hinged.status().message();
-  // Measured: 15.8° at the seams, 16.1° in the panels; hinged 58.8° against 18.1°.
-  EXPECT_LT(meanFold(*bent, true), 1.5f * meanFold(*bent, false));
-  EXPECT_GT(meanFold(*hinged, true), 2.0f * meanFold(*hinged, false)) << "the fold measure cannot see a hinge";
+  // Measured: 18.1° at the seams, 20.6° in the panels; hinged 38.3° against 22.5° (before the
+  // contact thickness was the fabric's, 1.5 cm of self-contact at these 3 cm edges pushed the
+  // cloth beside a seam off the panel across it: 15.8° / 16.1° bent, 58.8° / 18.1° hinged).
+  EXPECT_LT(meanFold(*bent, true), 1.5f * meanFold(*bent, false))
+      << meanFold(*bent, true) << "° at the seams against " << meanFold(*bent, false) << "° in the panels";
+  EXPECT_GT(meanFold(*hinged, true), 1.5f * meanFold(*hinged, false))
+      << "the fold measure cannot see a hinge: " << meanFold(*hinged, true) << "° against " << meanFold(*hinged, false) << "°";
 }
 
 // A tube skirt pinned at the waist hangs and comes to rest: the drape stops before its frame

@@ -148,7 +148,8 @@ struct DrapedGarment {
 };
 
 /// The cloth solver parameters of a garment fabric (compliances, friction, skin offset from the
-/// fabric thickness + 2 mm) at `substeps` substeps; drape() and GarmentMotion both start from it.
+/// fabric thickness + 2 mm, cloth-cloth contact thickness equal to that offset, whatever the
+/// mesh's edge length) at `substeps` substeps; drape() and GarmentMotion both start from it.
 cloth::SimParams fabricSimParams(const FabricSpec& fabric, int substeps);
 
 /// Places the panels of `pattern` in size `size` around `body` (each on a cylinder around its
@@ -187,7 +188,8 @@ std::size_t appendGarmentShell(const DrapedGarment& garment, std::vector<glm::ve
 /// solver): every welded vertex of outer within search_m of inner's surface whose closest point
 /// there is not on inner's open edge (a waistband's top, a hem: beyond it the vertex is not over
 /// inner) has a signed distance d to inner's draped surface (closest point, Ericson 2005
-/// §5.1.5; sign by that triangle's outward normal); it is inside when d < thickness_m.
+/// §5.1.5; signed by the angle-weighted pseudonormal of the face, edge or vertex the closest point
+/// lies on, Bærentzen & Aanæs 2005); it is inside when d < thickness_m.
 struct LayerPenetration {
   float max_depth_mm = 0.0f;  ///< largest thickness_m − d over the vertices inside (mm; 0: none)
   std::size_t inside = 0;     ///< outer welded vertices inside
@@ -197,8 +199,9 @@ struct LayerPenetration {
 LayerPenetration layerPenetration(const DrapedGarment& outer, const DrapedGarment& inner,
                                   float thickness_m, float search_m = 0.03f);
 
-/// Signed distance (metres) of every point to the body surface: negative inside, using the
-/// closest body triangle's normal for the sign. Exact closest-point search (Ericson 2005 §5.1.5)
+/// Signed distance (metres) of every point to the body surface: negative inside, signed by the
+/// angle-weighted pseudonormal at the closest point (Bærentzen & Aanæs 2005: face, edge or vertex
+/// normal; correct beside creases, where one face's normal is not). Exact closest-point search (Ericson 2005 §5.1.5)
 /// over the triangles within `search_m` (a uniform grid); points farther away get +search_m.
 std::vector<float> signedDistanceToBody(const Body& body, const std::vector<glm::vec3>& points,
                                         float search_m = 0.05f);
