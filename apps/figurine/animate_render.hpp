@@ -35,4 +35,26 @@ struct FrameRenderTimes {
 core::Result<FrameRenderTimes> renderAnimationFrames(const AnimatedFigurine& anim, const std::filesystem::path& dir,
                                                      const FrameRenderOptions& options);
 
+/// A game's frame loop, simulated and rendered together: each frame is simulated
+/// (simulateAnimation's loop), its garment meshes updated and the frame submitted to the renderer
+/// without waiting (Renderer::submitFrame), so the device renders it while the next frame is
+/// simulated; the next garment update waits for it. No readback, no files. The camera frames the
+/// rest body grown by 0.5 m (the whole motion is not known in advance).
+struct PipelinedTimes {
+  /// Wall time per frame of the loop (frames 1 .. N-1: from one frame's submit to the next's),
+  /// less the test instrument (AnimatedFigurine::last_instrument_ms), which a game does not run.
+  double frame_ms = 0.0;
+  double max_frame_ms = 0.0;
+  /// Of that, waiting in the garment update for the previous frame's render to finish, and
+  /// recording + submitting the frame.
+  double wait_ms = 0.0;
+  double submit_ms = 0.0;
+};
+struct PipelinedAnimation {
+  AnimatedFigurine anim;
+  PipelinedTimes times;
+};
+/// Fails as simulateAnimation and renderAnimationFrames do.
+core::Result<PipelinedAnimation> simulateAndRender(const AnimateRequest& request, const FrameRenderOptions& options);
+
 }  // namespace figurine::app

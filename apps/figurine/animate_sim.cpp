@@ -556,6 +556,8 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     }
     an.skinning_cpu.add(msSince(t0), an.frames);
     double cpu_frame = cpuMs() - cpu0;
+    auto t_inst = Clock::now();
+    double instrument_ms = 0.0;
     if (!skin_whole_body_in_stage) FIG_RETURN_IF_ERROR(poser.skinBody(rest_x, body_x));  // the check's body
     an.poses.push_back(poser.local);
     an.skinning.push_back(poser.skin);
@@ -563,12 +565,14 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
       an.body_min = glm::min(an.body_min, p);
       an.body_max = glm::max(an.body_max, p);
     }
+    instrument_ms += msSince(t_inst);
     if (k > 0) {
       double coll = 0.0, cl = 0.0;
       const double cpu1 = cpuMs();
       FIG_RETURN_IF_ERROR(advanceGarments(k, t));
       cpu_frame += cpuMs() - cpu1;
       an.frame_cpu.add(cpu_frame, an.frames - 1);
+      t_inst = Clock::now();
       for (std::size_t g = 0; g < motions.size(); ++g) {
         // The collider stage: moving the body collider, and the per-step selections of the
         // pinch pass (with the waistband pins) and of the body-point pass.
@@ -588,7 +592,10 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
       }
       an.collider.add(coll, an.frames - 1);
       an.cloth.add(cl, an.frames - 1);
+      instrument_ms += msSince(t_inst);
     }
+    an.last_instrument_ms = instrument_ms;
+    if (rq.on_frame) FIG_RETURN_IF_ERROR(rq.on_frame(k, an));
     if (rq.progress) rq.progress("animate", k + 1, an.frames);
   }
   // Back to the order given.

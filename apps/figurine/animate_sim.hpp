@@ -25,6 +25,8 @@
 
 namespace figurine::app {
 
+struct AnimatedFigurine;
+
 /// What to animate.
 struct AnimateRequest {
   std::filesystem::path figurine;      ///< figurine .glb (from `figurine build`, or a pool file)
@@ -58,6 +60,12 @@ struct AnimateRequest {
   /// the collider the solver met at the frame's end (positions, triangles; body or proxy first,
   /// then the shells). May be empty.
   std::function<void(int, std::size_t, std::span<const glm::vec3>, std::span<const std::uint32_t>)> observe_collider;
+  /// Called after each frame k of the clip (0 .. frames - 1) is simulated and stored (its pose in
+  /// poses[k], skinning[k], the garments in garment_frames[g][k]), with the animation so far: a
+  /// caller renders frame k here while the next one is simulated (bench/animation's pipelined
+  /// frame). During the loop the per-garment vectors are in draping order (by layer), not yet the
+  /// order given. An error stops the simulation with it. May be empty.
+  std::function<core::Status(int, const AnimatedFigurine&)> on_frame;
   /// Called with (stage, done, total): stage "drape NAME:SIZE" or "animate". May be empty.
   std::function<void(const std::string&, int, int)> progress;
 };
@@ -116,6 +124,9 @@ struct AnimatedFigurine {
   /// Process CPU time per frame of those four stages together (all threads; on a loaded
   /// machine the wall times above include waits for the CPU, this does not).
   StageTime frame_cpu;
+  /// Wall time of the last frame's test instrument (whole-body skinning for the check,
+  /// garment::MotionCheck, the bounds, storing the frame): what a game would not run.
+  double last_instrument_ms = 0.0;
 };
 
 /// Capsules fitted to the rest body round the core of the forearms, hands and thumbs:

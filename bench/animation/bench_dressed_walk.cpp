@@ -6,7 +6,12 @@
 // updated in place) at three settings: 640 x 360 at 1x MSAA (an avatar view in a game or chat
 // window), 1280 x 720 at 1x and 1280 x 720 at 4x; draw and readback apart. The figures are the
 // frame loop of `figurine animate` itself (apps/figurine/animate_sim.cpp); the worst penetration
-// and tunnelling of the clip come from garment::MotionCheck. Items are frames. Run:
+// and tunnelling of the clip come from garment::MotionCheck. Besides the stages one after the
+// other (frame_ms: their sum with the 640 x 360 draw), the pipelined frame (pipe360_ms,
+// pipe720_ms): the same loop with each frame submitted to the renderer without waiting, so it
+// renders while the next frame is simulated, as a game runs it (simulateAndRender; the test
+// instrument's time taken out). cpu_ms: process CPU per frame of the four simulation stages (on a
+// loaded machine wall times include waits for a core; this does not). Items are frames. Run:
 //   build-animd/bench/animation/bench_dressed_walk --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
@@ -30,6 +35,7 @@ void DressedWalkFrame(benchmark::State& state) {
   rq.threads = static_cast<int>(state.range(1));
   rq.motion.body_point_contacts = state.range(2) != 0;
   rq.limb_capsules = rq.layers = state.range(3) != 0;
+  rq.collision_proxy_edge_cm = static_cast<float>(state.range(4));
   for (const char* g : {"tshirt:38", "skirt:38"}) {
     auto r = app::resolveGarment(g);
     if (!r) {
@@ -44,6 +50,22 @@ void DressedWalkFrame(benchmark::State& state) {
   };
   const Setting settings[] = {{"r360p1x", 640, 360, 1}, {"r720p1x", 1280, 720, 1}, {"r720p4x", 1280, 720, 4}};
   for (auto _ : state) {
+    for (const Setting& st : {settings[0], settings[1]}) {
+      app::FrameRenderOptions fo;
+      fo.width = st.w;
+      fo.height = st.h;
+      fo.msaa_samples = st.msaa;
+      auto pipe = app::simulateAndRender(rq, fo);
+      if (!pipe) {
+        state.SkipWithError(pipe.status().message().c_str());
+        return;
+      }
+      const std::string k = st.w == 640 ? "pipe360" : "pipe720";
+      state.counters[k + "_ms"] = pipe->times.frame_ms;
+      state.counters[k + "_max_ms"] = pipe->times.max_frame_ms;
+      state.counters[k + "_wait_ms"] = pipe->times.wait_ms;
+      state.counters[k + "_submit_ms"] = pipe->times.submit_ms;
+    }
     auto an = app::simulateAnimation(rq);
     if (!an) {
       state.SkipWithError(an.status().message().c_str());
@@ -74,6 +96,7 @@ void DressedWalkFrame(benchmark::State& state) {
     state.counters["frame_ms"] = sim + game_render;  // with the 640 x 360 1x draw, no readback
     state.counters["vs_16ms"] = (sim + game_render) / 16.0;
     state.counters["frames"] = an->frames;
+    state.counters["cpu_ms"] = an->frame_cpu.mean_ms;
     state.SetItemsProcessed(state.items_processed() + an->frames);
     for (const app::GarmentMotionFigures& f : an->figures) {
       const std::string k = f.garment;
@@ -82,19 +105,21 @@ void DressedWalkFrame(benchmark::State& state) {
       state.counters[k + "_tunnel_vf"] = f.tunnelled_vertex_frames;
       state.counters[k + "_vf"] = f.vertex_frames;
       state.counters[k + "_edge"] = f.max_edge_ratio;
+      state.counters[k + "_coll_tris"] = static_cast<double>(f.collider_triangles);
     }
   }
 }
 // Args: cloth edge (cm), solver threads, body-point contacts (0 off, 1 per substep), limb capsules
-// and layering (1 on, as `figurine animate`; 0 off, the fifth session's frame loop). {5, 1, 0, 1}
-// is the resolution a game would give an avatar's clothes (T-shirt ~350, skirt ~330 particles;
-// `figurine animate`'s tests run it), {3, ...} the command's default.
+// and layering (1 on, as `figurine animate`; 0 off, the fifth session's frame loop), collision
+// proxy edge (cm, as `figurine animate`'s 3; 0 the whole skinned body, the sixth session's loop).
+// {5, 1, 0, 1, 3} is the resolution a game would give an avatar's clothes (T-shirt ~350, skirt
+// ~330 particles; `figurine animate`'s tests run it), {3, ...} the command's default.
 BENCHMARK(DressedWalkFrame)
-    ->Args({5, 1, 0, 1})
-    ->Args({5, 1, 0, 0})
-    ->Args({3, 1, 0, 1})
-    ->Args({3, 2, 0, 1})
-    ->Args({3, 1, 1, 1})
+    ->Args({5, 1, 0, 1, 3})
+    ->Args({5, 1, 0, 1, 0})
+    ->Args({3, 1, 0, 1, 3})
+    ->Args({3, 1, 0, 1, 0})
+    ->Args({3, 2, 0, 1, 3})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

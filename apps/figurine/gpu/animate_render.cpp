@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 
 #include <glm/geometric.hpp>
 
@@ -39,20 +40,28 @@ core::Mesh weldedMesh(const garment::DrapedGarment& g, const std::vector<std::ui
   return m;
 }
 
-}  // namespace
+// The renderer with the body (skinned on the GPU) and one mesh per garment at frame 0, and the
+// frame's camera, lights and ground framing `box`.
+struct AnimScene {
+  std::unique_ptr<engine::Renderer> renderer;
+  engine::MeshHandle body;
+  std::vector<std::vector<std::uint32_t>> orders;  // per garment: weldedOutputParticles
+  std::vector<engine::MeshHandle> garments;
+  engine::FrameDesc frame;
+};
 
-core::Result<FrameRenderTimes> renderAnimationFrames(const AnimatedFigurine& an, const std::filesystem::path& dir,
-                                                     const FrameRenderOptions& opt) {
+core::Result<AnimScene> setUpScene(const AnimatedFigurine& an, const FrameRenderOptions& opt, const engine::Bounds& box) {
   const auto view = engine::parseView(opt.view);
   if (!view) return Status::invalidArgument("--view " + opt.view + ": not one of front, side, back, three-quarter");
   if (opt.msaa_samples != 1 && opt.msaa_samples != 4)
     return Status::invalidArgument("msaa_samples = " + std::to_string(opt.msaa_samples) + " must be 1 or 4");
+  AnimScene sc;
   engine::RendererDesc rd;
   rd.width = opt.width;
   rd.height = opt.height;
   rd.msaa_samples = opt.msaa_samples;
   rd.device_name = opt.device;
-  FIG_ASSIGN_OR_RETURN(std::unique_ptr<engine::Renderer> renderer, engine::Renderer::create(rd));
+  FIG_ASSIGN_OR_RETURN(sc.renderer, engine::Renderer::create(rd));
   const core::Mesh& bm = an.pool.mesh;
   const avatar::PoolMember& member = an.pool.members[static_cast<std::size_t>(an.pool.base_member)];
   engine::MeshDesc body;
@@ -66,16 +75,13 @@ core::Result<FrameRenderTimes> renderAnimationFrames(const AnimatedFigurine& an,
   body.material.base_color = {0.80f, 0.62f, 0.52f, 1.0f};
   body.material.roughness = 0.6f;
   body.material.shading = engine::ShadingModel::kSkin;
-  FIG_ASSIGN_OR_RETURN(const engine::MeshHandle body_handle, renderer->createMesh(body));
+  FIG_ASSIGN_OR_RETURN(sc.body, sc.renderer->createMesh(body));
 
   const float aspect = static_cast<float>(opt.width) / static_cast<float>(opt.height);
-  engine::Bounds box;
-  box.add(an.body_min);
-  box.add(an.body_max);
   engine::OrbitCamera cam;
   cam.setView(*view);
   cam.frame(box, aspect);
-  engine::FrameDesc f;
+  engine::FrameDesc& f = sc.frame;
   const float radius = std::max(0.5f * glm::length(box.size()), 0.05f);
   f.ground_height_m = box.min.y;
   f.ground_center = box.center();
@@ -91,11 +97,9 @@ core::Result<FrameRenderTimes> renderAnimationFrames(const AnimatedFigurine& an,
   static const glm::vec4 kFabric[] = {{0.30f, 0.42f, 0.70f, 1.0f}, {0.62f, 0.20f, 0.22f, 1.0f},
                                       {0.25f, 0.55f, 0.35f, 1.0f}, {0.70f, 0.62f, 0.30f, 1.0f}};
   // One mesh per garment, created at the first frame and updated in place afterwards.
-  std::vector<std::vector<std::uint32_t>> orders;
-  std::vector<engine::MeshHandle> garment_handles;
   for (std::size_t g = 0; g < an.draped.size(); ++g) {
-    orders.push_back(weldedOutputParticles(an.draped[g]));
-    const core::Mesh m = weldedMesh(an.draped[g], orders[g], an.garment_frames[g][0]);
+    sc.orders.push_back(weldedOutputParticles(an.draped[g]));
+    const core::Mesh m = weldedMesh(an.draped[g], sc.orders[g], an.garment_frames[g][0]);
     engine::MeshDesc gd;
     gd.positions = m.positions;
     gd.normals = m.normals;
@@ -104,9 +108,42 @@ core::Result<FrameRenderTimes> renderAnimationFrames(const AnimatedFigurine& an,
     gd.material.roughness = 0.9f;
     gd.material.double_sided = true;
     gd.material.shading = engine::ShadingModel::kFabric;
-    FIG_ASSIGN_OR_RETURN(const engine::MeshHandle h, renderer->createMesh(gd));
-    garment_handles.push_back(h);
+    FIG_ASSIGN_OR_RETURN(const engine::MeshHandle h, sc.renderer->createMesh(gd));
+    sc.garments.push_back(h);
   }
+  return sc;
+}
+
+// Frame k's garment meshes into the renderer (waits for a frame in flight) and its draw list.
+Status updateFrame(AnimScene& sc, const AnimatedFigurine& an, int k, std::vector<engine::DrawItem>& draws) {
+  draws.clear();
+  engine::DrawItem bd;
+  bd.mesh = sc.body;
+  bd.joint_matrices = an.skinning[static_cast<std::size_t>(k)];
+  draws.push_back(bd);
+  for (std::size_t g = 0; g < an.draped.size(); ++g) {
+    if (k > 0) {
+      const core::Mesh m = weldedMesh(an.draped[g], sc.orders[g], an.garment_frames[g][static_cast<std::size_t>(k)]);
+      engine::MeshUpdate up;
+      up.positions = m.positions;
+      up.normals = m.normals;
+      FIG_RETURN_IF_ERROR(sc.renderer->updateMesh(sc.garments[g], up));
+    }
+    engine::DrawItem di;
+    di.mesh = sc.garments[g];
+    draws.push_back(di);
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
+core::Result<FrameRenderTimes> renderAnimationFrames(const AnimatedFigurine& an, const std::filesystem::path& dir,
+                                                     const FrameRenderOptions& opt) {
+  engine::Bounds box;
+  box.add(an.body_min);
+  box.add(an.body_max);
+  FIG_ASSIGN_OR_RETURN(AnimScene sc, setUpScene(an, opt, box));
   if (opt.write_png) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
@@ -116,27 +153,11 @@ core::Result<FrameRenderTimes> renderAnimationFrames(const AnimatedFigurine& an,
   std::vector<engine::DrawItem> draws;
   for (int k = 0; k < an.frames; ++k) {
     auto t0 = Clock::now();
-    draws.clear();
-    engine::DrawItem bd;
-    bd.mesh = body_handle;
-    bd.joint_matrices = an.skinning[static_cast<std::size_t>(k)];
-    draws.push_back(bd);
-    for (std::size_t g = 0; g < an.draped.size(); ++g) {
-      if (k > 0) {
-        const core::Mesh m = weldedMesh(an.draped[g], orders[g], an.garment_frames[g][static_cast<std::size_t>(k)]);
-        engine::MeshUpdate up;
-        up.positions = m.positions;
-        up.normals = m.normals;
-        FIG_RETURN_IF_ERROR(renderer->updateMesh(garment_handles[g], up));
-      }
-      engine::DrawItem di;
-      di.mesh = garment_handles[g];
-      draws.push_back(di);
-    }
-    FIG_RETURN_IF_ERROR(renderer->drawFrame(f, draws));
+    FIG_RETURN_IF_ERROR(updateFrame(sc, an, k, draws));
+    FIG_RETURN_IF_ERROR(sc.renderer->drawFrame(sc.frame, draws));
     times.draw_ms += msSince(t0);
     t0 = Clock::now();
-    FIG_ASSIGN_OR_RETURN(const engine::Rgba8Image img, renderer->readback());
+    FIG_ASSIGN_OR_RETURN(const engine::Rgba8Image img, sc.renderer->readback());
     times.readback_ms += msSince(t0);
     if (opt.write_png) {
       char name[32];
@@ -148,6 +169,55 @@ core::Result<FrameRenderTimes> renderAnimationFrames(const AnimatedFigurine& an,
   times.draw_ms /= an.frames;
   times.readback_ms /= an.frames;
   return times;
+}
+
+core::Result<PipelinedAnimation> simulateAndRender(const AnimateRequest& request, const FrameRenderOptions& opt) {
+  AnimateRequest rq = request;
+  std::optional<AnimScene> scene;
+  std::vector<engine::DrawItem> draws;
+  PipelinedTimes times;
+  Clock::time_point last{};
+  int timed = 0;
+  rq.on_frame = [&](int k, const AnimatedFigurine& an) -> Status {
+    if (k == 0) {
+      engine::Bounds box;
+      glm::vec3 lo(1e30f), hi(-1e30f);
+      for (const glm::vec3& p : an.rest_body.positions_m) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+      }
+      box.add(lo - glm::vec3(0.5f, 0.0f, 0.5f));
+      box.add(hi + glm::vec3(0.5f, 0.0f, 0.5f));
+      FIG_ASSIGN_OR_RETURN(AnimScene sc, setUpScene(an, opt, box));
+      scene.emplace(std::move(sc));
+    }
+    auto t0 = Clock::now();
+    FIG_RETURN_IF_ERROR(updateFrame(*scene, an, k, draws));  // waits for frame k - 1
+    auto t1 = Clock::now();
+    engine::FrameDesc f = scene->frame;
+    f.readback = false;
+    FIG_RETURN_IF_ERROR(scene->renderer->submitFrame(f, draws));
+    auto t2 = Clock::now();
+    if (k > 0) {
+      const double period = std::chrono::duration<double, std::milli>(t2 - last).count() - an.last_instrument_ms;
+      times.frame_ms += period;
+      times.max_frame_ms = std::max(times.max_frame_ms, period);
+      times.wait_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+      times.submit_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
+      ++timed;
+    }
+    last = t2;
+    return Status::ok();
+  };
+  auto an = simulateAnimation(rq);
+  if (!an) return an.status();
+  if (scene) FIG_RETURN_IF_ERROR(scene->renderer->finishFrame());
+  if (timed > 0) {
+    times.frame_ms /= timed;
+    times.wait_ms /= timed;
+    times.submit_ms /= timed;
+  }
+  return PipelinedAnimation{std::move(*an), times};
 }
 
 }  // namespace figurine::app
