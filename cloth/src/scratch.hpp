@@ -20,6 +20,7 @@ struct Instance::Scratch {
   // applied to x_prev after the collider pass, and the particles that have one.
   std::vector<glm::vec3> prestab_shift;
   std::vector<std::uint32_t> prestab_touched;
+  std::vector<std::uint8_t> prestab_flag;   // per particle: in prestab_touched
   std::vector<glm::vec3> x_frame;           // positions at the start of the step (for rollback)
   std::vector<glm::vec3> v_frame;           // velocities at the start of the step
   std::vector<glm::vec3> pin_start;         // pinned positions at the start of the step
@@ -28,7 +29,17 @@ struct Instance::Scratch {
   // used_tris, the body triangles that are a candidate of some particle this step.
   std::vector<std::uint32_t> cand_first;
   std::vector<std::uint32_t> cand_tris;
-  std::vector<float> cand_plane;            // static body, per candidate: plane distance at the step's start
+  // Static body, per candidate: the particle's height above the triangle's plane and how far its
+  // foot lies outside the triangle's edges, both at the start of the step (the narrow phase's
+  // skip bounds).
+  struct CandBound {
+    float plane;
+    float outside;
+  };
+  std::vector<CandBound> cand_bound;
+  // Static body, per particle: the distance from x_step within which all its candidates' tests
+  // are certain to change nothing (the smallest of the candidates' largest skip radius).
+  std::vector<float> cand_skip;
   // Spatial hash scratch (counting sort into a table of cells).
   std::vector<std::uint32_t> cell_start;
   std::vector<std::uint32_t> cell_items;
@@ -53,7 +64,7 @@ struct Instance::Scratch {
     std::vector<std::uint32_t> mark;
     std::uint32_t stamp = 0;
     std::vector<std::uint32_t> cand;
-    std::vector<float> cand_plane;
+    std::vector<CandBound> cand_bound;
     std::vector<BodyCacheItem> items;
     int reused = 0;
   };

@@ -202,6 +202,33 @@ inline bool boxesOverlap(const glm::vec3& alo, const glm::vec3& ahi, const glm::
          blo.z <= ahi.z;
 }
 
+// How far the foot of p lies outside triangle f: the largest distance of p behind one of its
+// inward edge planes (the edge-plane form of the barycentric test, Ericson 2005, "Real-Time
+// Collision Detection" §5.1.5 / §3.4, as footInsideTriangle); ≤ 0 where the foot is inside. The
+// edge normals are unit, so the value changes by at most |Δp| when p moves.
+inline float footOutside(const TriangleFrame& f, const glm::vec3& p) {
+  return -std::min({glm::dot(p - f.a, f.e_ab), glm::dot(p - f.b, f.e_bc), glm::dot(p - f.c, f.e_ca)});
+}
+
+// The static narrow phase's rounding margin for a particle at x_step: 10 µm, scaled with the
+// coordinates' magnitude.
+inline float narrowEps(const glm::vec3& xs) {
+  return 1e-5f * (1.0f + std::max({std::abs(xs.x), std::abs(xs.y), std::abs(xs.z)}));
+}
+
+// The static narrow phase's three skip radii for one candidate (see the collider pass): the
+// particle may move this far from x_step with the candidate's test still certain to change
+// nothing, in front of the offset (above), beyond the push-out depth behind the plane (below),
+// with its foot outside the triangle (outside); ≤ 0: that skip does not apply.
+struct SkipRadii {
+  float above, below, outside;
+};
+inline SkipRadii skipRadii(const Instance::Scratch::CandBound& cb, float offset, float depth,
+                           float peps) {
+  return {cb.plane - offset - peps, -cb.plane - peps - depth,
+          cb.outside - (std::max(1e-6f, offset) + peps)};
+}
+
 bool isSeam(const Instance::Scratch& s, std::uint32_t a, std::uint32_t b) {
   const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
   return std::binary_search(s.seam_keys.begin(), s.seam_keys.end(), key);
@@ -318,7 +345,11 @@ Status Solver::step(Instance& inst, float dt_s) {
   const std::vector<float>& w = inst.m_w;
 
   s.x_prev.resize(n);
-  if (s.prestab_shift.size() != n) s.prestab_shift.assign(n, glm::vec3(0.0f));
+  if (s.prestab_shift.size() != n) {
+    s.prestab_shift.assign(n, glm::vec3(0.0f));
+    s.prestab_flag.assign(n, 0);
+    s.prestab_touched.clear();
+  }
   s.normals.resize(n);
   s.contact.resize(n, 0);
   s.x_frame = x;
@@ -359,12 +390,16 @@ Status Solver::step(Instance& inst, float dt_s) {
     s.particle_lo.resize(n);
     s.particle_hi.resize(n);
     s.particle_reach.resize(n);  // |v|·Δt, read by every cluster pair the particle is in
-    for (std::size_t k = 0; k < n; ++k) {
-      s.particle_reach[k] = glm::length(v[k]) * dt_s;
-      const glm::vec3 xe = x[k] + v[k] * dt_s + prm.gravity_m_s2 * (dt_s * dt_s);
-      s.particle_lo[k] = glm::min(x[k], xe) - glm::vec3(grow_p);
-      s.particle_hi[k] = glm::max(x[k], xe) + glm::vec3(grow_p);
-    }
+    // (These per-particle, per-triangle and per-cluster bounds are independent of each other:
+    // split over the threads.)
+    pool.run(n, [&](int, std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) {
+        s.particle_reach[k] = glm::length(v[k]) * dt_s;
+        const glm::vec3 xe = x[k] + v[k] * dt_s + prm.gravity_m_s2 * (dt_s * dt_s);
+        s.particle_lo[k] = glm::min(x[k], xe) - glm::vec3(grow_p);
+        s.particle_hi[k] = glm::max(x[k], xe) + glm::vec3(grow_p);
+      }
+    });
     s.tri_lo.resize(nt);
     s.tri_hi.resize(nt);
     s.tri_v.resize(nt);
@@ -373,15 +408,17 @@ Status Solver::step(Instance& inst, float dt_s) {
     // The grown boxes bound every pair's reach below: |v_i − v_t| ≤ |v_i| + |v_t|, so a particle
     // outside (grown box ± |v_i|·Δt) is outside the pair's box too; 10 µm covers rounding.
     constexpr float kRoundingSlack_m = 1e-5f;
-    for (std::size_t t = 0; t < nt; ++t) {
-      const glm::vec3 &a = x[tris[3 * t]], &b = x[tris[3 * t + 1]], &c = x[tris[3 * t + 2]];
-      s.tri_lo[t] = glm::min(a, glm::min(b, c));
-      s.tri_hi[t] = glm::max(a, glm::max(b, c));
-      s.tri_v[t] = (v[tris[3 * t]] + v[tris[3 * t + 1]] + v[tris[3 * t + 2]]) * (1.0f / 3.0f);
-      const float grow = 1.5f * self_h + glm::length(s.tri_v[t]) * dt_s + kRoundingSlack_m;
-      s.tri_glo[t] = s.tri_lo[t] - glm::vec3(grow);
-      s.tri_ghi[t] = s.tri_hi[t] + glm::vec3(grow);
-    }
+    pool.run(nt, [&](int, std::size_t tb, std::size_t te) {
+      for (std::size_t t = tb; t < te; ++t) {
+        const glm::vec3 &a = x[tris[3 * t]], &b = x[tris[3 * t + 1]], &c = x[tris[3 * t + 2]];
+        s.tri_lo[t] = glm::min(a, glm::min(b, c));
+        s.tri_hi[t] = glm::max(a, glm::max(b, c));
+        s.tri_v[t] = (v[tris[3 * t]] + v[tris[3 * t + 1]] + v[tris[3 * t + 2]]) * (1.0f / 3.0f);
+        const float grow = 1.5f * self_h + glm::length(s.tri_v[t]) * dt_s + kRoundingSlack_m;
+        s.tri_glo[t] = s.tri_lo[t] - glm::vec3(grow);
+        s.tri_ghi[t] = s.tri_hi[t] + glm::vec3(grow);
+      }
+    });
     // Two boxes per cluster: its particles' swept boxes, and its triangles swept over the step
     // (a triangle belongs to the cluster of its first corner but reaches into the neighbouring
     // ones). A pair of clusters is searched one way when the particle box of one meets the
@@ -392,26 +429,28 @@ Status Solver::step(Instance& inst, float dt_s) {
     s.cluster_phi.resize(nc);
     s.cluster_tlo.resize(nc);
     s.cluster_thi.resize(nc);
-    for (std::size_t c = 0; c < nc; ++c) {
-      Box bp, bt;
-      for (std::uint32_t q = s.cluster_first[c]; q < s.cluster_first[c + 1]; ++q) {
-        const std::uint32_t k = s.cluster_members[q];
-        bp.lo = glm::min(bp.lo, s.particle_lo[k]);
-        bp.hi = glm::max(bp.hi, s.particle_hi[k]);
-      }
-      for (std::uint32_t q = s.cluster_tri_first[c]; q < s.cluster_tri_first[c + 1]; ++q)
-        for (int e = 0; e < 3; ++e) {
-          const std::uint32_t k = tris[3 * s.cluster_tris[q] + e];
-          bt.lo = glm::min(bt.lo, s.particle_lo[k]);
-          bt.hi = glm::max(bt.hi, s.particle_hi[k]);
+    pool.run(nc, [&](int, std::size_t cb, std::size_t ce) {
+      for (std::size_t c = cb; c < ce; ++c) {
+        Box bp, bt;
+        for (std::uint32_t q = s.cluster_first[c]; q < s.cluster_first[c + 1]; ++q) {
+          const std::uint32_t k = s.cluster_members[q];
+          bp.lo = glm::min(bp.lo, s.particle_lo[k]);
+          bp.hi = glm::max(bp.hi, s.particle_hi[k]);
         }
-      s.cluster_plo[c] = bp.lo;
-      s.cluster_phi[c] = bp.hi;
-      s.cluster_tlo[c] = bt.lo;
-      s.cluster_thi[c] = bt.hi;
-      s.cluster_lo[c] = glm::min(bp.lo, bt.lo);
-      s.cluster_hi[c] = glm::max(bp.hi, bt.hi);
-    }
+        for (std::uint32_t q = s.cluster_tri_first[c]; q < s.cluster_tri_first[c + 1]; ++q)
+          for (int e = 0; e < 3; ++e) {
+            const std::uint32_t k = tris[3 * s.cluster_tris[q] + e];
+            bt.lo = glm::min(bt.lo, s.particle_lo[k]);
+            bt.hi = glm::max(bt.hi, s.particle_hi[k]);
+          }
+        s.cluster_plo[c] = bp.lo;
+        s.cluster_phi[c] = bp.hi;
+        s.cluster_tlo[c] = bt.lo;
+        s.cluster_thi[c] = bt.hi;
+        s.cluster_lo[c] = glm::min(bp.lo, bt.lo);
+        s.cluster_hi[c] = glm::max(bp.hi, bt.hi);
+      }
+    });
     // Sweep along the axis where the cluster centres spread most (a cloth hanging in the YZ
     // plane would make an x sweep quadratic).
     glm::vec3 mean(0.0f), sq(0.0f);
@@ -683,7 +722,7 @@ Status Solver::step(Instance& inst, float dt_s) {
         bt.stamp = 0;
       }
       bt.cand.clear();
-      bt.cand_plane.clear();
+      bt.cand_bound.clear();
       bt.items.clear();
       bt.reused = 0;
     }
@@ -801,6 +840,7 @@ Status Solver::step(Instance& inst, float dt_s) {
         s.cache_items.clear();
       }
       s.cache_count.resize(n);
+      s.cand_skip.resize(n);
       const bool allow_reuse = pool.reuse_body_candidates;
       const std::uint64_t generation = s.grid_generation;
       const float depth = prm.max_body_depth_m;
@@ -863,6 +903,7 @@ Status Solver::step(Instance& inst, float dt_s) {
           const float reach = reach_p + offset;
           const float deep = reach + depth;
           const std::size_t before = bt.cand.size();
+          float skip_radius = std::numeric_limits<float>::max();
           for (std::size_t k = first_item; k < bt.items.size(); ++k) {
             const Instance::Scratch::BodyCacheItem& it = bt.items[k];
             if (!boxesOverlap(s.body_lo[it.q], s.body_hi[it.q], plo, phi)) continue;
@@ -877,9 +918,13 @@ Status Solver::step(Instance& inst, float dt_s) {
             if (keep) {
               bt.cand.push_back(it.q);
               const TriangleFrame& f = s.static_frames[it.q];
-              bt.cand_plane.push_back(glm::dot(xi - f.a, f.n));
+              const Instance::Scratch::CandBound cb{glm::dot(xi - f.a, f.n), footOutside(f, xi)};
+              bt.cand_bound.push_back(cb);
+              const SkipRadii r = skipRadii(cb, offset, depth, narrowEps(xi));
+              skip_radius = std::min(skip_radius, std::max({r.above, r.below, r.outside}));
             }
           }
+          s.cand_skip[i] = skip_radius;
           s.cand_count[i] = static_cast<std::uint32_t>(bt.cand.size() - before);
         }
       });
@@ -893,17 +938,18 @@ Status Solver::step(Instance& inst, float dt_s) {
         total_items += s.cache_count[i];
       }
       s.cache_first[n] = total_items;
-      s.cache_items.clear();
-      s.cache_items.reserve(total_items);
-      s.cand_tris.reserve(total);
-      s.cand_plane.clear();
-      s.cand_plane.reserve(total);
-      for (const auto& bt : s.body_threads) {
-        s.cache_items.insert(s.cache_items.end(), bt.items.begin(), bt.items.end());
-        s.cand_tris.insert(s.cand_tris.end(), bt.cand.begin(), bt.cand.end());
-        s.cand_plane.insert(s.cand_plane.end(), bt.cand_plane.begin(), bt.cand_plane.end());
-        cache_reused += bt.reused;
-      }
+      s.cache_items.resize(total_items);
+      s.cand_tris.resize(total);
+      s.cand_bound.resize(total);
+      // Each thread copies its own output to where its first particle's entries start (the same
+      // split as the search above, so thread t's output is particles [b, e) in order).
+      pool.run(n, [&](int th, std::size_t b, std::size_t) {
+        const auto& bt = s.body_threads[static_cast<std::size_t>(th)];
+        std::copy(bt.items.begin(), bt.items.end(), s.cache_items.begin() + s.cache_first[b]);
+        std::copy(bt.cand.begin(), bt.cand.end(), s.cand_tris.begin() + s.cand_first[b]);
+        std::copy(bt.cand_bound.begin(), bt.cand_bound.end(), s.cand_bound.begin() + s.cand_first[b]);
+      });
+      for (const auto& bt : s.body_threads) cache_reused += bt.reused;
     }
     s.cand_first[n] = static_cast<std::uint32_t>(s.cand_tris.size());
     if (!body_static) {
@@ -1105,11 +1151,20 @@ Status Solver::step(Instance& inst, float dt_s) {
     if (limit_on)
       limitStretch(s, x, w, prm.gravity_m_s2, 1.0f + prm.max_stretch);
 
-    // Tethers, seams and attachments (few; serial).
-    if (prm.tethers) {
+    // Tethers (split over the threads), then seams and attachments (few; serial). A tether moves
+    // its free particle only (the anchor is pinned), and the tethers come grouped by particle
+    // (Instance::rebuildTethers), so each thread's range is moved to particle boundaries: every
+    // particle's tethers run in their order on one thread, the same for any thread count.
+    if (prm.tethers && !inst.m_tethers.empty()) {
       const float slack = 1.0f + prm.tether_slack;
-      for (const auto& t : inst.m_tethers)
-        projectTether(x[t.particle], x[t.anchor], t.max_length_m * slack);
+      const auto* const tethers = inst.m_tethers.data();
+      const std::size_t nt = inst.m_tethers.size();
+      pool.run(nt, [&](int, std::size_t b, std::size_t e) {
+        while (b > 0 && b < nt && tethers[b].particle == tethers[b - 1].particle) ++b;
+        while (e > 0 && e < nt && tethers[e].particle == tethers[e - 1].particle) ++e;
+        for (std::size_t q = b; q < e; ++q)
+          projectTether(px[tethers[q].particle], px[tethers[q].anchor], tethers[q].max_length_m * slack);
+      });
     }
     for (const auto& sm : inst.m_seams)
       projectDistance(x[sm.i], w[sm.i], x[sm.j], w[sm.j], sm.length_m, sm.compliance * inv_h2);
@@ -1153,7 +1208,10 @@ Status Solver::step(Instance& inst, float dt_s) {
         for (int q = 0; q < 4; ++q) {
           if (s.contact[ids[q]]) continue;
           glm::vec3& sh = s.prestab_shift[ids[q]];
-          if (sh == glm::vec3(0.0f)) s.prestab_touched.push_back(ids[q]);
+          if (!s.prestab_flag[ids[q]]) {
+            s.prestab_flag[ids[q]] = 1;
+            s.prestab_touched.push_back(ids[q]);
+          }
           sh += moved[q] * stale;
         }
       }
@@ -1161,68 +1219,103 @@ Status Solver::step(Instance& inst, float dt_s) {
 
     // Colliders last, so that every substep ends outside them; friction from the substep's
     // tangential displacement relative to the collider ([UPP] eq. 24).
+    // One particle against the colliders; returns whether it touched one.
+    auto collideParticle = [&](std::size_t k) __attribute__((always_inline)) -> bool {
+      glm::vec3& xk = x[k];
+      bool hit = false;
+      auto friction = [&](const Contact& ct, const glm::vec3& collider_motion) {
+        const glm::vec3 disp = (xk - s.x_prev[k]) - collider_motion;
+        const glm::vec3 tang = disp - ct.normal * glm::dot(disp, ct.normal);
+        xk += frictionCorrection(tang, ct.depth_m, prm.static_friction, prm.dynamic_friction);
+        hit = true;
+      };
+      for (const Sphere& sp : inst.m_spheres) {
+        const Contact ct = projectSphere(xk, sp.center, sp.radius_m, offset);
+        if (ct.depth_m > 0.0f) friction(ct, glm::vec3(0.0f));
+      }
+      for (const Capsule& cp : inst.m_capsules) {
+        const Contact ct = projectCapsule(xk, cp.a, cp.b, cp.radius_m, offset);
+        if (ct.depth_m > 0.0f) friction(ct, glm::vec3(0.0f));
+      }
+      if (body && body_static) {
+        // A static body's candidate is skipped where its plane distance at the start of the
+        // step, p, and the particle's displacement since then bound the test's outcome: with
+        // p − |x − x_step| above the offset the particle is still in front of the offset
+        // (projectTriangle returns at d ≥ offset); with p + |x − x_step| below −max depth and
+        // p + |x_start − x_step| below 0 it neither crossed the plane in this substep nor is
+        // within the push-out depth. A third skip uses o, how far the foot of x_step lies
+        // outside the triangle's edges (footOutside, 1-Lipschitz in the point): every point
+        // projectTriangle tests for "foot inside" (x, or the plane crossing on the segment
+        // x_start → x) lies within max(|x − x_step|, |x_start − x_step|) of x_step, and its
+        // tolerance is at most max(1 µm, offset), so with o − that tolerance above the distance
+        // both the crossing and the proximity test fail. All three only skip calls that would
+        // change nothing (10 µm rounding margin), so the result is the same.
+        // The broad phase kept, per particle, the smallest over its candidates of the largest
+        // of the three skip radii (cand_skip): while the particle stays within it, every
+        // candidate would be skipped, so the list is skipped whole with one test (the same
+        // result; most particles of a draped garment are not in contact).
+        const glm::vec3 xs = s.x_frame[k];
+        const glm::vec3 ds = s.x_prev[k] - xs;
+        const float ds2 = glm::dot(ds, ds);
+        {
+          const glm::vec3 dx = xk - xs;
+          const float rho = s.cand_skip[k];
+          if (rho > 0.0f && rho * rho > std::max(glm::dot(dx, dx), ds2)) {
+            s.contact[k] = hit ? 1 : 0;
+            return hit;
+          }
+        }
+        const float peps = narrowEps(xs);
+        const float depth = prm.max_body_depth_m;
+        for (std::uint32_t q = s.cand_first[k]; q < s.cand_first[k + 1]; ++q) {
+          const SkipRadii r = skipRadii(s.cand_bound[q], offset, depth, peps);
+          const glm::vec3 dx = xk - xs;
+          const float dx2 = glm::dot(dx, dx);
+          if (r.above > 0.0f && r.above * r.above > dx2) continue;
+          if (r.below > 0.0f && r.below * r.below > dx2 && (r.below + depth) * (r.below + depth) > ds2)
+            continue;
+          if (r.outside > 0.0f && r.outside * r.outside > std::max(dx2, ds2)) continue;
+          const Contact ct = projectTriangle(xk, s.x_prev[k], narrow_tris[s.cand_tris[q]], offset, depth);
+          if (ct.depth_m > 0.0f) friction(ct, glm::vec3(0.0f));
+        }
+      } else if (body) {
+        for (std::uint32_t q = s.cand_first[k]; q < s.cand_first[k + 1]; ++q) {
+          const std::uint32_t u = s.cand_tris[q];
+          const Contact ct =
+              projectTriangle(xk, s.x_prev[k], narrow_tris[u], offset, prm.max_body_depth_m);
+          if (ct.depth_m > 0.0f) friction(ct, narrow_motion[u]);
+        }
+      }
+      s.contact[k] = hit ? 1 : 0;
+      return hit;
+    };
+    // Velocities from positions, with damping ([Small] Alg. 1 line 10), then the next substep's
+    // prediction of the same particle (one pass over the particles instead of two). Rest damping
+    // below rest_speed_m_s (see SimParams): factor 1 − c·h·(1 − |v|/v_rest).
+    const bool last = sub + 1 == substeps;
+    const float t1_next = static_cast<float>(sub + 2) / static_cast<float>(substeps);
+    const float v_scale = inv_h * damp;
+    auto velocityAndPredict = [&](std::size_t k) __attribute__((always_inline)) {
+      glm::vec3 vk = (px[k] - pxp[k]) * v_scale;
+      if (rest_damp_h > 0.0f) {
+        const float s2 = glm::dot(vk, vk);
+        if (s2 < rest_v2) vk *= std::max(0.0f, 1.0f - rest_damp_h * (1.0f - std::sqrt(s2) * inv_rest_v));
+      }
+      pv[k] = vk;
+      if (!last) predict(k, t1_next);
+    };
     std::atomic<int> touched{0};
     pool.run(n, [&](int, std::size_t b, std::size_t e) {
       int local = 0;
-      for (std::size_t k = b; k < e; ++k) {
-        if (w[k] == 0.0f) continue;
-        glm::vec3& xk = x[k];
-        bool hit = false;
-        auto friction = [&](const Contact& ct, const glm::vec3& collider_motion) {
-          const glm::vec3 disp = (xk - s.x_prev[k]) - collider_motion;
-          const glm::vec3 tang = disp - ct.normal * glm::dot(disp, ct.normal);
-          xk += frictionCorrection(tang, ct.depth_m, prm.static_friction, prm.dynamic_friction);
-          hit = true;
-        };
-        for (const Sphere& sp : inst.m_spheres) {
-          const Contact ct = projectSphere(xk, sp.center, sp.radius_m, offset);
-          if (ct.depth_m > 0.0f) friction(ct, glm::vec3(0.0f));
-        }
-        for (const Capsule& cp : inst.m_capsules) {
-          const Contact ct = projectCapsule(xk, cp.a, cp.b, cp.radius_m, offset);
-          if (ct.depth_m > 0.0f) friction(ct, glm::vec3(0.0f));
-        }
-        if (body && body_static) {
-          // A static body's candidate is skipped where its plane distance at the start of the
-          // step, p, and the particle's displacement since then bound the test's outcome: with
-          // p − |x − x_step| above the offset the particle is still in front of the offset
-          // (projectTriangle returns at d ≥ offset); with p + |x − x_step| below −max depth and
-          // p + |x_start − x_step| below 0 it neither crossed the plane in this substep nor is
-          // within the push-out depth. Both only skip calls that would change nothing (10 µm
-          // rounding margin), so the result is the same.
-          const glm::vec3 xs = s.x_frame[k];
-          const float peps = 1e-5f * (1.0f + std::max({std::abs(xs.x), std::abs(xs.y), std::abs(xs.z)}));
-          const glm::vec3 ds = s.x_prev[k] - xs;
-          const float ds2 = glm::dot(ds, ds);
-          const float depth = prm.max_body_depth_m;
-          for (std::uint32_t q = s.cand_first[k]; q < s.cand_first[k + 1]; ++q) {
-            const float pl = s.cand_plane[q];
-            const glm::vec3 dx = xk - xs;
-            const float dx2 = glm::dot(dx, dx);
-            const float above = pl - offset - peps;
-            if (above > 0.0f && above * above > dx2) continue;
-            const float below = -pl - peps - depth;
-            if (below > 0.0f && below * below > dx2 && (below + depth) * (below + depth) > ds2) continue;
-            const Contact ct = projectTriangle(xk, s.x_prev[k], narrow_tris[s.cand_tris[q]], offset, depth);
-            if (ct.depth_m > 0.0f) friction(ct, glm::vec3(0.0f));
-          }
-        } else if (body) {
-          for (std::uint32_t q = s.cand_first[k]; q < s.cand_first[k + 1]; ++q) {
-            const std::uint32_t u = s.cand_tris[q];
-            const Contact ct =
-                projectTriangle(xk, s.x_prev[k], narrow_tris[u], offset, prm.max_body_depth_m);
-            if (ct.depth_m > 0.0f) friction(ct, narrow_motion[u]);
-          }
-        }
-        if (hit) ++local;
-        s.contact[k] = hit ? 1 : 0;
-      }
+      for (std::size_t k = b; k < e; ++k)
+        if (w[k] != 0.0f && collideParticle(k)) ++local;
       touched.fetch_add(local, std::memory_order_relaxed);
     });
     contacts = touched.load();
     for (std::uint32_t k : s.prestab_touched) {
       s.x_prev[k] += s.prestab_shift[k];
       s.prestab_shift[k] = glm::vec3(0.0f);
+      s.prestab_flag[k] = 0;
     }
     s.prestab_touched.clear();
 
@@ -1231,22 +1324,10 @@ Status Solver::step(Instance& inst, float dt_s) {
     if (inst.m_substep_hook)
       inst.m_substep_hook(inst, sub, substeps, static_cast<float>(sub) / static_cast<float>(substeps), t1);
 
-    // Velocities from positions, with damping ([Small] Alg. 1 line 10), then the next substep's
-    // prediction of the same particle (one pass over the particles instead of two).
-    // Rest damping below rest_speed_m_s (see SimParams): factor 1 − c·h·(1 − |v|/v_rest).
-    const bool last = sub + 1 == substeps;
-    const float t1_next = static_cast<float>(sub + 2) / static_cast<float>(substeps);
-    const float v_scale = inv_h * damp;
+    // (A single pass doing colliders, velocity and prediction per particle was measured: it ran
+    // more instructions than the two passes, drape64 callgrind 2.72e9 → 2.82e9 for 100 frames.)
     pool.run(n, [&](int, std::size_t b, std::size_t e) {
-      for (std::size_t k = b; k < e; ++k) {
-        glm::vec3 vk = (px[k] - pxp[k]) * v_scale;
-        if (rest_damp_h > 0.0f) {
-          const float s2 = glm::dot(vk, vk);
-          if (s2 < rest_v2) vk *= std::max(0.0f, 1.0f - rest_damp_h * (1.0f - std::sqrt(s2) * inv_rest_v));
-        }
-        pv[k] = vk;
-        if (!last) predict(k, t1_next);
-      }
+      for (std::size_t k = b; k < e; ++k) velocityAndPredict(k);
     });
   }
 
