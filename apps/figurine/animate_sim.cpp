@@ -22,6 +22,7 @@
 #include "core/file_io.hpp"
 #include "core/gltf.hpp"
 #include "garment/body_collider.hpp"
+#include "garment/layering.hpp"
 #include "garment/motion_proxy.hpp"
 
 namespace figurine::app {
@@ -57,7 +58,8 @@ constexpr float kReachSampleS = 1.0f / 30.0f;
 // A garment's moving collider: the proxy, the body vertices it rests on (rest positions and skin
 // influences gathered, so only they are skinned per frame) and the scratch they are skinned into.
 struct ProxyCollider {
-  garment::MovingBodyProxy proxy;
+  std::optional<garment::MovingBodyProxy> proxy;  // none: the exact subset (triangles below)
+  std::vector<std::uint32_t> exact_triangles;     // into the vertices below (no proxy)
   std::vector<glm::vec3> rest_x, posed_x;
   std::vector<glm::u16vec4> joints;
   std::vector<glm::vec4> weights;
@@ -339,11 +341,8 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
   // before it (garment::drape with `under`) and on the moving body collides with the body and
   // their shells (garmentShell: the welded surface offset by the fabric's thickness), rebuilt
   // every frame from their simulated positions, so the T-shirt hem rides over the skirt.
-  std::vector<std::size_t> order(rq.garments.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return rq.garments[a].pattern.layer < rq.garments[b].pattern.layer;
-  });
+  const std::vector<std::size_t> order =
+      garment::layerOrder(rq.garments, [](const GarmentRequest& g) { return g.pattern.layer; });
   std::vector<std::size_t> unders;  // per garment (in draping order): how many garments lie under it
   for (const std::size_t gk : order) {
     const GarmentRequest& g = rq.garments[gk];
@@ -363,10 +362,14 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
   // The moving colliders (collision_proxy_edge_cm > 0): per garment the part of the body it can
   // reach over the clip, as a proxy that follows the body.
   std::vector<std::optional<ProxyCollider>> proxies(an.draped.size());
-  if (rq.collision_proxy_edge_cm > 0.0f) {
-    if (!(rq.collision_proxy_edge_cm >= 0.5f && rq.collision_proxy_edge_cm <= 20.0f))
+  const int stride = std::max(1, static_cast<int>(std::floor(kReachSampleS * rq.fps)));
+  std::vector<int> sampled{-1};  // -1: the rest pose the garments were draped in
+  for (int i = 0; i < poses_played; i += stride) sampled.push_back(i);
+  if (sampled.back() != poses_played - 1) sampled.push_back(poses_played - 1);
+  if (rq.collision_proxy_edge_cm > 0.0f || rq.collision_subset) {
+    if (!(rq.collision_proxy_edge_cm == 0.0f || (rq.collision_proxy_edge_cm >= 0.5f && rq.collision_proxy_edge_cm <= 20.0f)))
       return Status::invalidArgument("collision_proxy_edge_cm = " + num(rq.collision_proxy_edge_cm) +
-                                     " must be 0 (the whole body) or in 0.5..20 cm");
+                                     " must be 0 (no proxy) or in 0.5..20 cm");
     std::vector<garment::BodySubsetSelector> selectors;
     std::vector<std::vector<std::uint32_t>> covered(an.draped.size());
     for (std::size_t g = 0; g < an.draped.size(); ++g) {
@@ -377,11 +380,15 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
                            garment::BodySubsetSelector::create(rest_x.size(), an.rest_body.triangles));
       selectors.push_back(std::move(sel));
     }
+    // The carried points: every covered vertex, thinned to at most ~3,000 (the margin is 8 cm;
+    // body vertices are ~1 cm apart, so a few centimetres between points loses nothing).
+    for (std::vector<std::uint32_t>& c : covered) {
+      const std::size_t keep_every = std::max<std::size_t>(1, c.size() / 3000);
+      std::size_t n = 0;
+      for (std::size_t i = 0; i < c.size(); i += keep_every) c[n++] = c[i];
+      c.resize(n);
+    }
     std::vector<glm::vec3> carried;
-    const int stride = std::max(1, static_cast<int>(std::floor(kReachSampleS * rq.fps)));
-    std::vector<int> sampled{-1};  // -1: the rest pose the garments were draped in
-    for (int i = 0; i < poses_played; i += stride) sampled.push_back(i);
-    if (sampled.back() != poses_played - 1) sampled.push_back(poses_played - 1);
     for (const int i : sampled) {
       if (i < 0) {
         body_x = rest_x;
@@ -399,15 +406,22 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     }
     for (std::size_t g = 0; g < selectors.size(); ++g) {
       const garment::BodySubset sub = selectors[g].subset();
-      std::vector<std::uint32_t> tris;
-      tris.reserve(sub.triangles.size());
-      for (const std::uint32_t i : sub.triangles) tris.push_back(sub.vertices[i]);
-      garment::MovingProxyOptions po;
-      po.proxy.target_edge_m = rq.collision_proxy_edge_cm * 0.01f;
-      auto mp = garment::MovingBodyProxy::create(rest_x, tris, po);
-      if (!mp) return mp.status().withContext(an.draped[g].garment + ":" + an.draped[g].size + " collision proxy");
-      ProxyCollider pc{std::move(*mp), {}, {}, {}, {}};
-      for (const std::uint32_t v : pc.proxy.bodyVertices()) {
+      ProxyCollider pc;
+      std::span<const std::uint32_t> vertices = sub.vertices;
+      if (rq.collision_proxy_edge_cm > 0.0f) {
+        std::vector<std::uint32_t> tris;
+        tris.reserve(sub.triangles.size());
+        for (const std::uint32_t i : sub.triangles) tris.push_back(sub.vertices[i]);
+        garment::MovingProxyOptions po;
+        po.proxy.target_edge_m = rq.collision_proxy_edge_cm * 0.01f;
+        auto mp = garment::MovingBodyProxy::create(rest_x, tris, po);
+        if (!mp) return mp.status().withContext(an.draped[g].garment + ":" + an.draped[g].size + " collision proxy");
+        pc.proxy.emplace(std::move(*mp));
+        vertices = pc.proxy->bodyVertices();
+      } else {
+        pc.exact_triangles = sub.triangles;
+      }
+      for (const std::uint32_t v : vertices) {
         pc.rest_x.push_back(rest_x[v]);
         pc.joints.push_back(an.pool.mesh.joints[v]);
         pc.weights.push_back(an.pool.mesh.weights[v]);
@@ -429,12 +443,16 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     garment::MotionOptions mo = motion;
     const float fabric_offset_m = garment::fabricSimParams(req.pattern.fabric, mo.substeps).skin_offset_m;
     GarmentMotionFigures fig;
-    if (proxies[g]) {
-      collider.positions_m = proxies[g]->proxy.restPositions();
-      collider.triangles = proxies[g]->proxy.triangles();
-      mo.skin_offset_m = std::max(fabric_offset_m - proxies[g]->proxy.meanGapM(), 0.5f * fabric_offset_m);
+    if (proxies[g] && proxies[g]->proxy) {
+      collider.positions_m = proxies[g]->proxy->restPositions();
+      collider.triangles = proxies[g]->proxy->triangles();
+      mo.skin_offset_m = std::max(fabric_offset_m - proxies[g]->proxy->meanGapM(), 0.5f * fabric_offset_m);
       fig.collider_body_vertices = proxies[g]->rest_x.size();
-      fig.collider_mean_gap_mm = proxies[g]->proxy.meanGapM() * 1e3f;
+      fig.collider_mean_gap_mm = proxies[g]->proxy->meanGapM() * 1e3f;
+    } else if (proxies[g]) {
+      collider.positions_m = proxies[g]->rest_x;
+      collider.triangles = proxies[g]->exact_triangles;
+      fig.collider_body_vertices = proxies[g]->rest_x.size();
     } else {
       collider.positions_m = an.rest_body.positions_m;
       collider.triangles = an.rest_body.triangles;
@@ -492,8 +510,12 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     poseCapsules(an.capsules, poser.skin, posed_capsules);
     for (std::size_t g = 0; g < motions.size(); ++g) {
       if (proxies[g]) {
-        FIG_RETURN_IF_ERROR(proxies[g]->proxy.place(proxies[g]->posed_x, proxy_x));
-        collider_x.assign(proxy_x.begin(), proxy_x.end());
+        if (proxies[g]->proxy) {
+          FIG_RETURN_IF_ERROR(proxies[g]->proxy->place(proxies[g]->posed_x, proxy_x));
+          collider_x.assign(proxy_x.begin(), proxy_x.end());
+        } else {
+          collider_x.assign(proxies[g]->posed_x.begin(), proxies[g]->posed_x.end());
+        }
       } else {
         collider_x.assign(body_x.begin(), body_x.end());
       }

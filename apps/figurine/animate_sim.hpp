@@ -52,8 +52,12 @@ struct AnimateRequest {
   /// rebuilt each frame from only the body vertices it rests on, so only those are skinned on
   /// the CPU. The solver's skin offset is lowered by the proxy's mean gap (as drape() does);
   /// garment::MotionCheck still checks against the whole skinned body at the fabric's offset.
-  /// 0: the whole skinned body (every triangle, every vertex skinned), the sixth session's loop.
-  float collision_proxy_edge_cm = 3.0f;
+  /// 0: no proxy (see collision_subset). 2 cm: on the walk at 3 and 4 cm some T-shirt sleeve
+  /// cloth ended 6-26 mm inside the upper arm (motion_diag walk, 5 cm cloth; bench/README.md).
+  float collision_proxy_edge_cm = 2.0f;
+  /// With collision_proxy_edge_cm = 0: true, the exact triangles of that reachable part (only
+  /// its vertices skinned); false, the whole skinned body.
+  bool collision_subset = true;
   /// How each garment is simulated on the moving body (threads come from `threads`).
   garment::MotionOptions motion;
   /// Diagnostics: called after each frame k >= 1 of the clip, per garment g (order given), with

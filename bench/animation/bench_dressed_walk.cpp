@@ -36,6 +36,7 @@ void DressedWalkFrame(benchmark::State& state) {
   rq.motion.body_point_contacts = state.range(2) != 0;
   rq.limb_capsules = rq.layers = state.range(3) != 0;
   rq.collision_proxy_edge_cm = static_cast<float>(state.range(4));
+  rq.collision_subset = state.range(5) != 0;
   for (const char* g : {"tshirt:38", "skirt:38"}) {
     auto r = app::resolveGarment(g);
     if (!r) {
@@ -111,15 +112,17 @@ void DressedWalkFrame(benchmark::State& state) {
 }
 // Args: cloth edge (cm), solver threads, body-point contacts (0 off, 1 per substep), limb capsules
 // and layering (1 on, as `figurine animate`; 0 off, the fifth session's frame loop), collision
-// proxy edge (cm, as `figurine animate`'s 3; 0 the whole skinned body, the sixth session's loop).
-// {5, 1, 0, 1, 3} is the resolution a game would give an avatar's clothes (T-shirt ~350, skirt
+// proxy edge (cm, 2 as `figurine animate`; 0 = exact triangles), the body part the garment can reach (1) or
+// the whole skinned body (0, with proxy 0: the sixth session's loop).
+// {5, 1, 0, 1, 2, 1} is the resolution a game would give an avatar's clothes (T-shirt ~350, skirt
 // ~330 particles; `figurine animate`'s tests run it), {3, ...} the command's default.
 BENCHMARK(DressedWalkFrame)
-    ->Args({5, 1, 0, 1, 3})
-    ->Args({5, 1, 0, 1, 0})
-    ->Args({3, 1, 0, 1, 3})
-    ->Args({3, 1, 0, 1, 0})
-    ->Args({3, 2, 0, 1, 3})
+    ->Args({5, 1, 0, 1, 2, 1})
+    ->Args({5, 1, 0, 1, 3, 1})
+    ->Args({5, 1, 0, 1, 0, 1})
+    ->Args({5, 1, 0, 1, 0, 0})
+    ->Args({3, 1, 0, 1, 2, 1})
+    ->Args({3, 1, 0, 1, 0, 0})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

@@ -65,6 +65,8 @@ int main(int argc, char** argv) {
   if (const char* e = std::getenv("LAYERS")) rq.layers = std::atoi(e) != 0;
   // PROXY=cm (AnimateRequest::collision_proxy_edge_cm; 0: the whole skinned body as collider).
   if (const char* e = std::getenv("PROXY")) rq.collision_proxy_edge_cm = std::strtof(e, nullptr);
+  // SUBSET=0|1 (AnimateRequest::collision_subset: with PROXY=0, the exact reachable part or the whole body).
+  if (const char* e = std::getenv("SUBSET")) rq.collision_subset = std::atoi(e) != 0;
   std::vector<std::string> garments = {"tshirt:38", "skirt:38"};
   if (const char* e = std::getenv("GARMENTS")) {
     garments.clear();
