@@ -118,6 +118,7 @@ int Solver::threads() const { return m_pool ? m_pool->threads : 1; }
 namespace {
 
 constexpr float kAirDensity_kg_m3 = 1.2f;
+constexpr bool kVectorVelocityPass = true;
 
 inline std::uint32_t hashCell(int x, int y, int z, std::uint32_t table) {
   // Teschner et al. 2003, "Optimized Spatial Hashing for Collision Detection of Deformable
@@ -227,6 +228,105 @@ inline SkipRadii skipRadii(const Instance::Scratch::CandBound& cb, float offset,
                            float peps) {
   return {cb.plane - offset - peps, -cb.plane - peps - depth,
           cb.outside - (std::max(1e-6f, offset) + peps)};
+}
+
+// The velocity pass of one substep with the next substep's prediction, over particles [b, e)
+// ([Small] Alg. 1 lines 10 and 4-6): v = (x − x_prev)/h·damp, rest damping below the rest speed,
+// then x_prev = x and, for a free particle, v += g·h, implicit normal drag, x += v·h; a pinned one
+// follows its moving pin. Written without branches (each choice a select of values computed the
+// same way as the branchy form), so that it vectorises; the same bits as
+// Solver::step's per-particle form (tested through the bit-identity tests of the solver).
+struct VelocityPass {
+  float* x;
+  float* v;
+  float* x_prev;
+  const float* w;
+  const float* normal;
+  const float* pin_start;
+  const float* pin_target;
+  const std::uint8_t* pin_moving;
+  float v_scale, rest_damp_h, rest_v2, inv_rest_v;
+  float gh[3];  // g·h
+  float h, drag_per_mass, t1_next;
+  bool predict;
+};
+
+template <bool kRest, bool kDrag, bool kPredict>
+inline __attribute__((always_inline)) void velocityLoop(const VelocityPass& p, std::size_t b,
+                                                        std::size_t e) {
+  float* __restrict x = p.x;
+  float* __restrict v = p.v;
+  float* __restrict xp = p.x_prev;
+  const float* __restrict w = p.w;
+  const float* __restrict nrm = p.normal;
+  const float* __restrict ps = p.pin_start;
+  const float* __restrict pt = p.pin_target;
+  const std::uint8_t* __restrict pm = p.pin_moving;
+  const float v_scale = p.v_scale, rest_damp_h = p.rest_damp_h, rest_v2 = p.rest_v2;
+  const float inv_rest_v = p.inv_rest_v, h = p.h, dpm = p.drag_per_mass, t1 = p.t1_next;
+  const float ghx = p.gh[0], ghy = p.gh[1], ghz = p.gh[2];
+  for (std::size_t k = b; k < e; ++k) {
+    const float x0 = x[3 * k], x1 = x[3 * k + 1], x2 = x[3 * k + 2];
+    float v0 = (x0 - xp[3 * k]) * v_scale;
+    float v1 = (x1 - xp[3 * k + 1]) * v_scale;
+    float v2 = (x2 - xp[3 * k + 2]) * v_scale;
+    if constexpr (kRest) {
+      const float s2 = v0 * v0 + v1 * v1 + v2 * v2;
+      const float f = std::max(0.0f, 1.0f - rest_damp_h * (1.0f - std::sqrt(s2) * inv_rest_v));
+      const bool slow = s2 < rest_v2;
+      v0 = slow ? v0 * f : v0;
+      v1 = slow ? v1 * f : v1;
+      v2 = slow ? v2 * f : v2;
+    }
+    if constexpr (!kPredict) {
+      v[3 * k] = v0;
+      v[3 * k + 1] = v1;
+      v[3 * k + 2] = v2;
+    } else {
+      xp[3 * k] = x0;
+      xp[3 * k + 1] = x1;
+      xp[3 * k + 2] = x2;
+      // Free particle: gravity, drag, position.
+      float u0 = v0 + ghx, u1 = v1 + ghy, u2 = v2 + ghz;
+      if constexpr (kDrag) {
+        const float n0 = nrm[3 * k], n1 = nrm[3 * k + 1], n2 = nrm[3 * k + 2];
+        const float vn = u0 * n0 + u1 * n1 + u2 * n2;
+        // Implicit in the normal speed so the drag can never reverse it: vn' = vn/(1+k|vn|h).
+        const float vn_new = vn / (1.0f + dpm * std::abs(vn) * h);
+        const float dv = vn_new - vn;
+        u0 = u0 + n0 * dv;
+        u1 = u1 + n1 * dv;
+        u2 = u2 + n2 * dv;
+      }
+      const bool pinned = w[k] == 0.0f;
+      const bool moving = pm[k] != 0;
+      // Pinned: velocity as measured, position on its pin's path (or where it is).
+      const float q0 = moving ? ps[3 * k] + (pt[3 * k] - ps[3 * k]) * t1 : x0;
+      const float q1 = moving ? ps[3 * k + 1] + (pt[3 * k + 1] - ps[3 * k + 1]) * t1 : x1;
+      const float q2 = moving ? ps[3 * k + 2] + (pt[3 * k + 2] - ps[3 * k + 2]) * t1 : x2;
+      v[3 * k] = pinned ? v0 : u0;
+      v[3 * k + 1] = pinned ? v1 : u1;
+      v[3 * k + 2] = pinned ? v2 : u2;
+      x[3 * k] = pinned ? q0 : x0 + u0 * h;
+      x[3 * k + 1] = pinned ? q1 : x1 + u1 * h;
+      x[3 * k + 2] = pinned ? q2 : x2 + u2 * h;
+    }
+  }
+}
+
+__attribute__((target_clones("avx2", "default")))
+void velocityPass(const VelocityPass& p, std::size_t b, std::size_t e) {
+  const bool rest = p.rest_damp_h > 0.0f, drag = p.drag_per_mass > 0.0f;
+  if (!p.predict) {
+    if (rest) velocityLoop<true, false, false>(p, b, e);
+    else velocityLoop<false, false, false>(p, b, e);
+  } else if (rest) {
+    if (drag) velocityLoop<true, true, true>(p, b, e);
+    else velocityLoop<true, false, true>(p, b, e);
+  } else {
+    if (drag) velocityLoop<false, true, true>(p, b, e);
+    else velocityLoop<false, false, true>(p, b, e);
+  }
 }
 
 bool isSeam(const Instance::Scratch& s, std::uint32_t a, std::uint32_t b) {
@@ -1326,9 +1426,17 @@ Status Solver::step(Instance& inst, float dt_s) {
 
     // (A single pass doing colliders, velocity and prediction per particle was measured: it ran
     // more instructions than the two passes, drape64 callgrind 2.72e9 → 2.82e9 for 100 frames.)
-    pool.run(n, [&](int, std::size_t b, std::size_t e) {
-      for (std::size_t k = b; k < e; ++k) velocityAndPredict(k);
-    });
+    if (kVectorVelocityPass) {
+      VelocityPass vp{reinterpret_cast<float*>(px), reinterpret_cast<float*>(pv), reinterpret_cast<float*>(pxp),
+                      pw, reinterpret_cast<const float*>(pnormal), reinterpret_cast<const float*>(ppin_start),
+                      reinterpret_cast<const float*>(ppin_target), ppin_moving, v_scale, rest_damp_h, rest_v2,
+                      inv_rest_v, {g.x * h, g.y * h, g.z * h}, h, drag_per_mass, t1_next, !last};
+      pool.run(n, [&](int, std::size_t b, std::size_t e) { velocityPass(vp, b, e); });
+    } else {
+      pool.run(n, [&](int, std::size_t b, std::size_t e) {
+        for (std::size_t k = b; k < e; ++k) velocityAndPredict(k);
+      });
+    }
   }
 
   // --- Explosion / NaN detection ----------------------------------------------------------
