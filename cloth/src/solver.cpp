@@ -1405,12 +1405,38 @@ Status Solver::step(Instance& inst, float dt_s) {
       if (!last) predict(k, t1_next);
     };
     std::atomic<int> touched{0};
-    pool.run(n, [&](int, std::size_t b, std::size_t e) {
-      int local = 0;
-      for (std::size_t k = b; k < e; ++k)
-        if (w[k] != 0.0f && collideParticle(k)) ++local;
-      touched.fetch_add(local, std::memory_order_relaxed);
-    });
+    if (!body && inst.m_capsules.empty() && inst.m_spheres.size() == 1) {
+      // One sphere and nothing else (the same arithmetic as collideParticle, with the sphere
+      // and the parameters in locals instead of reloaded per particle).
+      const Sphere sphere = inst.m_spheres[0];
+      const float mu_s = prm.static_friction, mu_k = prm.dynamic_friction;
+      std::uint8_t* const pcontact = s.contact.data();
+      pool.run(n, [&](int, std::size_t b, std::size_t e) {
+        int local = 0;
+        for (std::size_t k = b; k < e; ++k) {
+          if (pw[k] == 0.0f) continue;
+          glm::vec3 xk = px[k];
+          const Contact ct = projectSphere(xk, sphere.center, sphere.radius_m, offset);
+          const bool hit = ct.depth_m > 0.0f;
+          if (hit) {
+            const glm::vec3 disp = (xk - pxp[k]) - glm::vec3(0.0f);
+            const glm::vec3 tang = disp - ct.normal * glm::dot(disp, ct.normal);
+            xk += frictionCorrection(tang, ct.depth_m, mu_s, mu_k);
+            ++local;
+          }
+          px[k] = xk;  // also where projectSphere moved it by a depth that rounds to 0
+          pcontact[k] = hit ? 1 : 0;
+        }
+        touched.fetch_add(local, std::memory_order_relaxed);
+      });
+    } else {
+      pool.run(n, [&](int, std::size_t b, std::size_t e) {
+        int local = 0;
+        for (std::size_t k = b; k < e; ++k)
+          if (w[k] != 0.0f && collideParticle(k)) ++local;
+        touched.fetch_add(local, std::memory_order_relaxed);
+      });
+    }
     contacts = touched.load();
     for (std::uint32_t k : s.prestab_touched) {
       s.x_prev[k] += s.prestab_shift[k];
