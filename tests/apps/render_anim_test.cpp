@@ -210,6 +210,30 @@ TEST(RenderAnimCli, FramesWriteANumberedSequenceWithOneCamera) {
   EXPECT_LT(still, travel / 2);
 }
 
+// Two frames in flight (the default of --frames) hand each frame to its own file in order: the
+// sequence is the one rendered a frame at a time, pixel for pixel, and its frames differ.
+TEST(RenderAnimCli, FramesInFlightGiveTheSameSequence) {
+  REQUIRE_POOL();
+  const fs::path dir = scratchDir("ranim_in_flight");
+  const std::vector<std::string> common = {"--clip", "walk", "--frames", "4", "--fps", "6", "--view", "side", "--msaa", "1"};
+  for (const char* k : {"1", "2"}) {
+    std::vector<std::string> a = common;
+    a.insert(a.end(), {"--frames-in-flight", k});
+    const CliResult r = render(kPool, dir / (std::string("k") + k + ".png"), a, 160, 128);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  for (const char* f : {"_0000.png", "_0001.png", "_0002.png", "_0003.png"}) {
+    const Png one = readPng(dir / (std::string("k1") + f)), two = readPng(dir / (std::string("k2") + f));
+    ASSERT_EQ(one.width, two.width) << f;
+    EXPECT_TRUE(one.rgba == two.rgba) << f << ": the frame differs between one and two frames in flight";
+  }
+  // Consecutive frames differ, so a frame written under its neighbour's name would be caught.
+  for (const char* f : {"_0001.png", "_0002.png", "_0003.png"}) {
+    EXPECT_GT(diff(readPng(dir / "k1_0000.png"), readPng(dir / (std::string("k2") + f))).mean_abs, 0.0) << f;
+  }
+  EXPECT_GT(diff(readPng(dir / "k2_0002.png"), readPng(dir / "k2_0003.png")).mean_abs, 0.0);
+}
+
 // An animated glTF made here from the pool: one rotation channel raising the left upper arm.
 void writeAnimatedPool(const fs::path& out, const std::string& name) {
   auto doc = core::gltf::load(kPool);
@@ -364,6 +388,9 @@ TEST(RenderAnimCli, BadAnimationInput) {
   bad({"--clip", "walk", "--fps", "24"}, "--fps needs --frames");
   bad({"--clip", "walk", "--frames", "4", "--turntable", "4"}, "--turntable");
   bad({"--clip", "walk", "--frames", "4", "--planes"}, "--planes");
+  bad({"--clip", "walk", "--frames-in-flight", "2"}, "--frames-in-flight needs --frames");
+  bad({"--clip", "walk", "--frames", "4", "--frames-in-flight", "3"}, "--frames-in-flight");
+  bad({"--clip", "walk", "--frames", "4", "--frames-in-flight", "two"}, "--frames-in-flight");
   // A malformed BVH is a clear error, too.
   std::ofstream(dir.parent_path() / "ranim_bad_broken.bvh") << "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 7 Xposition\n}\n";
   bad({"--clip", (dir.parent_path() / "ranim_bad_broken.bvh").string()}, "ranim_bad_broken.bvh");

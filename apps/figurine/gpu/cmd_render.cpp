@@ -19,11 +19,11 @@ constexpr const char* kUsage =
     "                       [--turntable N] [--width W] [--height H] [--wireframe] [--planes]\n"
     "                       [--morph NAME=WEIGHT]... [--device NAME] [--msaa 1|4] [--no-ground]\n"
     "                       [--clip NAME|FILE.bvh|FILE.glb[#ANIM] [--time S] [--in-place]]\n"
-    "                       [--frames N [--fps F]] [--cpu-skinning] [--skinning auto|device|host]\n"
-    "                       [--depth-out DEPTH.png]\n"
+    "                       [--frames N [--fps F] [--frames-in-flight 1|2]] [--cpu-skinning]\n"
+    "                       [--skinning auto|device|host] [--depth-out DEPTH.png]\n"
     "       figurine render --scene SCENE.json --out IMAGE.png [--width W] [--height H] [--device NAME]\n"
-    "                       [--frames N [--fps F]] [--cpu-skinning] [--skinning auto|device|host]\n"
-    "                       [--depth-out DEPTH.png]\n"
+    "                       [--frames N [--fps F] [--frames-in-flight 1|2]] [--cpu-skinning]\n"
+    "                       [--skinning auto|device|host] [--depth-out DEPTH.png]\n"
     "\n"
     "Renders offscreen (Vulkan; lavapipe when there is no GPU) and writes a PNG.\n"
     "  --view V         named camera view (default front); the figurine is framed automatically\n"
@@ -48,6 +48,9 @@ constexpr const char* kUsage =
     "  --frames N       write N frames, 1-10000, at clip times S + i/F: --out dir/walk.png gives\n"
     "                   dir/walk_0000.png, dir/walk_0001.png, ... (the camera frames all of them)\n"
     "  --fps F          frame rate of --frames, 0.01-1000 (default 30)\n"
+    "  --frames-in-flight K  frames of --frames rendering at once: 2 (default) renders the next\n"
+    "                   frame while one is written (twice the device memory), 1 one at a time;\n"
+    "                   the images are the same (--cpu-skinning renders one at a time)\n"
     "  --cpu-skinning   skin on the CPU (LBS reference) and draw static meshes\n"
     "  --depth-out D    also write the depth buffer as an 8-bit greyscale PNG (W x H, sample 0 of\n"
     "                   each pixel): z = linear view distance along the camera axis, grey\n"
@@ -63,7 +66,7 @@ int cmdRender(int argc, const char* const* argv) {
   ArgSpec spec;
   spec.command = "render";
   spec.value_options = {"out", "view", "turntable", "width", "height", "scene", "device", "msaa", "skinning",
-                        "clip", "time", "frames", "fps", "depth-out"};
+                        "clip", "time", "frames", "fps", "depth-out", "frames-in-flight"};
   spec.multi_options = {"morph"};
   spec.flags = {"wireframe", "planes", "no-ground", "help", "no-malloc-tuning", "in-place", "cpu-skinning"};
   spec.max_positional = 1;
@@ -90,6 +93,7 @@ int cmdRender(int argc, const char* const* argv) {
   desc.device_name = job->device;
   desc.msaa_samples = job->msaa;
   desc.skinning = job->skinning;
+  if (job->frames > 0) desc.frames_in_flight = sequenceFramesInFlight(*job);
   const char* val = std::getenv("FIGURINE_VK_VALIDATION");
   desc.validation = val && *val && std::string(val) != "0";
   auto renderer = engine::Renderer::create(desc);

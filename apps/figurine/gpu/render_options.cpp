@@ -95,6 +95,11 @@ Result<RenderJob> parseRenderJob(const Args& args, const std::string& command) {
     job.frames = static_cast<int>(*frames);
     if (fps) job.fps = static_cast<float>(*fps);
   }
+  FIG_ASSIGN_OR_RETURN(auto in_flight, args.integer("frames-in-flight", 1, 2));
+  if (in_flight) {
+    if (!frames) return Status::invalidArgument("--frames-in-flight needs --frames N");
+    job.frames_in_flight = static_cast<int>(*in_flight);
+  }
   if (auto d = args.value("device")) job.device = *d;
   if (auto m = args.value("msaa")) {
     if (*m != "1" && *m != "4") return Status::invalidArgument("--msaa " + *m + ": must be 1 or 4");
@@ -153,6 +158,10 @@ std::filesystem::path frameFileName(const std::filesystem::path& out, int index)
   return out.parent_path() / (out.stem().string() + num + out.extension().string());
 }
 
+int sequenceFramesInFlight(const RenderJob& job) {
+  return job.frames > 1 && !job.scene.cpu_skinning ? job.frames_in_flight : 1;
+}
+
 Status renderSequence(engine::Renderer& renderer, Scene& scene, const RenderJob& job,
                       const std::function<Status(int, const engine::Rgba8Image&)>& sink) {
   FIG_RETURN_IF_ERROR(renderer.resize(job.width, job.height));
@@ -166,13 +175,25 @@ Status renderSequence(engine::Renderer& renderer, Scene& scene, const RenderJob&
   const float aspect = static_cast<float>(job.width) / static_cast<float>(job.height);
   const engine::OrbitCamera cam = scene.camera(aspect);
   const engine::FrameDesc frame = scene.frame(cam, aspect);
+  // Frame i is posed and submitted, then frame i - 1 (still rendering with two in flight) is
+  // finished and handed to the sink: its PNG is written while frame i renders. With one in
+  // flight submitting finishes the previous frame, so each frame is finished right after it is
+  // submitted. CPU skinning updates the meshes each frame, which finishes every frame in flight,
+  // so it renders one at a time. The renderer must have been created with
+  // RendererDesc::frames_in_flight = sequenceFramesInFlight(job) (cmd_render).
+  const bool stream = sequenceFramesInFlight(job) == 2;
   for (int i = 0; i < job.frames; ++i) {
     FIG_RETURN_IF_ERROR(scene.pose(static_cast<float>(i) / job.fps));
     if (i == 0 || scene.spec().cpu_skinning) FIG_RETURN_IF_ERROR(scene.upload(renderer));
     const std::vector<engine::DrawItem> draws = scene.draws(scene.spec().wireframe);
-    FIG_RETURN_IF_ERROR(renderer.drawFrame(frame, draws));
-    FIG_ASSIGN_OR_RETURN(engine::Rgba8Image img, renderer.readback());
-    FIG_RETURN_IF_ERROR(sink(i, img));
+    FIG_RETURN_IF_ERROR(renderer.submitFrame(frame, draws));
+    if (stream && i == 0) continue;
+    FIG_ASSIGN_OR_RETURN(engine::Rgba8Image img, renderer.finishOldestFrame());
+    FIG_RETURN_IF_ERROR(sink(stream ? i - 1 : i, img));
+  }
+  if (stream) {
+    FIG_ASSIGN_OR_RETURN(engine::Rgba8Image img, renderer.finishOldestFrame());
+    FIG_RETURN_IF_ERROR(sink(job.frames - 1, img));
   }
   return Status::ok();
 }

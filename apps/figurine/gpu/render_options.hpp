@@ -29,6 +29,10 @@ struct RenderJob {
   engine::SkinningMode skinning = engine::SkinningMode::kAuto;
   int frames = 0;                 ///< 0 = one image; N = a numbered PNG sequence (frameFileName)
   float fps = 30.0f;              ///< frame rate of the sequence: frame i is at clip time + i / fps
+  /// --frames-in-flight: frames of a sequence rendering at once (engine::RendererDesc::
+  /// frames_in_flight). 2 (the default) renders frame i + 1 while frame i is read back and
+  /// written; 1 renders them one after the other with half the device memory. Same images.
+  int frames_in_flight = 2;
   std::filesystem::path depth_out;  ///< render --depth-out: depth PNG to write; empty = none
 };
 
@@ -75,6 +79,10 @@ core::Result<engine::Rgba8Image> renderImage(engine::Renderer& renderer, Scene& 
 
 /// Renders one image (no turntable) and reads back its depth buffer too.
 core::Result<ImageWithDepth> renderImageWithDepth(engine::Renderer& renderer, Scene& scene, const RenderJob& job);
+
+/// The frames in flight renderSequence streams with (engine::RendererDesc::frames_in_flight):
+/// job.frames_in_flight for a sequence of two or more frames without CPU skinning, else 1.
+int sequenceFramesInFlight(const RenderJob& job);
 
 /// Renders the job's frame sequence (job.frames > 0): poses the scene at i / fps for every frame,
 /// frames the camera once on the union of all poses, and hands each image to `sink` in order.
