@@ -36,6 +36,7 @@ nlohmann::json toJson(const fb::SceneResult& r) {
   j["max_edge_ratio_frame"] = r.max_edge_ratio_frame;
   j["max_edge_ratio_particle"] = r.max_edge_ratio_particle;
   j["last_frame_max_edge_ratio"] = r.last_frame_max_edge_ratio;
+  j["final_mean_y_m"] = r.final_mean_y_m;
   j["mean_strain"] = r.mean_strain;
   j["penetrating"] = r.penetrating ? nlohmann::json(*r.penetrating) : nlohmann::json(nullptr);
   j["max_penetration_mm"] =

@@ -155,10 +155,25 @@ SceneResult measure(const SceneSpec& scene, const std::string& solver, ClothRun&
       }
     strain_sum += frame_sum / edges;
     r.last_frame_max_edge_ratio = frame_max;
+    double y_sum = 0.0;
+    for (const auto& p : x) y_sum += p.y;
+    r.final_mean_y_m = y_sum / static_cast<double>(x.size());
     if (trace_p >= 0 && trace_p < static_cast<int>(x.size()))
       std::fprintf(stderr, "p%d frame %d (%.5f %.5f %.5f) |x| %.5f speed %.4f\n", trace_p, f, x[trace_p].x,
                    x[trace_p].y, x[trace_p].z, glm::length(x[trace_p]),
                    glm::length(x[trace_p] - prev[trace_p]) / kFrame_s);
+    if (trace) {
+      // How much of the cloth still moves: particles at or above the rest speed, and the
+      // boundary (first/last row or column) among them.
+      int moving = 0, moving_edge = 0;
+      for (std::size_t k = 0; k < x.size(); ++k) {
+        if (!(static_cast<double>(glm::length(x[k] - prev[k])) / kFrame_s >= kRestSpeed_m_s)) continue;
+        ++moving;
+        const int row = static_cast<int>(k) / n, col = static_cast<int>(k) % n;
+        if (row == 0 || col == 0 || row == n - 1 || col == n - 1) ++moving_edge;
+      }
+      std::fprintf(stderr, "moving %d boundary %d ", moving, moving_edge);
+    }
     if (trace) std::fprintf(stderr, "%s %s frame %d fastest %d (%.2f %.2f %.2f) vmax %.3f max_ratio %.4f at %d (%.3f %.3f %.3f) r=%.3f\n", scene.name.c_str(),
                             solver.c_str(), f, fastest, x[fastest].x, x[fastest].y, x[fastest].z, vmax, frame_max, worst_a, worst.x, worst.y, worst.z, glm::length(worst));
     if (sphere) {
@@ -240,6 +255,10 @@ class FigurineRun final : public ClothRun {
     if (const char* e = std::getenv("FIGURINE_BENCH_SLEEP_SPEED")) prm.sleep_speed_m_s = std::strtof(e, nullptr);
     if (const char* e = std::getenv("FIGURINE_BENCH_STRAIN_LIMIT")) prm.strain_limit_iterations = std::atoi(e);
     if (const char* e = std::getenv("FIGURINE_BENCH_MAX_STRETCH")) prm.max_stretch = std::strtof(e, nullptr);
+    if (const char* e = std::getenv("FIGURINE_BENCH_HOLD_SPEED")) prm.hold_speed_m_s = std::strtof(e, nullptr);
+    if (const char* e = std::getenv("FIGURINE_BENCH_HOLD_SUBSTEPS")) prm.hold_substeps = std::atoi(e);
+    if (const char* e = std::getenv("FIGURINE_BENCH_HOLD_RELEASE")) prm.hold_release_m_s2 = std::strtof(e, nullptr);
+    if (const char* e = std::getenv("FIGURINE_BENCH_SLEEP_STEPS")) prm.sleep_steps = std::atoi(e);
     if (!allow_sleep) prm.sleep_speed_m_s = 0.0f;
     if (!m_instance->setParams(prm).isOk()) std::abort();
     m_solver.emplace(std::move(cloth::Solver::create({threads})).value());

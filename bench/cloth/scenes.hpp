@@ -82,6 +82,9 @@ struct SceneResult {
   int max_edge_ratio_frame = -1;
   int max_edge_ratio_particle = -1;
   double last_frame_max_edge_ratio = 0;
+  /// Mean particle height of the last frame (m): where a drape comes to rest; a cloth held off
+  /// its equilibrium rests higher (more potential energy) than one that settled.
+  double final_mean_y_m = 0;
   std::optional<int> penetrating;           // empty for scenes without a sphere
   std::optional<double> max_penetration_mm;
   std::optional<int> frames_to_rest;        // empty when never at rest

@@ -65,6 +65,11 @@ Status SimParams::validate() const {
   if (!std::isfinite(rest_speed_m_s) || rest_speed_m_s <= 0.0f || rest_speed_m_s > 10.0f)
     return Status::invalidArgument("rest_speed_m_s = " + num(rest_speed_m_s) +
                                    ": must be within (0, 10]");
+  FIG_RETURN_IF_ERROR(rangeCheck("hold_speed_m_s", hold_speed_m_s, 0.0f, 1.0f));
+  FIG_RETURN_IF_ERROR(rangeCheck("hold_release_m_s2", hold_release_m_s2, 0.0f, 1000.0f));
+  if (hold_substeps < 1 || hold_substeps > 10000)
+    return Status::invalidArgument("hold_substeps = " + std::to_string(hold_substeps) +
+                                   ": must be within [1, 10000]");
   FIG_RETURN_IF_ERROR(rangeCheck("drag_coefficient", drag_coefficient, 0.0f, 10.0f));
   FIG_RETURN_IF_ERROR(rangeCheck("skin_offset_m", skin_offset_m, 0.0f, 0.05f));
   FIG_RETURN_IF_ERROR(rangeCheck("static_friction", static_friction, 0.0f, 2.0f));

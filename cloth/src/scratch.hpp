@@ -136,6 +136,10 @@ struct Instance::Scratch {
     std::uint32_t edge;
   };
   std::vector<LimitItem> limit_heap;
+  // Per-particle hold (SimParams::hold_speed_m_s): predicted positions of the substep and the
+  // consecutive quiet, supported substeps of each particle (saturating at hold_substeps).
+  std::vector<glm::vec3> x_pred;
+  std::vector<std::uint16_t> hold_count;
   std::vector<std::vector<float>> batch_tmp;  // per thread, 4 floats per constraint of a colour
 };
 

@@ -1168,8 +1168,23 @@ Status Solver::step(Instance& inst, float dt_s) {
   const glm::vec3* const ppin_start = s.pin_start.data();
   const glm::vec3* const ppin_target = inst.m_pin_target.data();
   const std::uint8_t* const ppin_moving = inst.m_pin_moving.data();
+  // Per-particle hold (SimParams::hold_speed_m_s): on only with gravity. Thresholds on squared
+  // lengths per substep: the displacement below v_hold·h, the correction of the prediction by
+  // the constraints and contacts at least ½|g|h² (the particle is supported against gravity).
+  const bool hold_on = prm.hold_speed_m_s > 0.0f && g_len > 0.0f;
+  const float hold_d2 = (prm.hold_speed_m_s * h) * (prm.hold_speed_m_s * h);
+  const float support2 = (0.5f * g_len * h * h) * (0.5f * g_len * h * h);
+  const float release_d = prm.hold_release_m_s2 * h * h;
+  const float release_d2 = prm.hold_release_m_s2 > 0.0f ? std::min(hold_d2, release_d * release_d) : hold_d2;
+  const auto hold_n = static_cast<std::uint16_t>(prm.hold_substeps);
+  if (hold_on) {
+    s.x_pred.resize(n);
+    if (s.hold_count.size() != n) s.hold_count.assign(n, 0);
+  }
+  glm::vec3* const ppred = hold_on ? s.x_pred.data() : nullptr;
+  std::uint16_t* const phold = hold_on ? s.hold_count.data() : nullptr;
   auto predict = [px, pv, pxp, pw, pnormal, ppin_start, ppin_target, ppin_moving, g, h,
-                  drag_per_mass](std::size_t k, float t1) {
+                  drag_per_mass, ppred](std::size_t k, float t1) {
     pxp[k] = px[k];
     if (pw[k] == 0.0f) {
       if (ppin_moving[k]) px[k] = ppin_start[k] + (ppin_target[k] - ppin_start[k]) * t1;
@@ -1184,6 +1199,23 @@ Status Solver::step(Instance& inst, float dt_s) {
     }
     pv[k] = vk;
     px[k] += vk * h;
+    if (ppred) ppred[k] = px[k];
+  };
+  // The hold of one particle at the end of a substep, before its velocity is taken: a particle
+  // quiet and supported for hold_substeps substeps in a row goes back to its start position
+  // (zero velocity), as static friction holds a body whose driving force it balances; any
+  // substep that moves it further (or leaves it unsupported) releases it and restarts the count.
+  auto hold = [px, pxp, pw, ppred, phold, hold_d2, release_d2, support2, hold_n](std::size_t k) {
+    if (pw[k] == 0.0f) return;
+    const glm::vec3 d = px[k] - pxp[k];
+    const glm::vec3 c = px[k] - ppred[k];
+    const float limit2 = phold[k] >= hold_n ? release_d2 : hold_d2;  // held: the release test
+    if (glm::dot(d, d) < limit2 && glm::dot(c, c) >= support2) {
+      if (phold[k] < hold_n) ++phold[k];
+      if (phold[k] >= hold_n) px[k] = pxp[k];
+    } else {
+      phold[k] = 0;
+    }
   };
 
   for (int sub = 0; sub < substeps; ++sub) {
@@ -1396,6 +1428,7 @@ Status Solver::step(Instance& inst, float dt_s) {
     const float t1_next = static_cast<float>(sub + 2) / static_cast<float>(substeps);
     const float v_scale = inv_h * damp;
     auto velocityAndPredict = [&](std::size_t k) __attribute__((always_inline)) {
+      if (hold_on) hold(k);
       glm::vec3 vk = (px[k] - pxp[k]) * v_scale;
       if (rest_damp_h > 0.0f) {
         const float s2 = glm::dot(vk, vk);

@@ -69,6 +69,22 @@ struct SimParams {
   /// faceted body dies out instead of lasting seconds. 0 turns it off.
   float rest_damping_per_s = 30.0f;
   float rest_speed_m_s = 0.1f;
+  /// Per-particle hold (a static-friction-like lock in the integrator, the per-body
+  /// deactivation of Bullet / PhysX brought down to one particle), m/s, 0..1; 0 = off (the
+  /// default). A particle whose displacement over each of hold_substeps consecutive substeps
+  /// stayed below hold_speed_m_s · h while its constraints and contacts held it against gravity
+  /// (their correction of its predicted position at least half of |g| h²) keeps its position of
+  /// the substep's start, with zero velocity, until a constraint or contact moves it further.
+  /// An unsupported particle is never held (free fall moves it |g| h² per substep, with no
+  /// correction). Without gravity it is off. A held particle is let go when its displacement
+  /// over a substep from rest exceeds hold_release_m_s2 · h², i.e. when the net acceleration of
+  /// gravity, constraints and contacts on it exceeds hold_release_m_s2 (m/s², ≥ 0; 0 = let go
+  /// only at the capture threshold hold_speed_m_s · h): as static friction, it holds a particle
+  /// only near an equilibrium (a flap held off its rest by a distance A with the pendulum
+  /// frequency ω is let go once ω² A exceeds it), like the bending hysteresis of real fabric.
+  float hold_speed_m_s = 0.0f;
+  int hold_substeps = 10;
+  float hold_release_m_s2 = 0.0f;
   /// Air drag coefficient (≥ 0, dimensionless C_d) along the cloth normal:
   /// a = −(½ ρ_air C_d / areal density) (v·n)|v·n| n, ρ_air = 1.2 kg/m³.
   float drag_coefficient = 0.8f;
