@@ -1349,6 +1349,16 @@ Status Solver::step(Instance& inst, float dt_s) {
       }
     }
 
+    // The strain limit once more after the last substep's self-collision pass: a point-triangle
+    // push moves a light hem particle by up to twice the thickness (on the 128² drape, one whole
+    // 1.57 cm edge: edge ratios of 1.3-1.5 at the end of the frame where two layers of a flap
+    // meet, in 2 of 6 rotated drops). Limiting again here leaves the step's end within the limit;
+    // a pair the limit pulls back inside the thickness is pushed out again in the next substep.
+    // This second pass also shortens what the first left above the limit (its top-down order
+    // re-queues only the edges below a moved particle): with it only where self-collision had
+    // pairs, the worst of 6 drops was 1.117 instead of 1.102.
+    if (limit_on && sub == substeps - 1)
+      limitStretch(s, x, w, prm.gravity_m_s2, 1.0f + prm.max_stretch);
     // Colliders last, so that every substep ends outside them; friction from the substep's
     // tangential displacement relative to the collider ([UPP] eq. 24).
     // One particle against the colliders; returns whether it touched one.

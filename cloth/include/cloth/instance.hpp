@@ -51,11 +51,13 @@ struct SimParams {
   /// (1 + max_stretch) · rest is shortened to that length by moving the particle lower along
   /// gravity towards the higher one (the higher one carries the lower: shock propagation), edges
   /// taken from the highest down so one pass straightens a whole hanging chain. Pinned particles
-  /// are always the higher end; without gravity both ends move by their inverse masses.
-  /// Off by default: on the 128² drape, 0.08 holds the largest edge ratio at 1.09 (1.14 without),
-  /// but costs +20 % per moving frame and delays sleeping (bench/README.md); a limit far below
-  /// the XPBD residual (0.05 against 0.32, or 0.06 on the 128² drape) fights the stretch sweep
-  /// and swings the cloth.
+  /// are always the higher end; without gravity both ends move by their inverse masses. In the
+  /// last substep the limit runs a second time after the self-collision pass, whose pushes would
+  /// otherwise leave hem edges of a fold 1.3-1.5× long at the end of the step.
+  /// Off by default: on the 128² drape, 0.08 holds the largest edge ratio at 1.09-1.10 over 6
+  /// rotated drops (1.14-1.33 without), but costs +20 % per moving frame (bench/README.md);
+  /// a limit far below the XPBD residual (0.05 against 0.32, or 0.06 on the 128² drape) fights
+  /// the stretch sweep and swings the cloth.
   float max_stretch = 0.0f;
   /// Linear velocity damping (1/s, ≥ 0): v ← v · max(0, 1 − damping·Δt) each substep. Lumps
   /// the fabric's internal friction and the viscous part of air resistance; 3/s settles a draped
