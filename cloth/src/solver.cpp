@@ -1354,10 +1354,12 @@ Status Solver::step(Instance& inst, float dt_s) {
     // 1.57 cm edge: edge ratios of 1.3-1.5 at the end of the frame where two layers of a flap
     // meet, in 2 of 6 rotated drops). Limiting again here leaves the step's end within the limit;
     // a pair the limit pulls back inside the thickness is pushed out again in the next substep.
-    // This second pass also shortens what the first left above the limit (its top-down order
-    // re-queues only the edges below a moved particle): with it only where self-collision had
-    // pairs, the worst of 6 drops was 1.117 instead of 1.102.
-    if (limit_on && sub == substeps - 1)
+    // Only where self-collision had pairs this step (without them nothing but tethers, seams and
+    // attachments moved the cloth since the limit above). Run in every step, the second pass
+    // also shortens edges the first left long (its top-down order re-queues only the edges
+    // below a moved particle): worst of 6 drops 1.102 instead of 1.117, but it then also moves
+    // cloth without gravity or self-collision, where the first pass alone is tested.
+    if (limit_on && sub == substeps - 1 && !s.self_pairs.empty())
       limitStretch(s, x, w, prm.gravity_m_s2, 1.0f + prm.max_stretch);
     // Colliders last, so that every substep ends outside them; friction from the substep's
     // tangential displacement relative to the collider ([UPP] eq. 24).
