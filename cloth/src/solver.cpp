@@ -1497,7 +1497,9 @@ Status Solver::step(Instance& inst, float dt_s) {
 
     // (A single pass doing colliders, velocity and prediction per particle was measured: it ran
     // more instructions than the two passes, drape64 callgrind 2.72e9 → 2.82e9 for 100 frames.)
-    if (kVectorVelocityPass) {
+    // The per-particle hold (SimParams::hold_speed_m_s) needs the predictions recorded and its
+    // test before each velocity: it takes the scalar pass.
+    if (kVectorVelocityPass && !hold_on) {
       VelocityPass vp{reinterpret_cast<float*>(px), reinterpret_cast<float*>(pv), reinterpret_cast<float*>(pxp),
                       pw, reinterpret_cast<const float*>(pnormal), reinterpret_cast<const float*>(ppin_start),
                       reinterpret_cast<const float*>(ppin_target), ppin_moving, v_scale, rest_damp_h, rest_v2,
