@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
   const int last = first + static_cast<int>(frames);
   std::clock_t c0 = 0, c1 = 0;
   std::chrono::steady_clock::time_point t0, t1;
+  bool timed = false;  // frame `last` was reached
   std::vector<glm::vec3> prev;
   int still = 0;
   o.observe = [&](int frame, std::span<const glm::vec3> x) {
@@ -117,11 +118,17 @@ int main(int argc, char** argv) {
     } else if (frame == last) {
       c1 = std::clock();
       t1 = std::chrono::steady_clock::now();
+      timed = true;
       perfControl("disable");
     }
   };
   auto g = garment::drape(rq->pattern, rq->size, *body, o);
   if (!g) { std::fprintf(stderr, "bench_garment_frames: %s\n", g.status().message().c_str()); return 1; }
+  if (!timed) {
+    std::fprintf(stderr, "bench_garment_frames: the drape ended before frame %d (first timed frame %d): nothing timed\n",
+                 last, first);
+    return 1;
+  }
   std::uint64_t hash = 1469598103934665603ull;  // FNV-1a 64 over the raw position bits
   const auto* bytes = reinterpret_cast<const unsigned char*>(prev.data());
   for (std::size_t k = 0; k < prev.size() * sizeof(glm::vec3); ++k) hash = (hash ^ bytes[k]) * 1099511628211ull;

@@ -355,6 +355,7 @@ void Instance::reset() {
     m_pin_moving[k] = 0;
   }
   m_scratch->contact.clear();
+  m_scratch->hold_count.clear();
   m_stats = {};
   wake();
 }

@@ -961,7 +961,7 @@ Status Solver::step(Instance& inst, float dt_s) {
           const glm::vec3& phi = s.query_hi[i];
           const float reach_p = glm::length(v[i] * dt_s + g_step) + s.local_reach[i];
           const glm::vec3 xi = x[i];
-          const float eps = 1e-5f * (1.0f + std::max({std::abs(xi.x), std::abs(xi.y), std::abs(xi.z)}));
+          const float eps = narrowEps(xi);
           const float s_move = glm::length(xi - s.cache_x0[i]);
           const std::size_t first_item = bt.items.size();
           const glm::vec3& clo_old = s.cache_lo[i];
@@ -1020,7 +1020,7 @@ Status Solver::step(Instance& inst, float dt_s) {
               const TriangleFrame& f = s.static_frames[it.q];
               const Instance::Scratch::CandBound cb{glm::dot(xi - f.a, f.n), footOutside(f, xi)};
               bt.cand_bound.push_back(cb);
-              const SkipRadii r = skipRadii(cb, offset, depth, narrowEps(xi));
+              const SkipRadii r = skipRadii(cb, offset, depth, eps);
               skip_radius = std::min(skip_radius, std::max({r.above, r.below, r.outside}));
             }
           }
@@ -1171,7 +1171,10 @@ Status Solver::step(Instance& inst, float dt_s) {
   // Per-particle hold (SimParams::hold_speed_m_s): on only with gravity. Thresholds on squared
   // lengths per substep: the displacement below v_hold·h, the correction of the prediction by
   // the constraints and contacts at least ½|g|h² (the particle is supported against gravity).
-  const bool hold_on = prm.hold_speed_m_s > 0.0f && g_len > 0.0f;
+  // Only against still colliders and without a substep hook: a body that moves, or a hook that
+  // moves particles, by less than the release distance per substep would be undone by the hold
+  // (the particle put back to its start, inside the moved body).
+  const bool hold_on = prm.hold_speed_m_s > 0.0f && g_len > 0.0f && body_static && !inst.m_substep_hook;
   const float hold_d2 = (prm.hold_speed_m_s * h) * (prm.hold_speed_m_s * h);
   const float support2 = (0.5f * g_len * h * h) * (0.5f * g_len * h * h);
   const float release_d = prm.hold_release_m_s2 * h * h;
@@ -1180,6 +1183,8 @@ Status Solver::step(Instance& inst, float dt_s) {
   if (hold_on) {
     s.x_pred.resize(n);
     if (s.hold_count.size() != n) s.hold_count.assign(n, 0);
+  } else {
+    s.hold_count.clear();  // a hold switched on again starts counting afresh
   }
   glm::vec3* const ppred = hold_on ? s.x_pred.data() : nullptr;
   std::uint16_t* const phold = hold_on ? s.hold_count.data() : nullptr;
@@ -1525,6 +1530,7 @@ Status Solver::step(Instance& inst, float dt_s) {
                             : std::string("position or velocity is not finite");
       x = s.x_frame;
       v = s.v_frame;
+      s.hold_count.clear();  // the counts describe the discarded substeps
       return Status::numerical("cloth particle " + std::to_string(k) + ": " + what +
                                " (the solver diverged; state rolled back to before the step)");
     }

@@ -106,16 +106,30 @@ TEST(Hold, AFallingClothIsNeverHeld) {
 }
 
 TEST(Hold, OneAndTwoThreadsAgree) {
+  // Run until most of the cloth is held (as in the first test), so the hold itself is compared.
+  struct State {
+    std::vector<glm::vec3> x, v;
+    int held = 0;
+  };
   auto run = [](int threads) {
     Sphere sphere;
     Instance inst = clothOnSphere(0.05f, sphere);
     auto solver = Solver::create({threads});
     EXPECT_TRUE(solver.isOk());
-    for (int f = 0; f < 60; ++f) EXPECT_TRUE(solver.value().step(inst, kFrame_s).isOk());
-    return std::vector<glm::vec3>(inst.positions().begin(), inst.positions().end());
+    for (int f = 0; f < 180; ++f) EXPECT_TRUE(solver.value().step(inst, kFrame_s).isOk());
+    const std::vector<glm::vec3> before(inst.positions().begin(), inst.positions().end());
+    EXPECT_TRUE(solver.value().step(inst, kFrame_s).isOk());
+    State st{{inst.positions().begin(), inst.positions().end()}, {inst.velocities().begin(), inst.velocities().end()}, 0};
+    st.held = unmoved(before, inst.positions());
+    return st;
   };
-  const auto one = run(1), two = run(2);
-  for (std::size_t k = 0; k < one.size(); ++k) ASSERT_EQ(one[k], two[k]) << k;
+  const State one = run(1), two = run(2);
+  EXPECT_GT(one.held, static_cast<int>(one.x.size()) / 2);
+  EXPECT_EQ(one.held, two.held);
+  for (std::size_t k = 0; k < one.x.size(); ++k) {
+    ASSERT_EQ(one.x[k], two.x[k]) << k;
+    ASSERT_EQ(one.v[k], two.v[k]) << k;
+  }
 }
 
 TEST(Hold, BadValuesAreRejected) {

@@ -52,8 +52,9 @@ struct SimParams {
   /// gravity towards the higher one (the higher one carries the lower: shock propagation), edges
   /// taken from the highest down so one pass straightens a whole hanging chain. Pinned particles
   /// are always the higher end; without gravity both ends move by their inverse masses. In the
-  /// last substep the limit runs a second time after the self-collision pass, whose pushes would
-  /// otherwise leave hem edges of a fold 1.3-1.5× long at the end of the step.
+  /// last substep of a step in which self-collision found pairs, the limit runs a second time
+  /// after the self-collision pass, whose pushes would otherwise leave hem edges of a fold
+  /// 1.3-1.5× long at the end of the step.
   /// Off by default: on the 128² drape, 0.08 holds the largest edge ratio at 1.09-1.10 over 6
   /// rotated drops (1.14-1.33 without), but costs +20 % per moving frame (bench/README.md);
   /// a limit far below the XPBD residual (0.05 against 0.32, or 0.06 on the 128² drape) fights
@@ -78,7 +79,10 @@ struct SimParams {
   /// (their correction of its predicted position at least half of |g| h²) keeps its position of
   /// the substep's start, with zero velocity, until a constraint or contact moves it further.
   /// An unsupported particle is never held (free fall moves it |g| h² per substep, with no
-  /// correction). Without gravity it is off. A held particle is let go when its displacement
+  /// correction). Without gravity it is off, and so it is in a step whose body moves or with a
+  /// substep hook (a move smaller than the release distance would be undone); spheres and
+  /// capsules moved by setSpheres/setCapsules are not detected, so a particle they push by less
+  /// than hold_speed_m_s · h per substep may end that far inside them. A held particle is let go when its displacement
   /// over a substep from rest exceeds hold_release_m_s2 · h², i.e. when the net acceleration of
   /// gravity, constraints and contacts on it exceeds hold_release_m_s2 (m/s², ≥ 0; 0 = let go
   /// only at the capture threshold hold_speed_m_s · h): as static friction, it holds a particle
