@@ -39,7 +39,8 @@ core::Result<FrameRenderTimes> renderAnimationFrames(const AnimatedFigurine& ani
 /// (simulateAnimation's loop), its garment meshes updated and the frame submitted to the renderer
 /// without waiting (Renderer::submitFrame), so the device renders it while the next frame is
 /// simulated; the next garment update waits for it. No readback, no files. The camera frames the
-/// rest body grown by 0.5 m (the whole motion is not known in advance).
+/// rest body grown by 0.5 m sideways and upwards, not below the floor (the whole motion is not
+/// known in advance).
 struct PipelinedTimes {
   /// Wall time per frame of the loop (frames 1 .. N-1: from one frame's submit to the next's),
   /// less the test instrument (AnimatedFigurine::last_instrument_ms), which a game does not run.

@@ -257,6 +257,9 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
     return Status::invalidArgument("--seconds " + num(rq.seconds) + ": must be in (0, 60]");
   if (!(rq.fps >= 1.0f && rq.fps <= 120.0f))
     return Status::invalidArgument("--fps " + num(rq.fps) + ": must be in 1..120");
+  if (!(rq.collision_proxy_edge_cm == 0.0f || (rq.collision_proxy_edge_cm >= 0.5f && rq.collision_proxy_edge_cm <= 20.0f)))
+    return Status::invalidArgument("collision_proxy_edge_cm = " + num(rq.collision_proxy_edge_cm) +
+                                   " must be 0 (no proxy) or in 0.5..20 cm");
   AnimatedFigurine an;
   an.fps = rq.fps;
   an.frames = static_cast<int>(std::floor(rq.seconds * rq.fps + 0.5f)) + 1;
@@ -367,9 +370,6 @@ core::Result<AnimatedFigurine> simulateAnimation(const AnimateRequest& rq) {
   for (int i = 0; i < poses_played; i += stride) sampled.push_back(i);
   if (sampled.back() != poses_played - 1) sampled.push_back(poses_played - 1);
   if (rq.collision_proxy_edge_cm > 0.0f || rq.collision_subset) {
-    if (!(rq.collision_proxy_edge_cm == 0.0f || (rq.collision_proxy_edge_cm >= 0.5f && rq.collision_proxy_edge_cm <= 20.0f)))
-      return Status::invalidArgument("collision_proxy_edge_cm = " + num(rq.collision_proxy_edge_cm) +
-                                     " must be 0 (no proxy) or in 0.5..20 cm");
     std::vector<garment::BodySubsetSelector> selectors;
     std::vector<std::vector<std::uint32_t>> covered(an.draped.size());
     for (std::size_t g = 0; g < an.draped.size(); ++g) {

@@ -200,7 +200,7 @@ struct GarmentMotion::State {
   std::vector<glm::vec3> pinch_lo, pinch_hi;  // their boxes over the step
   std::vector<float> pinch_motion;       // farthest corner motion over the step
   std::vector<glm::vec3> pinch_n;        // their unit normals at the step's end
-  std::vector<float> pinch_cand_d;              // and its distances to their planes
+  std::vector<float> pinch_cand_d;  // per candidate of the current particle: its distance to the triangle's plane
   std::vector<std::uint32_t> pinch_stamp;  // per entry: the last particle whose query met it
   // Per selected particle: its candidates (CSR, pinch_first -> pinch_cand), each an entry of
   // pinch_tri / pinch_n (the triangle and its normal at the step's end).

@@ -227,11 +227,12 @@ TEST(RenderAnimCli, FramesInFlightGiveTheSameSequence) {
     ASSERT_EQ(one.width, two.width) << f;
     EXPECT_TRUE(one.rgba == two.rgba) << f << ": the frame differs between one and two frames in flight";
   }
-  // Consecutive frames differ, so a frame written under its neighbour's name would be caught.
-  for (const char* f : {"_0001.png", "_0002.png", "_0003.png"}) {
-    EXPECT_GT(diff(readPng(dir / "k1_0000.png"), readPng(dir / (std::string("k2") + f))).mean_abs, 0.0) << f;
+  // Consecutive frames differ, so a frame written under its neighbour's name, or twice, would be
+  // caught above.
+  const char* names[] = {"k2_0000.png", "k2_0001.png", "k2_0002.png", "k2_0003.png"};
+  for (int i = 0; i + 1 < 4; ++i) {
+    EXPECT_GT(diff(readPng(dir / names[i]), readPng(dir / names[i + 1])).mean_abs, 0.0) << names[i];
   }
-  EXPECT_GT(diff(readPng(dir / "k2_0002.png"), readPng(dir / "k2_0003.png")).mean_abs, 0.0);
 }
 
 // An animated glTF made here from the pool: one rotation channel raising the left upper arm.

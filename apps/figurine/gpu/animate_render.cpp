@@ -187,7 +187,7 @@ core::Result<PipelinedAnimation> simulateAndRender(const AnimateRequest& request
         hi = glm::max(hi, p);
       }
       box.add(lo - glm::vec3(0.5f, 0.0f, 0.5f));
-      box.add(hi + glm::vec3(0.5f, 0.0f, 0.5f));
+      box.add(hi + glm::vec3(0.5f));  // up too: raised arms
       FIG_ASSIGN_OR_RETURN(AnimScene sc, setUpScene(an, opt, box));
       scene.emplace(std::move(sc));
     }
