@@ -1,6 +1,7 @@
 // Garments on a moving body (GarmentMotion) and the solver-independent frame checks
 // (MotionCheck). See garment/motion.hpp.
 #include "garment/motion.hpp"
+#include "triangle_math.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -30,7 +31,8 @@ Status bad(const char* field, T value, const char* rule) {
   return Status::invalidArgument(std::string(field) + " = " + std::to_string(value) + " must be " + rule);
 }
 
-bool finite(const glm::vec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+using detail::barycentric;
+using detail::finite;
 
 Status checkPositions(std::span<const glm::vec3> p, std::size_t expected, const char* what) {
   if (p.size() != expected)
@@ -57,16 +59,6 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Barycentric coordinates of p (on or near the plane of a, b, c), Ericson 2005 §3.4.
-glm::vec3 barycentric(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
-  const glm::vec3 v0 = b - a, v1 = c - a, v2 = p - a;
-  const float d00 = glm::dot(v0, v0), d01 = glm::dot(v0, v1), d11 = glm::dot(v1, v1);
-  const float d20 = glm::dot(v2, v0), d21 = glm::dot(v2, v1);
-  const float den = d00 * d11 - d01 * d01;
-  if (!(std::fabs(den) > 1e-30f)) return {1.0f, 0.0f, 0.0f};  // degenerate triangle: its first corner
-  const float v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
-  return {1.0f - v - w, v, w};
-}
 
 glm::vec3 unitNormal(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
   const glm::vec3 n = glm::cross(b - a, c - a);

@@ -1,5 +1,6 @@
 // The moving collision proxy (see garment/motion_proxy.hpp).
 #include "garment/motion_proxy.hpp"
+#include "triangle_math.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,18 +17,9 @@ using core::Status;
 
 namespace {
 
-bool finite(const glm::vec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+using detail::barycentric;
+using detail::finite;
 
-// Barycentric coordinates of p (on the plane of a, b, c), Ericson 2005 §3.4.
-glm::vec3 barycentric(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
-  const glm::vec3 v0 = b - a, v1 = c - a, v2 = p - a;
-  const float d00 = glm::dot(v0, v0), d01 = glm::dot(v0, v1), d11 = glm::dot(v1, v1);
-  const float d20 = glm::dot(v2, v0), d21 = glm::dot(v2, v1);
-  const float den = d00 * d11 - d01 * d01;
-  if (!(std::fabs(den) > 1e-30f)) return {1.0f, 0.0f, 0.0f};
-  const float v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
-  return {1.0f - v - w, v, w};
-}
 
 // Orthonormal frame of a triangle: e1 along a->b, n the unit normal (counter-clockwise), e2 = n x e1.
 // A degenerate triangle gives a zero frame (its points then sit on the closest point alone).
